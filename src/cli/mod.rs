@@ -1,0 +1,171 @@
+//! Command-line interface: argument parsing and printing only; the physics lives in the library.
+//!
+//! Exit codes: 0 success; 1 the run failed part-way (the time series up to the failure and the
+//! manifest are still written); 2 invalid input (scene file or arguments); 3 outputs could not be
+//! written.
+
+pub mod progress;
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+use flapsim::output::{Manifest, StageTimes, write_csv};
+use flapsim::scene::{Scene, SceneError};
+use flapsim::sim::{Model, run::run};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The shipped butterfly, built into the binary so `flapsim run` works from any directory.
+const DEFAULT_SCENE_PATH: &str = "scenes/butterfly_senda.toml";
+const DEFAULT_SCENE: &str = include_str!("../../scenes/butterfly_senda.toml");
+
+/// Exit code: the run failed part-way.
+pub const EXIT_RUN_FAILED: i32 = 1;
+/// Exit code: invalid input.
+pub const EXIT_BAD_INPUT: i32 = 2;
+/// Exit code: outputs could not be written.
+pub const EXIT_IO: i32 = 3;
+
+/// flapsim: a simulator of flapping flight.
+#[derive(Debug, Parser)]
+#[command(name = "flapsim", version, about, long_about = None,
+    after_help = "Exit codes: 0 success; 1 run failed part-way (partial outputs written); 2 invalid input; 3 outputs not writable.")]
+pub struct Cli {
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scene and write its time series (CSV) and manifest (JSON).
+    Run {
+        /// Scene file (default: the shipped butterfly, scenes/butterfly_senda.toml).
+        scene: Option<PathBuf>,
+        /// Output directory (default: out/<scene name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Never draw a progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Validate a scene and print it resolved (SI units, defaults filled in).
+    Check {
+        /// Scene file.
+        scene: PathBuf,
+    },
+}
+
+/// A failure with its exit code.
+#[derive(Debug)]
+pub struct Failure {
+    /// Exit code.
+    pub code: i32,
+    /// What to print.
+    pub error: anyhow::Error,
+}
+
+impl From<SceneError> for Failure {
+    fn from(e: SceneError) -> Self {
+        Failure {
+            code: EXIT_BAD_INPUT,
+            error: e.into(),
+        }
+    }
+}
+
+fn io_failure(e: anyhow::Error) -> Failure {
+    Failure {
+        code: EXIT_IO,
+        error: e,
+    }
+}
+
+/// Loads a scene from disk, or the built-in butterfly.
+pub fn load_scene(path: Option<&Path>) -> Result<Scene, SceneError> {
+    match path {
+        Some(p) => Scene::load(p),
+        None if Path::new(DEFAULT_SCENE_PATH).exists() => {
+            Scene::load(Path::new(DEFAULT_SCENE_PATH))
+        }
+        None => Scene::parse(Path::new(DEFAULT_SCENE_PATH), DEFAULT_SCENE),
+    }
+}
+
+/// Runs the parsed command.
+pub fn execute(cli: Cli) -> Result<(), Failure> {
+    match cli.command {
+        Command::Check { scene } => {
+            let s = Scene::load(&scene)?;
+            println!("{}: valid", scene.display());
+            println!("{s:#?}");
+            Ok(())
+        }
+        Command::Run { scene, out, quiet } => run_command(scene.as_deref(), out, quiet),
+    }
+}
+
+fn run_command(
+    scene_path: Option<&Path>,
+    out: Option<PathBuf>,
+    quiet: bool,
+) -> Result<(), Failure> {
+    let t0 = Instant::now();
+    let scene = load_scene(scene_path)?;
+    let load_s = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let model = Model::from_scene(&scene);
+    let build_s = t1.elapsed().as_secs_f64();
+    let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
+    std::fs::create_dir_all(&out_dir)
+        .with_context(|| format!("cannot create the output directory {}", out_dir.display()))
+        .map_err(io_failure)?;
+    let t2 = Instant::now();
+    let mut bar = progress::Progress::new(!quiet);
+    let result = run(&model, &scene, &mut |f| bar.update(f));
+    bar.finish();
+    let run_s = t2.elapsed().as_secs_f64();
+    let t3 = Instant::now();
+    let csv_path = out_dir.join("timeseries.csv");
+    write_csv(&csv_path, &result.rows)
+        .with_context(|| format!("cannot write {}", csv_path.display()))
+        .map_err(io_failure)?;
+    let times = StageTimes {
+        load_s,
+        build_s,
+        run_s,
+        write_s: t3.elapsed().as_secs_f64(),
+    };
+    let manifest = Manifest::new(
+        &scene,
+        &result,
+        times,
+        vec!["timeseries.csv".into(), "manifest.json".into()],
+    );
+    let manifest_path = out_dir.join("manifest.json");
+    manifest
+        .write(&manifest_path)
+        .with_context(|| format!("cannot write {}", manifest_path.display()))
+        .map_err(io_failure)?;
+    eprintln!(
+        "{}: {} rows, {} steps, {:.3} s; wrote {} and {}",
+        scene.name,
+        result.rows.len(),
+        result.steps,
+        run_s,
+        csv_path.display(),
+        manifest_path.display()
+    );
+    match result.error {
+        Some(e) => Err(Failure {
+            code: EXIT_RUN_FAILED,
+            error: anyhow::Error::new(e).context(format!(
+                "run of {} stopped; the {} rows before the failure are in {}",
+                scene.path.display(),
+                result.rows.len(),
+                csv_path.display()
+            )),
+        }),
+        None => Ok(()),
+    }
+}

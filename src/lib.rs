@@ -1,0 +1,13 @@
+//! flapsim: a simulator of flapping flight.
+//!
+//! Data flow (see `ARCHITECTURE.md`): a scene file is validated into a [`scene::Scene`], built into
+//! a [`sim::Model`] (multibody, wing strips, motions, aerodynamic model), run by [`sim::run`], and
+//! written by [`output`].
+
+pub mod aero;
+pub mod dynamics;
+pub mod geometry;
+pub mod kinematics;
+pub mod output;
+pub mod scene;
+pub mod sim;

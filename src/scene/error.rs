@@ -1,0 +1,72 @@
+//! Scene errors that name the file, the place and what was expected.
+
+use std::path::{Path, PathBuf};
+
+/// A scene that cannot be loaded.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}{}: {message}", file.display(), location(*line_col, field))]
+pub struct SceneError {
+    /// The scene file.
+    pub file: PathBuf,
+    /// 1-based line and column, where known.
+    pub line_col: Option<(usize, usize)>,
+    /// Dotted field path (`wing.strips`), where known.
+    pub field: Option<String>,
+    /// What is wrong and what was expected.
+    pub message: String,
+}
+
+fn location(line_col: Option<(usize, usize)>, field: &Option<String>) -> String {
+    let mut s = String::new();
+    if let Some((l, c)) = line_col {
+        s.push_str(&format!(":{l}:{c}"));
+    }
+    if let Some(f) = field {
+        s.push_str(&format!(": field `{f}`"));
+    }
+    s
+}
+
+/// Line and column (1-based) of a byte offset.
+pub fn line_col(src: &str, offset: usize) -> (usize, usize) {
+    let before = &src[..offset.min(src.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
+/// Locates a dotted path (`run.dt_s`, `wing.planform.points_m`) in the source, returning the
+/// position of its value (or of its key when the value has no span).
+pub fn locate(src: &str, path: &str) -> Option<(usize, usize)> {
+    let doc = toml_edit::Document::parse(src).ok()?;
+    let mut item: &toml_edit::Item = doc.as_item();
+    let mut span = None;
+    for key in path.split('.') {
+        let table = item.as_table_like()?;
+        let (k, v) = table.get_key_value(key)?;
+        span = v.span().or_else(|| k.span());
+        item = v;
+    }
+    span.map(|s| line_col(src, s.start))
+}
+
+/// Builder for errors about one scene file.
+#[derive(Debug, Clone)]
+pub struct ErrorContext<'a> {
+    /// The file.
+    pub file: &'a Path,
+    /// Its text.
+    pub src: &'a str,
+}
+
+impl ErrorContext<'_> {
+    /// An error at a field, located in the source when possible.
+    pub fn field(&self, field: &str, message: impl Into<String>) -> SceneError {
+        SceneError {
+            file: self.file.to_path_buf(),
+            line_col: locate(self.src, field),
+            field: Some(field.to_string()),
+            message: message.into(),
+        }
+    }
+}

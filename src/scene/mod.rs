@@ -1,0 +1,631 @@
+//! Scenes: the TOML files users write ([`schema`]), loaded into a validated [`Scene`] in SI
+//! units. Every rejection is a [`SceneError`] naming the file, line and column where known, the
+//! field, and the allowed range.
+
+pub mod error;
+pub mod schema;
+
+pub use error::SceneError;
+
+use crate::aero::{AeroModel, QuasiSteady, SimpleMethod, TranslationalFit};
+use crate::dynamics::Integrator;
+use crate::geometry::Planform;
+use crate::kinematics::{CubicSpline, Motion};
+use error::ErrorContext;
+use glam::DVec3;
+use schema::{FourierFile, MotionFile, SceneFile, SplineFile};
+use std::path::{Path, PathBuf};
+
+/// Tethered on a balance or flying free.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RunMode {
+    /// The thorax follows its prescribed motion (held fixed on a rig); the output is the
+    /// reaction the balance reads.
+    Tethered,
+    /// x, z and theta_t are free; the joints follow their prescribed motion.
+    Free,
+}
+
+/// Where induced velocities are evaluated (used by the vortex models).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Backend {
+    /// A hardware GPU when present, else the fast CPU path.
+    Auto,
+    /// The CPU.
+    Cpu,
+    /// A hardware GPU (error if none).
+    Gpu,
+    /// wgpu's software fallback adapter (lavapipe).
+    GpuSoftware,
+}
+
+impl Backend {
+    /// Name as written in scenes and on the command line.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Backend::Auto => "auto",
+            Backend::Cpu => "cpu",
+            Backend::Gpu => "gpu",
+            Backend::GpuSoftware => "gpu-software",
+        }
+    }
+    /// Parses a name.
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "auto" => Backend::Auto,
+            "cpu" => Backend::Cpu,
+            "gpu" => Backend::Gpu,
+            "gpu-software" => Backend::GpuSoftware,
+            _ => return None,
+        })
+    }
+}
+
+/// Solid-ellipsoid body description (SI).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EllipsoidBody {
+    /// kg
+    pub mass_kg: f64,
+    /// Full length, m.
+    pub length_m: f64,
+    /// Full width, m.
+    pub width_m: f64,
+}
+
+/// The wing pair (SI).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WingSpec {
+    /// One wing's mass, kg.
+    pub mass_kg: f64,
+    /// Left wing root in the thorax frame, m.
+    pub root_thorax: DVec3,
+    /// Outline (left wing frame).
+    pub planform: Planform,
+    /// Spanwise strips.
+    pub strips: usize,
+    /// Chordwise elements.
+    pub chordwise: usize,
+}
+
+/// A validated scene in SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// The file it came from.
+    pub path: PathBuf,
+    /// FNV-1a 64-bit hash of the file's bytes, hex.
+    pub hash: String,
+    /// Name.
+    pub name: String,
+    /// Thorax.
+    pub thorax: EllipsoidBody,
+    /// Thorax centre of mass relative to the reference point, m.
+    pub thorax_com: DVec3,
+    /// Abdomen (mass zero when absent).
+    pub abdomen: EllipsoidBody,
+    /// Abdomen hinge in the thorax frame, m.
+    pub abdomen_hinge: DVec3,
+    /// Wings.
+    pub wing: WingSpec,
+    /// Wingbeat frequency, Hz.
+    pub frequency_hz: f64,
+    /// Motions of the 7 coordinates `[x, z, theta_t, theta_a, beta, eta, theta]` (SI).
+    pub motions: Vec<Motion>,
+    /// Air velocity, world frame, m/s.
+    pub air_velocity: DVec3,
+    /// Air density, kg/m^3.
+    pub density: f64,
+    /// Gravity, m/s^2.
+    pub gravity: DVec3,
+    /// Aerodynamic model.
+    pub aero: AeroModel,
+    /// Added mass on.
+    pub added_mass: bool,
+    /// Run mode.
+    pub mode: RunMode,
+    /// Duration, s.
+    pub duration_s: f64,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Integrator.
+    pub integrator: Integrator,
+    /// Induced-velocity backend.
+    pub backend: Backend,
+    /// Output decimation.
+    pub output_every: usize,
+    /// Tare the balance.
+    pub tare: bool,
+    /// Free flight initial thorax state `[x, z, theta_t, x', z', theta_t']` (SI); `None` entries
+    /// take the kinematics at t = 0.
+    pub initial: [Option<f64>; 6],
+}
+
+/// FNV-1a, 64 bit (Fowler, Noll, Vo; IETF draft-eastlake-fnv): a stable content hash for the
+/// run manifest, not a cryptographic one.
+pub fn fnv1a64(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf29ce484222325;
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x100000001b3);
+    }
+    format!("{h:016x}")
+}
+
+/// Names of the generalized coordinates in scene order; the first two are lengths.
+const COORDS: [&str; 7] = ["x", "z", "theta_t", "theta_a", "beta", "eta", "theta"];
+
+impl Scene {
+    /// Reads and validates a scene file.
+    pub fn load(path: &Path) -> Result<Self, SceneError> {
+        let src = std::fs::read_to_string(path).map_err(|e| SceneError {
+            file: path.to_path_buf(),
+            line_col: None,
+            field: None,
+            message: format!("cannot read the scene file: {e}"),
+        })?;
+        Self::parse(path, &src)
+    }
+
+    /// Validates scene text (`path` is used in messages).
+    pub fn parse(path: &Path, src: &str) -> Result<Self, SceneError> {
+        let file: SceneFile = toml::from_str(src).map_err(|e| SceneError {
+            file: path.to_path_buf(),
+            line_col: e.span().map(|s| error::line_col(src, s.start)),
+            field: None,
+            message: e.message().trim().to_string(),
+        })?;
+        let ctx = ErrorContext { file: path, src };
+        build(&ctx, file, fnv1a64(src.as_bytes()))
+    }
+}
+
+/// Checks a number is finite and within `[lo, hi]` (`lo_open`: strictly above `lo`).
+fn check(
+    ctx: &ErrorContext,
+    field: &str,
+    v: f64,
+    lo: f64,
+    hi: f64,
+    lo_open: bool,
+) -> Result<f64, SceneError> {
+    let lo_ok = if lo_open { v > lo } else { v >= lo };
+    if !v.is_finite() || !lo_ok || v > hi {
+        let range = match (lo_open, hi.is_finite()) {
+            (true, true) => format!("in ({lo}, {hi}]"),
+            (false, true) => format!("in [{lo}, {hi}]"),
+            (true, false) => format!("greater than {lo}"),
+            (false, false) => format!("at least {lo}"),
+        };
+        return Err(ctx.field(field, format!("got {v}, expected a finite number {range}")));
+    }
+    Ok(v)
+}
+
+fn positive(ctx: &ErrorContext, field: &str, v: f64) -> Result<f64, SceneError> {
+    check(ctx, field, v, 0.0, f64::INFINITY, true)
+}
+
+fn finite3(ctx: &ErrorContext, field: &str, v: [f64; 3]) -> Result<DVec3, SceneError> {
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(ctx.field(field, format!("got {v:?}, expected three finite numbers")));
+    }
+    Ok(DVec3::from_array(v))
+}
+
+fn finite_all(ctx: &ErrorContext, field: &str, v: &[f64]) -> Result<(), SceneError> {
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(i) => Err(ctx.field(
+            field,
+            format!("entry {i} is {}, expected a finite number", v[i]),
+        )),
+        None => Ok(()),
+    }
+}
+
+fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Scene, SceneError> {
+    let thorax = EllipsoidBody {
+        mass_kg: positive(ctx, "body.thorax.mass_kg", f.body.thorax.mass_kg)?,
+        length_m: positive(ctx, "body.thorax.length_m", f.body.thorax.length_m)?,
+        width_m: positive(ctx, "body.thorax.width_m", f.body.thorax.width_m)?,
+    };
+    let thorax_com = finite3(ctx, "body.thorax.com_offset_m", f.body.thorax.com_offset_m)?;
+    let (abdomen, abdomen_hinge) = match &f.body.abdomen {
+        Some(a) => (
+            EllipsoidBody {
+                mass_kg: positive(ctx, "body.abdomen.mass_kg", a.mass_kg)?,
+                length_m: positive(ctx, "body.abdomen.length_m", a.length_m)?,
+                width_m: positive(ctx, "body.abdomen.width_m", a.width_m)?,
+            },
+            match a.hinge_m {
+                Some(h) => finite3(ctx, "body.abdomen.hinge_m", h)?,
+                None => DVec3::new(-0.5 * thorax.length_m, 0.0, 0.0),
+            },
+        ),
+        None => (
+            EllipsoidBody {
+                mass_kg: 0.0,
+                length_m: 0.0,
+                width_m: 0.0,
+            },
+            DVec3::new(-0.5 * thorax.length_m, 0.0, 0.0),
+        ),
+    };
+    let wing = build_wing(ctx, &f, &thorax)?;
+    let frequency_hz = positive(ctx, "kinematics.frequency_hz", f.kinematics.frequency_hz)?;
+    let k = &f.kinematics;
+    let motion_files = [
+        &k.x, &k.z, &k.theta_t, &k.theta_a, &k.beta, &k.eta, &k.theta,
+    ];
+    let mut motions = Vec::with_capacity(7);
+    for (i, m) in motion_files.iter().enumerate() {
+        let field = format!("kinematics.{}", COORDS[i]);
+        let default = MotionFile::default();
+        motions.push(build_motion(
+            ctx,
+            &field,
+            m.as_ref().unwrap_or(&default),
+            i < 2,
+            frequency_hz,
+        )?);
+    }
+
+    let speed = check(
+        ctx,
+        "flow.speed_m_s",
+        f.flow.speed_m_s,
+        0.0,
+        f64::INFINITY,
+        false,
+    )?;
+    let dir = finite3(ctx, "flow.direction", f.flow.direction)?;
+    if dir.length() == 0.0 || dir.y != 0.0 {
+        return Err(ctx.field(
+            "flow.direction",
+            format!("got {:?}, expected a non-zero vector in the XZ plane (y = 0): the body moves in the vertical plane", f.flow.direction),
+        ));
+    }
+    let density = positive(ctx, "flow.density_kg_m3", f.flow.density_kg_m3)?;
+    let gravity = finite3(ctx, "flow.gravity_m_s2", f.flow.gravity_m_s2)?;
+    if gravity.y != 0.0 {
+        return Err(ctx.field(
+            "flow.gravity_m_s2",
+            "expected gravity in the XZ plane (y = 0)",
+        ));
+    }
+
+    let aero = build_aero(ctx, &f)?;
+
+    let mode = match f.run.mode.as_str() {
+        "tethered" => RunMode::Tethered,
+        "free" => RunMode::Free,
+        other => {
+            return Err(ctx.field(
+                "run.mode",
+                format!("got \"{other}\", expected \"tethered\" or \"free\""),
+            ));
+        }
+    };
+    let duration_s = match (f.run.cycles, f.run.duration_s) {
+        (Some(c), None) => positive(ctx, "run.cycles", c)? / frequency_hz,
+        (None, Some(d)) => positive(ctx, "run.duration_s", d)?,
+        _ => {
+            return Err(ctx.field(
+                "run",
+                "give exactly one of `cycles` (wingbeats) and `duration_s` (s)",
+            ));
+        }
+    };
+    let dt_s = positive(ctx, "run.dt_s", f.run.dt_s)?;
+    if dt_s > duration_s {
+        return Err(ctx.field(
+            "run.dt_s",
+            format!("got {dt_s} s, expected a time step no larger than the run ({duration_s} s)"),
+        ));
+    }
+    let integrator = match f.run.integrator.as_str() {
+        "rk4" => Integrator::Rk4,
+        "adaptive" => Integrator::Adaptive {
+            rtol: check(ctx, "run.rtol", f.run.rtol, 0.0, 1.0, true)?,
+            atol: check(ctx, "run.atol", f.run.atol, 0.0, f64::INFINITY, true)?,
+        },
+        other => {
+            return Err(ctx.field(
+                "run.integrator",
+                format!("got \"{other}\", expected \"rk4\" or \"adaptive\""),
+            ));
+        }
+    };
+    let backend = Backend::parse(&f.run.backend).ok_or_else(|| {
+        ctx.field(
+            "run.backend",
+            format!(
+                "got \"{}\", expected \"auto\", \"cpu\", \"gpu\" or \"gpu-software\"",
+                f.run.backend
+            ),
+        )
+    })?;
+    if f.run.output_every < 1 {
+        return Err(ctx.field(
+            "run.output_every",
+            format!("got {}, expected an integer >= 1", f.run.output_every),
+        ));
+    }
+    let init = f.run.initial.clone().unwrap_or_default();
+    let deg = |v: Option<f64>| v.map(f64::to_radians);
+    let initial = [
+        init.x_m,
+        init.z_m,
+        deg(init.theta_t_deg),
+        init.x_dot_m_s,
+        init.z_dot_m_s,
+        deg(init.theta_t_dot_deg_s),
+    ];
+    for (v, name) in initial.iter().zip([
+        "x_m",
+        "z_m",
+        "theta_t_deg",
+        "x_dot_m_s",
+        "z_dot_m_s",
+        "theta_t_dot_deg_s",
+    ]) {
+        if let Some(x) = v {
+            check(
+                ctx,
+                &format!("run.initial.{name}"),
+                *x,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                false,
+            )?;
+        }
+    }
+
+    Ok(Scene {
+        path: ctx.file.to_path_buf(),
+        hash,
+        name: f.name.clone().unwrap_or_else(|| {
+            ctx.file
+                .file_stem()
+                .map_or("scene".into(), |s| s.to_string_lossy().into_owned())
+        }),
+        thorax,
+        thorax_com,
+        abdomen,
+        abdomen_hinge,
+        wing,
+        frequency_hz,
+        motions,
+        air_velocity: dir.normalize() * speed,
+        density,
+        gravity,
+        aero,
+        added_mass: f.aero.added_mass,
+        mode,
+        duration_s,
+        dt_s,
+        integrator,
+        backend,
+        output_every: f.run.output_every as usize,
+        tare: f.run.tare,
+        initial,
+    })
+}
+
+fn build_wing(
+    ctx: &ErrorContext,
+    f: &SceneFile,
+    thorax: &EllipsoidBody,
+) -> Result<WingSpec, SceneError> {
+    let w = &f.wing;
+    let mass_kg = positive(ctx, "wing.mass_kg", w.mass_kg)?;
+    let root_thorax = match w.root_m {
+        Some(r) => finite3(ctx, "wing.root_m", r)?,
+        None => DVec3::new(0.0, 0.5 * thorax.width_m, 0.0),
+    };
+    if w.strips < 1 || w.strips > 10_000 {
+        return Err(ctx.field(
+            "wing.strips",
+            format!("got {}, expected an integer in [1, 10000]", w.strips),
+        ));
+    }
+    if w.chordwise < 1 || w.chordwise > 1_000 {
+        return Err(ctx.field(
+            "wing.chordwise",
+            format!("got {}, expected an integer in [1, 1000]", w.chordwise),
+        ));
+    }
+    let p = &w.planform;
+    let fraction = check(
+        ctx,
+        "wing.planform.axis_chord_fraction",
+        p.axis_chord_fraction.unwrap_or(0.25),
+        0.0,
+        1.0,
+        false,
+    )?;
+    let need = |v: Option<f64>, name: &str| -> Result<f64, SceneError> {
+        match v {
+            Some(x) => positive(ctx, &format!("wing.planform.{name}"), x),
+            None => Err(ctx.field(
+                "wing.planform",
+                format!("shape \"{}\" needs `{name}`", p.shape),
+            )),
+        }
+    };
+    let planform = match p.shape.as_str() {
+        "rectangle" => Planform::rectangle(
+            need(p.span_m, "span_m")?,
+            need(p.chord_m, "chord_m")?,
+            fraction * need(p.chord_m, "chord_m")?,
+        ),
+        "elliptic" => Planform::elliptic(
+            need(p.span_m, "span_m")?,
+            need(p.chord_m, "chord_m")?,
+            fraction,
+            64,
+        ),
+        "outline" => {
+            let pts = p.points_m.clone().unwrap_or_default();
+            let raw = Planform { outline: pts };
+            raw.validate().map_err(|d| ctx.field("wing.planform.points_m", format!("{d}; expected a simple (non-crossing) outline of at least 3 points at y >= 0")))?;
+            let sy = match p.span_m {
+                Some(s) => positive(ctx, "wing.planform.span_m", s)? / raw.span(),
+                None => 1.0,
+            };
+            let spanned = raw.scaled(1.0, sy);
+            let sx = match p.area_m2 {
+                Some(a) => positive(ctx, "wing.planform.area_m2", a)? / spanned.moments().area,
+                None => 1.0,
+            };
+            spanned.scaled(sx, 1.0)
+        }
+        other => {
+            return Err(ctx.field(
+                "wing.planform.shape",
+                format!("got \"{other}\", expected \"outline\", \"rectangle\" or \"elliptic\""),
+            ));
+        }
+    };
+    planform
+        .validate()
+        .map_err(|d| ctx.field("wing.planform", format!("{d}")))?;
+    Ok(WingSpec {
+        mass_kg,
+        root_thorax,
+        planform,
+        strips: w.strips as usize,
+        chordwise: w.chordwise as usize,
+    })
+}
+
+fn build_aero(ctx: &ErrorContext, f: &SceneFile) -> Result<AeroModel, SceneError> {
+    let a = &f.aero;
+    let qs = |fit| -> Result<AeroModel, SceneError> {
+        let c_rot = match a.c_rot {
+            Some(c) => Some(check(
+                ctx,
+                "aero.c_rot",
+                c,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                false,
+            )?),
+            None => None,
+        };
+        Ok(AeroModel::QuasiSteady(QuasiSteady {
+            fit,
+            rotational: a.rotational,
+            c_rot,
+        }))
+    };
+    match a.model.as_str() {
+        "none" => Ok(AeroModel::None),
+        "simple" => Ok(AeroModel::Simple(SimpleMethod {
+            c_n: check(ctx, "aero.c_n", a.c_n.unwrap_or(2.0), 0.0, 10.0, false)?,
+            k: check(ctx, "aero.k", a.k.unwrap_or(0.0), -10.0, 10.0, false)?,
+        })),
+        "wang2004" => qs(TranslationalFit::Wang2004),
+        "dickinson1999" => qs(TranslationalFit::Dickinson1999),
+        other => Err(ctx.field(
+            "aero.model",
+            format!(
+                "got \"{other}\", expected \"simple\", \"wang2004\", \"dickinson1999\" or \"none\""
+            ),
+        )),
+    }
+}
+
+fn build_motion(
+    ctx: &ErrorContext,
+    field: &str,
+    m: &MotionFile,
+    is_length: bool,
+    frequency_hz: f64,
+) -> Result<Motion, SceneError> {
+    let (unit, other) = if is_length {
+        ("m", "deg")
+    } else {
+        ("deg", "m")
+    };
+    let scale = if is_length {
+        1.0
+    } else {
+        std::f64::consts::PI / 180.0
+    };
+    let wrong = [
+        m.constant_deg.is_some() && is_length,
+        m.fourier_deg.is_some() && is_length,
+        m.spline_deg.is_some() && is_length,
+        m.constant_m.is_some() && !is_length,
+        m.fourier_m.is_some() && !is_length,
+        m.spline_m.is_some() && !is_length,
+    ];
+    if wrong.iter().any(|w| *w) {
+        return Err(ctx.field(field, format!("this coordinate is measured in {unit}; use `constant_{unit}`, `fourier_{unit}` or `spline_{unit}`, not `_{other}`")));
+    }
+    let constant = m.constant_deg.or(m.constant_m);
+    let fourier = m.fourier_deg.as_ref().or(m.fourier_m.as_ref());
+    let spline = m.spline_deg.as_ref().or(m.spline_m.as_ref());
+    let given = constant.is_some() as u8 + fourier.is_some() as u8 + spline.is_some() as u8;
+    if given > 1 {
+        return Err(ctx.field(field, "give exactly one of constant, fourier and spline"));
+    }
+    if let Some(c) = constant {
+        let name = format!("{field}.constant_{unit}");
+        return Ok(Motion::Constant(
+            check(ctx, &name, c, f64::NEG_INFINITY, f64::INFINITY, false)? * scale,
+        ));
+    }
+    if let Some(FourierFile { mean, cos, sin }) = fourier {
+        let name = format!("{field}.fourier_{unit}");
+        finite_all(ctx, &name, &[*mean])?;
+        finite_all(ctx, &name, cos)?;
+        finite_all(ctx, &name, sin)?;
+        return Ok(Motion::Fourier {
+            mean: mean * scale,
+            cos: cos.iter().map(|c| c * scale).collect(),
+            sin: sin.iter().map(|c| c * scale).collect(),
+            omega: 2.0 * std::f64::consts::PI * frequency_hz,
+        });
+    }
+    if let Some(SplineFile {
+        t_s,
+        value,
+        periodic,
+    }) = spline
+    {
+        let name = format!("{field}.spline_{unit}");
+        finite_all(ctx, &name, t_s)?;
+        finite_all(ctx, &name, value)?;
+        if t_s.len() != value.len() || t_s.len() < 3 {
+            return Err(ctx.field(
+                &name,
+                format!(
+                    "got {} times and {} values, expected equal counts of at least 3",
+                    t_s.len(),
+                    value.len()
+                ),
+            ));
+        }
+        if let Some(i) = t_s.windows(2).position(|w| w[1] <= w[0]) {
+            return Err(ctx.field(
+                &name,
+                format!(
+                    "t_s must increase strictly; entry {} is not after entry {i}",
+                    i + 1
+                ),
+            ));
+        }
+        let period = periodic.then_some(1.0 / frequency_hz);
+        if let Some(p) = period
+            && t_s[t_s.len() - 1] - t_s[0] >= p
+        {
+            return Err(ctx.field(&name, format!("periodic samples must lie within one wingbeat ({p} s) without repeating the first")));
+        }
+        return Ok(Motion::Spline(CubicSpline::new(
+            t_s.clone(),
+            value.iter().map(|v| v * scale).collect(),
+            period,
+        )));
+    }
+    Ok(Motion::Constant(0.0))
+}

@@ -1,0 +1,292 @@
+//! The TOML schema of a scene file, as written by users (units in field names). Deserialised
+//! with unknown fields rejected; [`super::Scene`] is the validated, SI form.
+
+use serde::Deserialize;
+
+/// A whole scene file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Short name used in outputs.
+    pub name: Option<String>,
+    /// Free text.
+    pub description: Option<String>,
+    /// The rigid bodies other than the wings.
+    pub body: BodiesFile,
+    /// The wing pair (the left wing is described; the right one is its mirror image).
+    pub wing: WingFile,
+    /// Prescribed motions.
+    pub kinematics: KinematicsFile,
+    /// The undisturbed air and gravity.
+    pub flow: FlowFile,
+    /// The aerodynamic model.
+    pub aero: AeroFile,
+    /// How to run.
+    pub run: RunFile,
+}
+
+/// `[body]`
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodiesFile {
+    /// `[body.thorax]`
+    pub thorax: ThoraxFile,
+    /// `[body.abdomen]` (absent: a massless abdomen).
+    pub abdomen: Option<AbdomenFile>,
+}
+
+/// `[body.thorax]`: a solid ellipsoid.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThoraxFile {
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Full length (2 l_Bt), m.
+    pub length_m: f64,
+    /// Full width (2 w_Bt), m.
+    pub width_m: f64,
+    /// Centre of mass relative to the reference (tether) point, thorax frame, m.
+    #[serde(default)]
+    pub com_offset_m: [f64; 3],
+}
+
+/// `[body.abdomen]`: a solid ellipsoid hinged at its front end.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AbdomenFile {
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Full length (2 l_Ba), m.
+    pub length_m: f64,
+    /// Full width, m.
+    pub width_m: f64,
+    /// Hinge position in the thorax frame, m (default: the thorax's rear end on its axis).
+    pub hinge_m: Option<[f64; 3]>,
+}
+
+/// `[wing]`
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WingFile {
+    /// Mass of one wing (fore + hind), kg.
+    pub mass_kg: f64,
+    /// Left wing root in the thorax frame, m (default: on the thorax side, `[0, width/2, 0]`).
+    pub root_m: Option<[f64; 3]>,
+    /// Outline.
+    pub planform: PlanformFile,
+    /// Number of spanwise strips.
+    pub strips: i64,
+    /// Chordwise elements per strip (vortex lattice; 1 = lumped vortex).
+    #[serde(default = "one")]
+    pub chordwise: i64,
+}
+
+fn one() -> i64 {
+    1
+}
+
+/// `[wing.planform]`
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanformFile {
+    /// `outline`, `rectangle` or `elliptic`.
+    pub shape: String,
+    /// Outline points `[x, y]`, m, wing frame (x towards the leading edge, y root to tip).
+    pub points_m: Option<Vec<[f64; 2]>>,
+    /// Span (root to tip), m; for an outline, rescales y so the tip is there.
+    pub span_m: Option<f64>,
+    /// Area of one wing, m^2; for an outline, rescales x so the area is this.
+    pub area_m2: Option<f64>,
+    /// Chord of a rectangle, root chord of an ellipse, m.
+    pub chord_m: Option<f64>,
+    /// Feathering axis position behind the leading edge, as a fraction of the chord
+    /// (rectangle and ellipse; default 0.25).
+    pub axis_chord_fraction: Option<f64>,
+}
+
+/// `[kinematics]`
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KinematicsFile {
+    /// Wingbeat frequency, Hz (the fundamental of every Fourier series).
+    pub frequency_hz: f64,
+    /// Thorax x (m).
+    pub x: Option<MotionFile>,
+    /// Thorax z (m).
+    pub z: Option<MotionFile>,
+    /// Thorax pitch (deg).
+    pub theta_t: Option<MotionFile>,
+    /// Abdomen angle (deg).
+    pub theta_a: Option<MotionFile>,
+    /// Flapping (deg).
+    pub beta: Option<MotionFile>,
+    /// Lead-lag (deg).
+    pub eta: Option<MotionFile>,
+    /// Feathering (deg).
+    pub theta: Option<MotionFile>,
+}
+
+/// One coordinate's motion: exactly one of the fields.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionFile {
+    /// Constant angle, deg.
+    pub constant_deg: Option<f64>,
+    /// Constant length, m.
+    pub constant_m: Option<f64>,
+    /// Fourier series of an angle, deg.
+    pub fourier_deg: Option<FourierFile>,
+    /// Fourier series of a length, m.
+    pub fourier_m: Option<FourierFile>,
+    /// Spline through angle samples, deg.
+    pub spline_deg: Option<SplineFile>,
+    /// Spline through length samples, m.
+    pub spline_m: Option<SplineFile>,
+}
+
+/// `q = mean + sum_k cos[k] cos(2 pi k f t) + sin[k] sin(2 pi k f t)`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FourierFile {
+    /// Mean.
+    #[serde(default)]
+    pub mean: f64,
+    /// Cosine amplitudes of harmonics 1, 2, ...
+    #[serde(default)]
+    pub cos: Vec<f64>,
+    /// Sine amplitudes of harmonics 1, 2, ...
+    #[serde(default)]
+    pub sin: Vec<f64>,
+}
+
+/// Samples for a cubic spline.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SplineFile {
+    /// Sample times, s, strictly increasing.
+    pub t_s: Vec<f64>,
+    /// Sample values (unit of the field name).
+    pub value: Vec<f64>,
+    /// Periodic with the wingbeat period (samples cover one period, the last not repeating the
+    /// first); otherwise a natural spline.
+    #[serde(default = "yes")]
+    pub periodic: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// `[flow]`
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlowFile {
+    /// Free-stream speed, m/s.
+    pub speed_m_s: f64,
+    /// Direction the air moves, world frame (X forward, Z up); in the XZ plane.
+    #[serde(default = "upstream")]
+    pub direction: [f64; 3],
+    /// Air density, kg/m^3.
+    #[serde(default = "sea_level")]
+    pub density_kg_m3: f64,
+    /// Gravity, world frame, m/s^2.
+    #[serde(default = "standard_gravity")]
+    pub gravity_m_s2: [f64; 3],
+}
+
+fn upstream() -> [f64; 3] {
+    [-1.0, 0.0, 0.0]
+}
+/// ISA sea level density (ISO 2533).
+fn sea_level() -> f64 {
+    1.225
+}
+/// Standard gravity (CGPM 1901).
+fn standard_gravity() -> [f64; 3] {
+    [0.0, 0.0, -9.80665]
+}
+
+/// `[aero]`
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AeroFile {
+    /// `simple`, `wang2004`, `dickinson1999` or `none`.
+    pub model: String,
+    /// Simple method: normal-force coefficient.
+    pub c_n: Option<f64>,
+    /// Simple method: chordwise/normal force ratio.
+    pub k: Option<f64>,
+    /// Quasi-steady: include the rotational force.
+    #[serde(default = "yes")]
+    pub rotational: bool,
+    /// Quasi-steady: fixed rotational coefficient (default pi (3/4 - x0) per strip).
+    pub c_rot: Option<f64>,
+    /// Include the added mass of the strips.
+    #[serde(default = "yes")]
+    pub added_mass: bool,
+}
+
+/// `[run]`
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunFile {
+    /// `tethered` (thorax held, balance reaction) or `free` (thorax free in the vertical plane).
+    pub mode: String,
+    /// Duration in wingbeats (exclusive with `duration_s`).
+    pub cycles: Option<f64>,
+    /// Duration, s.
+    pub duration_s: Option<f64>,
+    /// Time step (output step; the RK4 step), s.
+    pub dt_s: f64,
+    /// `rk4` or `adaptive`.
+    #[serde(default = "rk4")]
+    pub integrator: String,
+    /// Adaptive integrator relative tolerance.
+    #[serde(default = "rtol")]
+    pub rtol: f64,
+    /// Adaptive integrator absolute tolerance.
+    #[serde(default = "atol")]
+    pub atol: f64,
+    /// `auto`, `cpu`, `gpu` or `gpu-software` (the induced-velocity engine).
+    #[serde(default = "auto")]
+    pub backend: String,
+    /// Write every n-th step.
+    #[serde(default = "one")]
+    pub output_every: i64,
+    /// Tethered: subtract the static weight reading at t = 0 (a tared balance).
+    #[serde(default = "yes")]
+    pub tare: bool,
+    /// Free flight: initial state of the thorax (defaults: the kinematics at t = 0).
+    pub initial: Option<InitialFile>,
+}
+
+fn rk4() -> String {
+    "rk4".into()
+}
+fn auto() -> String {
+    "auto".into()
+}
+fn rtol() -> f64 {
+    1e-8
+}
+fn atol() -> f64 {
+    1e-10
+}
+
+/// `[run.initial]`
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialFile {
+    /// m
+    pub x_m: Option<f64>,
+    /// m
+    pub z_m: Option<f64>,
+    /// deg
+    pub theta_t_deg: Option<f64>,
+    /// m/s
+    pub x_dot_m_s: Option<f64>,
+    /// m/s
+    pub z_dot_m_s: Option<f64>,
+    /// deg/s
+    pub theta_t_dot_deg_s: Option<f64>,
+}

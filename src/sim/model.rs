@@ -1,0 +1,249 @@
+//! The runnable model built from a scene: the multibody, the wing strips, the prescribed
+//! motions and the aerodynamic model, and one evaluation of all loads at a state.
+
+use crate::aero::{AeroModel, Flow, StripKinematics, added_mass};
+use crate::dynamics::solve::GeneralizedLoads;
+use crate::dynamics::winged::{self, MassProperties, WingedBodies, WingedBodyParams};
+use crate::dynamics::{BodyState, Multibody, Wrench};
+use crate::geometry::{Planform, Strip, strips};
+use crate::kinematics::Motion;
+use crate::scene::Scene;
+use glam::{DMat3, DVec3};
+use nalgebra::{DMatrix, DVector};
+
+/// A model ready to step.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// Bodies and joints in generalized coordinates.
+    pub multibody: Multibody,
+    /// Where the thorax and the wings are in the tree.
+    pub bodies: WingedBodies,
+    /// Strips of the left wing (left wing frame); the right wing uses their mirror images.
+    pub strips: Vec<Strip>,
+    /// Prescribed motion of each generalized coordinate.
+    pub motions: Vec<Motion>,
+    /// Aerodynamic force model.
+    pub aero: AeroModel,
+    /// Added mass of the strips on.
+    pub added_mass: bool,
+    /// The undisturbed air.
+    pub flow: Flow,
+    /// Left wing root in the thorax frame.
+    pub wing_root_left: DVec3,
+}
+
+/// Mass properties of a uniform thin plate over `planform` (wing frame, origin at the root).
+/// Inertia about the origin from the polygon's second moments, moved to the centre of mass with
+/// the parallel-axis theorem.
+pub fn plate_mass_properties(planform: &Planform, mass_kg: f64) -> MassProperties {
+    let m = planform.moments();
+    let sigma = mass_kg / m.area;
+    let (ix2, iy2, ixy) = (m.ixx_dx2 * sigma, m.iyy_dy2 * sigma, m.ixy * sigma);
+    // I_origin for a lamina in z = 0: [[y2, -xy, 0], [-xy, x2, 0], [0, 0, x2 + y2]]
+    let i_origin = DMat3::from_cols(
+        DVec3::new(iy2, -ixy, 0.0),
+        DVec3::new(-ixy, ix2, 0.0),
+        DVec3::new(0.0, 0.0, ix2 + iy2),
+    );
+    let c = DVec3::new(m.centroid[0], m.centroid[1], 0.0);
+    let shift = mass_kg * (DMat3::from_diagonal(DVec3::splat(c.length_squared())) - outer(c, c));
+    MassProperties {
+        mass_kg,
+        com: c,
+        inertia_com: i_origin - shift,
+    }
+}
+
+fn outer(a: DVec3, b: DVec3) -> DMat3 {
+    DMat3::from_cols(a * b.x, a * b.y, a * b.z)
+}
+
+/// Everything about the aerodynamic loads at one state.
+#[derive(Debug, Clone)]
+pub struct AeroEvaluation {
+    /// Generalized loads for the dynamics.
+    pub loads: GeneralizedLoads,
+    /// Strip kinematics, both wings.
+    pub strips: Vec<StripKinematics>,
+    /// Velocity-dependent force on each strip.
+    pub strip_forces: Vec<DVec3>,
+    /// Added mass of each strip (kg; zero when off).
+    pub strip_added_mass: Vec<f64>,
+    /// `n . J` of each strip centroid (generalized row).
+    pub normal_jacobian: Vec<DVector<f64>>,
+    /// `n . a_bias` of each strip centroid.
+    pub normal_bias: Vec<f64>,
+}
+
+/// Per-wing and total loads once the accelerations are known.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AeroSummary {
+    /// Force on each wing (aerodynamic + added mass), world, N.
+    pub wing_force: [DVec3; 2],
+    /// Moment on each wing about its root, world, N m.
+    pub wing_moment: [DVec3; 2],
+    /// Total aerodynamic force, world, N.
+    pub total_force: DVec3,
+    /// Power the wings give the air, `-sum F . v`, W.
+    pub power: f64,
+}
+
+impl Model {
+    /// Builds the model from a validated scene.
+    pub fn from_scene(scene: &Scene) -> Self {
+        let thorax = MassProperties::ellipsoid(
+            scene.thorax.mass_kg,
+            DVec3::new(
+                scene.thorax.length_m,
+                scene.thorax.width_m,
+                scene.thorax.width_m,
+            ) * 0.5,
+            scene.thorax_com,
+        );
+        let a = &scene.abdomen;
+        let abdomen = MassProperties::ellipsoid(
+            a.mass_kg,
+            DVec3::new(a.length_m, a.width_m, a.width_m) * 0.5,
+            DVec3::new(-0.5 * a.length_m, 0.0, 0.0),
+        );
+        let params = WingedBodyParams {
+            thorax,
+            abdomen,
+            abdomen_hinge_thorax: scene.abdomen_hinge,
+            wing_left: plate_mass_properties(&scene.wing.planform, scene.wing.mass_kg),
+            wing_root_left_thorax: scene.wing.root_thorax,
+            gravity_world: scene.gravity,
+        };
+        let (multibody, bodies) = winged::build(&params);
+        Self {
+            multibody,
+            bodies,
+            strips: strips(&scene.wing.planform, scene.wing.strips),
+            motions: scene.motions.clone(),
+            aero: scene.aero,
+            added_mass: scene.added_mass,
+            flow: Flow {
+                air_velocity_world: scene.air_velocity,
+                density: scene.density,
+            },
+            wing_root_left: scene.wing.root_thorax,
+        }
+    }
+
+    /// Prescribed `(q, q', q'')` of every coordinate at time `t`.
+    pub fn prescribed(&self, t: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let s: Vec<_> = self.motions.iter().map(|m| m.sample(t)).collect();
+        (
+            s.iter().map(|m| m.value).collect(),
+            s.iter().map(|m| m.rate).collect(),
+            s.iter().map(|m| m.accel).collect(),
+        )
+    }
+
+    /// World kinematics of every strip of both wings (left first).
+    pub fn strip_kinematics(&self, states: &[BodyState]) -> Vec<StripKinematics> {
+        let mut out = Vec::with_capacity(2 * self.strips.len());
+        for (wing, body, side) in [
+            (0, self.bodies.wing_left, 1.0),
+            (1, self.bodies.wing_right, -1.0),
+        ] {
+            let s = &states[body];
+            for strip in &self.strips {
+                let p_body = DVec3::new(strip.x_mid, side * strip.y_mid, 0.0);
+                out.push(StripKinematics {
+                    wing,
+                    body,
+                    point_world: s.point_world(p_body),
+                    velocity_world: s.point_velocity_world(p_body),
+                    omega_world: s.omega_world,
+                    normal_world: s.rotation * DVec3::Z,
+                    chord_dir_world: s.rotation * DVec3::X,
+                    span_dir_world: s.rotation * (side * DVec3::Y),
+                    chord: strip.chord,
+                    width: strip.width,
+                    area: strip.area,
+                    pivot_fraction: strip.x_leading_edge() / strip.chord,
+                });
+            }
+        }
+        out
+    }
+
+    /// All aerodynamic loads at state `(q, q')` (states from [`Multibody::body_states`]).
+    pub fn evaluate_aero(&self, states: &[BodyState], qd: &[f64]) -> AeroEvaluation {
+        let mb = &self.multibody;
+        let n = mb.dof();
+        let strips = self.strip_kinematics(states);
+        let mut wrenches = vec![Wrench::default(); mb.tree.dof()];
+        let strip_forces: Vec<DVec3> = strips
+            .iter()
+            .map(|s| {
+                let f = self.aero.strip_force(s, &self.flow);
+                wrenches[s.body].add_force_at(f, s.point_world, states[s.body].origin_world);
+                f
+            })
+            .collect();
+        let aero = mb.generalized_forces(states, &wrenches);
+        let mut added = DMatrix::zeros(n, n);
+        let mut added_bias = DVector::zeros(n);
+        let mut strip_added_mass = vec![0.0; strips.len()];
+        let mut normal_jacobian = Vec::with_capacity(strips.len());
+        let mut normal_bias = Vec::with_capacity(strips.len());
+        let bias_acc = self.added_mass.then(|| mb.bias_accelerations(states, qd));
+        for (i, s) in strips.iter().enumerate() {
+            let Some(bias_acc) = &bias_acc else {
+                normal_jacobian.push(DVector::zeros(n));
+                normal_bias.push(0.0);
+                continue;
+            };
+            let jac = mb.point_jacobian(states, s.body, s.point_world);
+            let jn = DVector::from_iterator(n, jac.iter().map(|c| c.dot(s.normal_world)));
+            let an = bias_acc[s.body]
+                .point_acceleration(&states[s.body], s.point_world)
+                .dot(s.normal_world);
+            let ma = added_mass::strip_added_mass(s, &self.flow);
+            added += ma * &jn * jn.transpose();
+            added_bias += ma * an * &jn;
+            strip_added_mass[i] = ma;
+            normal_jacobian.push(jn);
+            normal_bias.push(an);
+        }
+        AeroEvaluation {
+            loads: GeneralizedLoads {
+                aero,
+                wrenches,
+                added_mass: added,
+                added_mass_bias: added_bias,
+            },
+            strips,
+            strip_forces,
+            strip_added_mass,
+            normal_jacobian,
+            normal_bias,
+        }
+    }
+
+    /// Per-wing forces, moments about the roots and power, given the accelerations.
+    pub fn summarize(
+        &self,
+        states: &[BodyState],
+        eval: &AeroEvaluation,
+        qdd: &DVector<f64>,
+    ) -> AeroSummary {
+        let thorax = &states[self.bodies.thorax];
+        let roots = [
+            thorax.point_world(self.wing_root_left),
+            thorax.point_world(winged::mirror_point(self.wing_root_left)),
+        ];
+        let mut out = AeroSummary::default();
+        for (i, s) in eval.strips.iter().enumerate() {
+            let a_n = eval.normal_jacobian[i].dot(qdd) + eval.normal_bias[i];
+            let f = eval.strip_forces[i] - eval.strip_added_mass[i] * a_n * s.normal_world;
+            out.wing_force[s.wing] += f;
+            out.wing_moment[s.wing] += (s.point_world - roots[s.wing]).cross(f);
+            out.total_force += f;
+            out.power -= f.dot(s.velocity_world);
+        }
+        out
+    }
+}

@@ -1,0 +1,350 @@
+//! The time loop: tethered runs (inverse dynamics at each output time) and free flight
+//! (the thorax integrated, the joints prescribed), recorded row by row. A failure keeps every row
+//! recorded before it.
+
+use super::model::{AeroSummary, Model};
+use crate::dynamics::Integrator;
+use crate::dynamics::integrate::{IntegrationError, dopri5_advance, rk4_step};
+use crate::dynamics::solve::{self, SolveError};
+use crate::scene::{RunMode, Scene};
+use glam::DVec3;
+use nalgebra::DVector;
+
+/// Indices of the thorax coordinates (free in free flight).
+pub const BASE: [usize; 3] = [0, 1, 2];
+/// Indices of the joint coordinates (always prescribed here).
+pub const JOINTS: [usize; 4] = [3, 4, 5, 6];
+
+/// One recorded instant.
+#[derive(Debug, Clone)]
+pub struct Row {
+    /// Time, s.
+    pub t: f64,
+    /// Generalized coordinates (SI).
+    pub q: Vec<f64>,
+    /// Rates.
+    pub qd: Vec<f64>,
+    /// Lift: tethered, the balance's reading along the lift direction; free, the aerodynamic
+    /// force's lift component. N.
+    pub lift: f64,
+    /// Drag (along the air's motion), N.
+    pub drag: f64,
+    /// Pitching moment about the thorax reference point, positive nose up, N m.
+    pub moment: f64,
+    /// Per-wing loads and aerodynamic power.
+    pub aero: AeroSummary,
+    /// Generalized forces the muscles supply at `theta_a, beta, eta, theta` (both wings summed
+    /// for the shared wing angles), N m.
+    pub joint_torque: [f64; 4],
+}
+
+/// Why a run stopped early.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// A coordinate or rate became NaN or infinite.
+    #[error("the state became non-finite at t = {time:.6} s in coordinate `{coordinate}`")]
+    NonFinite {
+        /// Time, s.
+        time: f64,
+        /// Coordinate name (with `_dot` for a rate).
+        coordinate: String,
+    },
+    /// The mass matrix could not be factored.
+    #[error("at t = {time:.6} s: {source}")]
+    Solve {
+        /// Time, s.
+        time: f64,
+        /// The solver's error.
+        source: SolveError,
+    },
+    /// The adaptive integrator failed.
+    #[error("integrator failed: {0}")]
+    Integrator(String),
+}
+
+/// What a run produced.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// Recorded rows (all of them up to a failure).
+    pub rows: Vec<Row>,
+    /// Integration or evaluation steps taken.
+    pub steps: usize,
+    /// Why it stopped early, if it did.
+    pub error: Option<SimError>,
+}
+
+/// Directions in which the balance's (or the aerodynamic) force is read: lift is normal to the
+/// air's motion in the vertical plane, pointing up; drag is along the air's motion.
+pub fn lift_drag_axes(air_velocity: DVec3) -> (DVec3, DVec3) {
+    let d = if air_velocity.length() > 0.0 {
+        air_velocity.normalize()
+    } else {
+        DVec3::NEG_X
+    };
+    let up = DVec3::Z - DVec3::Z.dot(d) * d;
+    (up.normalize_or(DVec3::Z), d)
+}
+
+/// Runs a scene's model. `progress` is called with the fraction done.
+pub fn run(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunOutput {
+    match scene.mode {
+        RunMode::Tethered => run_tethered(model, scene, progress),
+        RunMode::Free => run_free(model, scene, progress),
+    }
+}
+
+fn step_count(scene: &Scene) -> usize {
+    (scene.duration_s / scene.dt_s - 1e-9).ceil() as usize
+}
+
+fn run_tethered(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunOutput {
+    let mb = &model.multibody;
+    let n_steps = step_count(scene);
+    let (lift_dir, drag_dir) = lift_drag_axes(model.flow.air_velocity_world);
+    // a tared balance reads zero with the animal at rest in its t = 0 posture, in still air
+    let tare = if scene.tare {
+        let (q0, _, _) = model.prescribed(0.0);
+        let zero = vec![0.0; mb.dof()];
+        let states = mb.body_states(&q0, &zero);
+        -mb.inverse_dynamics(&states, &zero, &zero, &[])
+    } else {
+        DVector::zeros(mb.dof())
+    };
+    let mut rows = Vec::new();
+    for i in 0..=n_steps {
+        let t = (i as f64 * scene.dt_s).min(scene.duration_s);
+        let (q, qd, qdd) = model.prescribed(t);
+        let states = mb.body_states(&q, &qd);
+        let eval = model.evaluate_aero(&states, &qd);
+        let tau = solve::inverse_dynamics(mb, &states, &qd, &qdd, &eval.loads);
+        if let Some(e) = non_finite(mb, t, &q, &qd).or_else(|| check_vec(t, &tau, "balance")) {
+            return RunOutput {
+                rows,
+                steps: i,
+                error: Some(e),
+            };
+        }
+        if i % scene.output_every == 0 || i == n_steps {
+            // the balance feels the opposite of what the tether gives the animal
+            let reading = -(&tau) - &tare;
+            let force = DVec3::new(reading[0], 0.0, reading[1]);
+            let summary = model.summarize(&states, &eval, &DVector::from_column_slice(&qdd));
+            rows.push(Row {
+                t,
+                lift: force.dot(lift_dir),
+                drag: force.dot(drag_dir),
+                moment: reading[2],
+                joint_torque: JOINTS.map(|j| tau[j]),
+                q,
+                qd,
+                aero: summary,
+            });
+        }
+        progress(i as f64 / n_steps as f64);
+    }
+    RunOutput {
+        rows,
+        steps: n_steps + 1,
+        error: None,
+    }
+}
+
+fn check_vec(t: f64, v: &DVector<f64>, what: &str) -> Option<SimError> {
+    v.iter()
+        .position(|x| !x.is_finite())
+        .map(|i| SimError::NonFinite {
+            time: t,
+            coordinate: format!("{what}[{i}]"),
+        })
+}
+
+fn non_finite(mb: &crate::dynamics::Multibody, t: f64, q: &[f64], qd: &[f64]) -> Option<SimError> {
+    let bad = |v: &[f64], suffix: &str| {
+        v.iter()
+            .position(|x| !x.is_finite())
+            .map(|i| SimError::NonFinite {
+                time: t,
+                coordinate: format!("{}{suffix}", mb.coordinate_names[i]),
+            })
+    };
+    bad(q, "").or_else(|| bad(qd, "_dot"))
+}
+
+/// Free-flight state: `[x, z, theta_t, x', z', theta_t']`; assembles the full `(q, q', q'')`
+/// with the joints prescribed and solves the thorax accelerations and the joint torques.
+pub struct FreeFlight<'a> {
+    /// The model.
+    pub model: &'a Model,
+    /// Coordinates integrated (the others prescribed).
+    pub free: Vec<usize>,
+}
+
+/// The solved state at one instant.
+pub struct Evaluated {
+    /// Full q.
+    pub q: Vec<f64>,
+    /// Full q'.
+    pub qd: Vec<f64>,
+    /// Accelerations and generalized forces.
+    pub acc: solve::Accelerations,
+    /// Summary of the aerodynamic loads.
+    pub aero: AeroSummary,
+    /// Generalized force of the air, `Q_aero - A q'' - b` (its `theta_t` entry is the pitching
+    /// moment about the thorax point, nose up).
+    pub air_generalized: DVector<f64>,
+}
+
+impl FreeFlight<'_> {
+    /// Full state at time `t` from the integrated part `y = [q_free, q'_free]`.
+    pub fn evaluate(&self, t: f64, y: &[f64]) -> Result<Evaluated, SimError> {
+        let m = self.model;
+        let (mut q, mut qd, qdd_p) = m.prescribed(t);
+        let k = self.free.len();
+        for (a, &i) in self.free.iter().enumerate() {
+            q[i] = y[a];
+            qd[i] = y[k + a];
+        }
+        let states = m.multibody.body_states(&q, &qd);
+        let eval = m.evaluate_aero(&states, &qd);
+        let acc = solve::solve_accelerations(
+            &m.multibody,
+            &states,
+            &qd,
+            &qdd_p,
+            &self.free,
+            &vec![0.0; k],
+            &eval.loads,
+        )
+        .map_err(|source| SimError::Solve { time: t, source })?;
+        let aero = m.summarize(&states, &eval, &acc.qdd);
+        let l = &eval.loads;
+        let air_generalized = &l.aero - &l.added_mass * &acc.qdd - &l.added_mass_bias;
+        Ok(Evaluated {
+            q,
+            qd,
+            acc,
+            aero,
+            air_generalized,
+        })
+    }
+
+    /// `dy/dt`.
+    pub fn derivative(&self, t: f64, y: &[f64]) -> Result<Vec<f64>, SimError> {
+        let e = self.evaluate(t, y)?;
+        let k = self.free.len();
+        let mut d = vec![0.0; 2 * k];
+        for (a, &i) in self.free.iter().enumerate() {
+            d[a] = e.qd[i];
+            d[k + a] = e.acc.qdd[i];
+        }
+        if let Some(i) = d.iter().position(|v| !v.is_finite()) {
+            let name = &self.model.multibody.coordinate_names[self.free[i % k]];
+            return Err(SimError::NonFinite {
+                time: t,
+                coordinate: format!("{name}{}", if i < k { "_dot" } else { "_ddot" }),
+            });
+        }
+        Ok(d)
+    }
+}
+
+/// Integrates `y` from `t0` to `t1` with the scene's integrator.
+pub fn advance(
+    ff: &FreeFlight,
+    integrator: Integrator,
+    t0: f64,
+    t1: f64,
+    y: &mut Vec<f64>,
+    h_adaptive: &mut f64,
+) -> Result<usize, SimError> {
+    let mut f = |t: f64, y: &[f64]| ff.derivative(t, y);
+    match integrator {
+        Integrator::Rk4 => {
+            *y = rk4_step(&mut f, t0, y, t1 - t0)?;
+            Ok(1)
+        }
+        Integrator::Adaptive { rtol, atol } => {
+            dopri5_advance(&mut f, t0, t1, y, h_adaptive, rtol, atol).map_err(|e| match e {
+                IntegrationError::Rhs(e) => e,
+                other => SimError::Integrator(other.to_string()),
+            })
+        }
+    }
+}
+
+fn run_free(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunOutput {
+    let ff = FreeFlight {
+        model,
+        free: BASE.to_vec(),
+    };
+    let (q0, qd0, _) = model.prescribed(0.0);
+    let mut y: Vec<f64> = BASE
+        .iter()
+        .map(|&i| q0[i])
+        .chain(BASE.iter().map(|&i| qd0[i]))
+        .collect();
+    for (slot, init) in y.iter_mut().zip(scene.initial) {
+        if let Some(v) = init {
+            *slot = v;
+        }
+    }
+    let (lift_dir, drag_dir) = lift_drag_axes(model.flow.air_velocity_world);
+    let n_steps = step_count(scene);
+    let mut rows = Vec::new();
+    let mut steps = 0;
+    let mut h = scene.dt_s;
+    let mut t = 0.0;
+    for i in 0..=n_steps {
+        if i > 0 {
+            let t1 = (i as f64 * scene.dt_s).min(scene.duration_s);
+            match advance(&ff, scene.integrator, t, t1, &mut y, &mut h) {
+                Ok(s) => steps += s,
+                Err(e) => {
+                    return RunOutput {
+                        rows,
+                        steps,
+                        error: Some(e),
+                    };
+                }
+            }
+            t = t1;
+        }
+        if i % scene.output_every != 0 && i != n_steps {
+            progress(i as f64 / n_steps as f64);
+            continue;
+        }
+        let e = match ff.evaluate(t, &y) {
+            Ok(e) => e,
+            Err(err) => {
+                return RunOutput {
+                    rows,
+                    steps,
+                    error: Some(err),
+                };
+            }
+        };
+        if let Some(err) = non_finite(&model.multibody, t, &e.q, &e.qd) {
+            return RunOutput {
+                rows,
+                steps,
+                error: Some(err),
+            };
+        }
+        rows.push(Row {
+            t,
+            lift: e.aero.total_force.dot(lift_dir),
+            drag: e.aero.total_force.dot(drag_dir),
+            moment: e.air_generalized[2],
+            joint_torque: JOINTS.map(|j| e.acc.tau[j]),
+            q: e.q,
+            qd: e.qd,
+            aero: e.aero,
+        });
+        progress(i as f64 / n_steps as f64);
+    }
+    RunOutput {
+        rows,
+        steps,
+        error: None,
+    }
+}
