@@ -46,7 +46,8 @@ impl Multibody {
 
     /// Body poses and velocities for generalized `q`, `qd`.
     pub fn body_states(&self, q: &[f64], qd: &[f64]) -> Vec<BodyState> {
-        self.tree.body_states(&self.generalized_to_tree(q), &self.generalized_to_tree(qd))
+        self.tree
+            .body_states(&self.generalized_to_tree(q), &self.generalized_to_tree(qd))
     }
 
     /// Generalized mass matrix `S^T M_tree S`.
@@ -101,8 +102,11 @@ impl Multibody {
 
     /// Velocity-product accelerations of every tree body (their accelerations at `qdd = 0`).
     pub fn bias_accelerations(&self, states: &[BodyState], qd: &[f64]) -> Vec<BodyAcceleration> {
-        self.tree
-            .body_accelerations(states, &self.generalized_to_tree(qd), &vec![0.0; self.tree.dof()])
+        self.tree.body_accelerations(
+            states,
+            &self.generalized_to_tree(qd),
+            &vec![0.0; self.tree.dof()],
+        )
     }
 
     /// Total mechanical energy `T + V`.

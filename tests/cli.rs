@@ -1,0 +1,248 @@
+//! End-to-end tests of the `flapsim` command (issue 2): every shipped scene runs and writes its
+//! files; every kind of bad scene gets one clear message and exit code 2; a run that blows up
+//! exits 1 and keeps what it computed.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn flapsim(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_flapsim"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("flapsim runs")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("flapsim-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn every_shipped_scene_runs_and_writes_its_files() {
+    let scenes = common::repo().join("scenes");
+    let mut count = 0;
+    for entry in std::fs::read_dir(&scenes).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        count += 1;
+        let out = temp_dir(path.file_stem().unwrap().to_str().unwrap());
+        let o = flapsim(
+            &[
+                "run",
+                path.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            &common::repo(),
+        );
+        assert!(
+            o.status.success(),
+            "{}: {}",
+            path.display(),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+        assert!(csv.lines().count() > 10, "{}: too few rows", path.display());
+        assert!(csv.starts_with("t [s],x [m],z [m],theta_t [deg]"));
+        let manifest: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap())
+                .unwrap();
+        assert_eq!(manifest["status"], "ok");
+        assert_eq!(
+            manifest["rows"].as_u64().unwrap() as usize,
+            csv.lines().count() - 1
+        );
+        for key in [
+            "flapsim_version",
+            "git_revision",
+            "scene_hash",
+            "backend_requested",
+            "steps",
+            "wall_time",
+        ] {
+            assert!(!manifest[key].is_null(), "manifest lacks {key}");
+        }
+    }
+    assert!(count >= 2, "found {count} scenes");
+}
+
+#[test]
+fn run_without_a_scene_runs_the_shipped_butterfly_from_anywhere() {
+    let dir = temp_dir("default");
+    let o = flapsim(&["run", "--out", "o"], &dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m = std::fs::read_to_string(dir.join("o/manifest.json")).unwrap();
+    assert!(m.contains("butterfly_senda"));
+}
+
+#[test]
+fn check_prints_the_resolved_scene_and_help_exists_everywhere() {
+    let o = flapsim(&["check", "scenes/butterfly_senda.toml"], &common::repo());
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("valid") && text.contains("frequency_hz: 6.0"),
+        "{text}"
+    );
+    for args in [
+        vec!["--help"],
+        vec!["run", "--help"],
+        vec!["check", "--help"],
+    ] {
+        let o = flapsim(&args, &common::repo());
+        assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).contains("Usage"));
+    }
+    let o = flapsim(&["frobnicate"], &common::repo());
+    assert_eq!(o.status.code(), Some(2));
+}
+
+/// Runs a bad scene and returns stderr after checking exit code 2 and no panic.
+fn rejected(name: &str, text: &str) -> String {
+    let dir = temp_dir(name);
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(&file, text).unwrap();
+    for cmd in ["run", "check"] {
+        let o = flapsim(
+            &[cmd, file.to_str().unwrap(), "--out", "o"][..if cmd == "run" { 4 } else { 2 }],
+            &dir,
+        );
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        assert_eq!(o.status.code(), Some(2), "{name} ({cmd}): {err}");
+        assert!(!err.contains("panicked"), "{name}: {err}");
+        assert!(
+            err.contains(&format!("{name}.toml")),
+            "{name}: message names no file: {err}"
+        );
+        assert_eq!(err.trim().lines().count(), 1, "{name}: one message: {err}");
+    }
+    let o = flapsim(&["check", file.to_str().unwrap()], &dir);
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+/// The message names the line (of `needle` in the text) and column.
+fn names_line(err: &str, name: &str, text: &str, needle: &str) {
+    let line = text
+        .lines()
+        .position(|l| l.contains(needle))
+        .expect("needle in text")
+        + 1;
+    assert!(
+        err.contains(&format!("{name}.toml:{line}:")),
+        "{name}: expected line {line}: {err}"
+    );
+}
+
+#[test]
+fn syntax_error_names_line_and_column() {
+    let text = common::butterfly_text().replace("strips = 20", "strips = = 20");
+    let err = rejected("syntax", &text);
+    names_line(&err, "syntax", &text, "strips = = 20");
+}
+
+#[test]
+fn unknown_field_is_named() {
+    let text = common::butterfly_text().replace("strips = 20", "strips = 20\ncolour = \"blue\"");
+    let err = rejected("unknown", &text);
+    assert!(err.contains("unknown field `colour`"), "{err}");
+    names_line(&err, "unknown", &text, "colour");
+}
+
+#[test]
+fn missing_field_is_named() {
+    let text = common::edited(&[("wing.strips", None)]);
+    let err = rejected("missing", &text);
+    assert!(err.contains("missing field `strips`"), "{err}");
+}
+
+#[test]
+fn wrong_type_is_named() {
+    let text = common::butterfly_text().replace("strips = 20", "strips = \"twenty\"");
+    let err = rejected("wrongtype", &text);
+    assert!(err.contains("invalid type"), "{err}");
+    names_line(&err, "wrongtype", &text, "\"twenty\"");
+}
+
+#[test]
+fn out_of_range_values_name_field_line_and_range() {
+    let cases: [(&str, &str, &str, &str); 6] = [
+        ("negmass", "body.thorax.mass_kg", "-1.0", "greater than 0"),
+        ("zeromass", "wing.mass_kg", "0.0", "greater than 0"),
+        ("nanmass", "body.abdomen.mass_kg", "nan", "finite"),
+        ("infspeed", "flow.speed_m_s", "inf", "finite"),
+        ("zerostrips", "wing.strips", "0", "[1, 10000]"),
+        ("bigstep", "run.dt_s", "1.0", "no larger than the run"),
+    ];
+    for (name, field, value, expect) in cases {
+        let text = common::edited(&[(field, Some(value))]);
+        let err = rejected(name, &text);
+        assert!(err.contains(&format!("field `{field}`")), "{name}: {err}");
+        assert!(err.contains(expect), "{name}: expected '{expect}': {err}");
+        // the line is the first one holding the key after its table's header
+        let (table, key) = field.rsplit_once('.').unwrap();
+        let header = text
+            .lines()
+            .position(|l| l.trim() == format!("[{table}]"))
+            .unwrap();
+        let line = header
+            + text
+                .lines()
+                .skip(header)
+                .position(|l| l.trim_start().starts_with(key))
+                .unwrap()
+            + 1;
+        assert!(
+            err.contains(&format!(":{line}:")),
+            "{name}: expected line {line}: {err}"
+        );
+    }
+}
+
+#[test]
+fn empty_and_self_crossing_planforms_are_rejected() {
+    let empty = common::edited(&[("wing.planform.points_m", Some("[]"))]);
+    let err = rejected("emptyplanform", &empty);
+    assert!(
+        err.contains("wing.planform.points_m") && err.contains("at least 3 points"),
+        "{err}"
+    );
+    let bowtie = common::edited(&[(
+        "wing.planform.points_m",
+        Some("[[0.0, 0.0], [0.01, 0.05], [0.0, 0.05], [0.01, 0.0]]"),
+    )]);
+    let err = rejected("bowtie", &bowtie);
+    assert!(err.contains("crosses itself"), "{err}");
+}
+
+#[test]
+fn a_diverging_run_exits_1_and_keeps_the_rows_before_the_failure() {
+    // vanishing masses with large steps make the free flight's RK4 blow up within a few steps
+    let text = common::edited(&[
+        ("run.mode", Some("\"free\"")),
+        ("run.dt_s", Some("0.02")),
+        ("run.cycles", Some("10")),
+        ("body.thorax.mass_kg", Some("1e-9")),
+        ("body.abdomen.mass_kg", Some("1e-9")),
+        ("wing.mass_kg", Some("1e-9")),
+        ("aero.added_mass", Some("false")),
+    ]);
+    let dir = temp_dir("diverge");
+    std::fs::write(dir.join("diverge.toml"), &text).unwrap();
+    let o = flapsim(&["run", "diverge.toml", "--out", "o"], &dir);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("non-finite at t =") && err.contains("coordinate"),
+        "{err}"
+    );
+    let csv = std::fs::read_to_string(dir.join("o/timeseries.csv")).unwrap();
+    assert!(csv.lines().count() >= 2, "rows before the failure are kept");
+    let m = std::fs::read_to_string(dir.join("o/manifest.json")).unwrap();
+    assert!(m.contains("\"failed\""));
+}

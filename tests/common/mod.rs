@@ -1,0 +1,47 @@
+//! Helpers shared by the integration tests: the shipped butterfly scene with edits.
+#![allow(dead_code)]
+
+use flapsim::scene::Scene;
+use std::path::{Path, PathBuf};
+
+/// Text of the shipped butterfly scene.
+pub fn butterfly_text() -> String {
+    std::fs::read_to_string(repo().join("scenes/butterfly_senda.toml")).unwrap()
+}
+
+/// The repository root.
+pub fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The butterfly scene text with dotted paths set to TOML values (`("run.mode", "\"free\"")`);
+/// a value of `None` removes the key.
+pub fn edited(edits: &[(&str, Option<&str>)]) -> String {
+    let mut doc: toml_edit::DocumentMut = butterfly_text().parse().unwrap();
+    for (path, value) in edits {
+        let keys: Vec<&str> = path.split('.').collect();
+        let (last, parents) = keys.split_last().unwrap();
+        let mut table = doc.as_table_mut() as &mut dyn toml_edit::TableLike;
+        for k in parents {
+            if table.get(k).is_none() {
+                table.insert(k, toml_edit::Item::Table(toml_edit::Table::new()));
+            }
+            table = table.get_mut(k).unwrap().as_table_like_mut().unwrap();
+        }
+        match value {
+            Some(v) => {
+                let parsed: toml_edit::DocumentMut = format!("v = {v}").parse().unwrap();
+                table.insert(last, parsed["v"].clone());
+            }
+            None => {
+                table.remove(last);
+            }
+        }
+    }
+    doc.to_string()
+}
+
+/// Parses scene text as if it were the file `name`.
+pub fn scene(text: &str) -> Scene {
+    Scene::parse(Path::new("test.toml"), text).unwrap_or_else(|e| panic!("{e}"))
+}
