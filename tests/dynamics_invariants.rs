@@ -245,3 +245,80 @@ fn forward_dynamics_driven_by_inverse_dynamics_torques_recovers_the_trajectory()
     // the loads are not negligible: air and inertia both matter here
     assert!(torque(0.01)[4].abs() > 1e-6);
 }
+
+#[test]
+fn tethered_balance_reading_obeys_newtons_laws_for_the_whole_animal() {
+    // Momentum balance of the whole animal, independent of Newton-Euler: the tether's force T
+    // satisfies dP/dt = T + F_air + m g, so a tared balance reads -T - m g = F_air - dP/dt; about
+    // the fixed tether point O, dH_O/dt = M_T + M_air + r_c x m g, and the balance reads the
+    // pitch (-Y) component of -M_T less the static weight moment at t = 0.
+    use flapsim::dynamics::winged::mirror_point;
+    use flapsim::sim::run::{lift_drag_axes, run};
+    use glam::DVec3;
+    let text = common::edited(&[
+        ("run.cycles", Some("1")),
+        (
+            "kinematics.theta_a",
+            Some("{ fourier_deg = { mean = 0.0, sin = [10.0] } }"),
+        ),
+    ]);
+    let scene = common::scene(&text);
+    let model = Model::from_scene(&scene);
+    let mb = &model.multibody;
+    let out = run(&model, &scene, &mut |_| {});
+    let (lift_dir, drag_dir) = lift_drag_axes(model.flow.air_velocity_world);
+    let momentum_at = |t: f64| {
+        let (q, qd, _) = model.prescribed(t);
+        mb.tree.momentum(&mb.body_states(&q, &qd))
+    };
+    let (q0, _, _) = model.prescribed(0.0);
+    let (mass, com0) = mb.tree.centre_of_mass(&mb.body_states(&q0, &[0.0; 7]));
+    let pitch = DVec3::NEG_Y;
+    let weight_moment = |com: DVec3| com.cross(mass * mb.gravity_world).dot(pitch);
+    let mut checked = 0;
+    for r in out
+        .rows
+        .iter()
+        .filter(|r| r.t > 0.01 && r.t < 0.15)
+        .step_by(7)
+    {
+        let h = 1e-6;
+        let (p1, h1) = momentum_at(r.t + h);
+        let (p0, h0) = momentum_at(r.t - h);
+        let (dp, dh) = ((p1 - p0) / (2.0 * h), (h1 - h0) / (2.0 * h));
+        let states = mb.body_states(&r.q, &r.qd);
+        let thorax = &states[model.bodies.thorax];
+        let roots = [
+            thorax.point_world(model.wing_root_left),
+            thorax.point_world(mirror_point(model.wing_root_left)),
+        ];
+        let air_force = r.aero.total_force;
+        let air_moment: DVec3 = (0..2)
+            .map(|w| r.aero.wing_moment[w] + roots[w].cross(r.aero.wing_force[w]))
+            .sum();
+        let force = air_force - dp;
+        let (_, com) = mb.tree.centre_of_mass(&states);
+        let moment =
+            (air_moment + com.cross(mass * mb.gravity_world) - dh).dot(pitch) - weight_moment(com0);
+        let scale = air_force.length().max(dp.length());
+        assert!(
+            (r.lift - force.dot(lift_dir)).abs() < 1e-6 * scale,
+            "lift {} vs {}",
+            r.lift,
+            force.dot(lift_dir)
+        );
+        assert!(
+            (r.drag - force.dot(drag_dir)).abs() < 1e-6 * scale,
+            "drag {} vs {}",
+            r.drag,
+            force.dot(drag_dir)
+        );
+        assert!(
+            (r.moment - moment).abs() < 1e-6 * r.moment.abs().max(1e-7),
+            "moment {} vs {moment}",
+            r.moment
+        );
+        checked += 1;
+    }
+    assert!(checked > 5);
+}
