@@ -7,6 +7,7 @@
 pub mod aero;
 pub mod dynamics;
 pub mod geometry;
+pub mod induced;
 pub mod kinematics;
 pub mod output;
 pub mod scene;

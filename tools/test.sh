@@ -6,6 +6,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
+# Mesa warns on every adapter start when this is unset
+export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-/tmp}"
 if [ "${CI:-}" = "true" ]; then export FLAPSIM_REQUIRE_GPU="${FLAPSIM_REQUIRE_GPU:-1}"; fi
 cargo fmt --check
 cargo clippy --all-targets -- -D warnings

@@ -1,0 +1,627 @@
+//! The fast f32 CPU path: structure-of-arrays sources, targets in SIMD lanes (16 with AVX-512,
+//! 8 with AVX2 + FMA, 1 portable), every source broadcast against two lane blocks of targets,
+//! threads over target chunks with rayon. Runtime feature detection picks the widest path.
+//!
+//! Same formulas and cut-off branches as the kernels in [`super::kernels`]; the reciprocal square
+//! root is the hardware estimate (`rsqrt14` or `rsqrt`, 12-14 bits) refined by one Newton step,
+//! `y <- y (3/2 - x y^2 / 2)`, which brings it to about 1e-7 relative (f32 rounding); the test
+//! `tests/induced_engine.rs` measures it against f64 and derives the tolerance from it.
+
+use super::kernels::{CoreModel, ENDPOINT_CUTOFF, INV_FOUR_PI, SIN_CUTOFF};
+use rayon::prelude::*;
+
+/// Targets per rayon task.
+const CHUNK: usize = 512;
+
+/// Which instruction set the fast path uses on this machine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SimdLevel {
+    /// 16 lanes.
+    Avx512,
+    /// 8 lanes.
+    Avx2Fma,
+    /// 1 lane (any CPU).
+    Portable,
+}
+
+impl SimdLevel {
+    /// The best level this CPU supports.
+    pub fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return SimdLevel::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                return SimdLevel::Avx2Fma;
+            }
+        }
+        SimdLevel::Portable
+    }
+    /// Lanes per vector.
+    pub fn lanes(self) -> usize {
+        match self {
+            SimdLevel::Avx512 => 16,
+            SimdLevel::Avx2Fma => 8,
+            SimdLevel::Portable => 1,
+        }
+    }
+    /// Name for tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            SimdLevel::Avx512 => "avx512",
+            SimdLevel::Avx2Fma => "avx2+fma",
+            SimdLevel::Portable => "portable",
+        }
+    }
+}
+
+/// Particles as structure of arrays (f32).
+#[derive(Debug, Clone, Default)]
+pub struct ParticlesSoa {
+    /// Positions.
+    pub x: Vec<f32>,
+    /// Positions.
+    pub y: Vec<f32>,
+    /// Positions.
+    pub z: Vec<f32>,
+    /// Smoothing radius squared.
+    pub sigma2: Vec<f32>,
+    /// Strengths.
+    pub ax: Vec<f32>,
+    /// Strengths.
+    pub ay: Vec<f32>,
+    /// Strengths.
+    pub az: Vec<f32>,
+}
+
+/// Segments as structure of arrays (f32).
+#[derive(Debug, Clone, Default)]
+pub struct SegmentsSoa {
+    /// Start points.
+    pub ax: Vec<f32>,
+    /// Start points.
+    pub ay: Vec<f32>,
+    /// Start points.
+    pub az: Vec<f32>,
+    /// End points.
+    pub bx: Vec<f32>,
+    /// End points.
+    pub by: Vec<f32>,
+    /// End points.
+    pub bz: Vec<f32>,
+    /// 1 / |B - A|^2 (0 for a degenerate segment, which then contributes nothing).
+    pub inv_len2: Vec<f32>,
+    /// 1 / rc^2 (0 for rc = 0: the singular line, K = 1).
+    pub inv_rc2: Vec<f32>,
+    /// Circulation / (4 pi).
+    pub gamma4pi: Vec<f32>,
+}
+
+/// Targets as structure of arrays, padded to a multiple of 32 lanes.
+#[derive(Debug, Clone, Default)]
+pub struct TargetsSoa {
+    /// x
+    pub x: Vec<f32>,
+    /// y
+    pub y: Vec<f32>,
+    /// z
+    pub z: Vec<f32>,
+    /// Number of real targets.
+    pub len: usize,
+}
+
+impl TargetsSoa {
+    /// Packs targets.
+    pub fn new(points: &[[f32; 3]]) -> Self {
+        let padded = points.len().div_ceil(32) * 32;
+        let mut t = TargetsSoa {
+            x: vec![0.0; padded],
+            y: vec![0.0; padded],
+            z: vec![0.0; padded],
+            len: points.len(),
+        };
+        for (i, p) in points.iter().enumerate() {
+            t.x[i] = p[0];
+            t.y[i] = p[1];
+            t.z[i] = p[2];
+        }
+        t
+    }
+}
+
+/// The small SIMD vocabulary the kernels are written in.
+trait Simd: Copy {
+    const LANES: usize;
+    unsafe fn load(p: *const f32) -> Self;
+    unsafe fn store(self, p: *mut f32);
+    fn splat(v: f32) -> Self;
+    fn add(self, o: Self) -> Self;
+    fn sub(self, o: Self) -> Self;
+    fn mul(self, o: Self) -> Self;
+    /// self * a + b
+    fn fma(self, a: Self, b: Self) -> Self;
+    /// self * a - b
+    fn fms(self, a: Self, b: Self) -> Self;
+    fn min(self, o: Self) -> Self;
+    /// 1/sqrt(x) refined by one Newton step where x > 0, else 0.
+    fn rsqrt_pos(self) -> Self;
+    /// Lanes where self > o keep `v`, others 0.
+    fn select_gt(self, o: Self, v: Self) -> Self;
+    /// Lanes where self < o take `a`, others `b`.
+    fn blend_lt(self, o: Self, a: Self, b: Self) -> Self;
+    fn div(self, o: Self) -> Self;
+    fn exp_neg(self) -> Self;
+}
+
+impl Simd for f32 {
+    const LANES: usize = 1;
+    #[inline(always)]
+    unsafe fn load(p: *const f32) -> Self {
+        unsafe { *p }
+    }
+    #[inline(always)]
+    unsafe fn store(self, p: *mut f32) {
+        unsafe { *p = self }
+    }
+    #[inline(always)]
+    fn splat(v: f32) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        self + o
+    }
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        self - o
+    }
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        self * o
+    }
+    #[inline(always)]
+    fn fma(self, a: Self, b: Self) -> Self {
+        self.mul_add(a, b)
+    }
+    #[inline(always)]
+    fn fms(self, a: Self, b: Self) -> Self {
+        self.mul_add(a, -b)
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        f32::min(self, o)
+    }
+    #[inline(always)]
+    fn rsqrt_pos(self) -> Self {
+        if self > 0.0 { 1.0 / self.sqrt() } else { 0.0 }
+    }
+    #[inline(always)]
+    fn select_gt(self, o: Self, v: Self) -> Self {
+        if self > o { v } else { 0.0 }
+    }
+    #[inline(always)]
+    fn blend_lt(self, o: Self, a: Self, b: Self) -> Self {
+        if self < o { a } else { b }
+    }
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        self / o
+    }
+    #[inline(always)]
+    fn exp_neg(self) -> Self {
+        (-self).exp()
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::Simd;
+    use std::arch::x86_64::*;
+
+    #[derive(Clone, Copy)]
+    pub struct V16(pub __m512);
+    #[derive(Clone, Copy)]
+    pub struct V8(pub __m256);
+
+    /// Newton step for 1/sqrt(x): y (1.5 - 0.5 x y^2).
+    macro_rules! newton {
+        ($x:expr, $y:expr) => {{
+            let (x, y) = ($x, $y);
+            let t = Simd::fma(x.mul(Simd::splat(-0.5)).mul(y), y, Simd::splat(1.5));
+            y.mul(t)
+        }};
+    }
+
+    impl Simd for V16 {
+        const LANES: usize = 16;
+        #[inline(always)]
+        unsafe fn load(p: *const f32) -> Self {
+            unsafe { V16(_mm512_loadu_ps(p)) }
+        }
+        #[inline(always)]
+        unsafe fn store(self, p: *mut f32) {
+            unsafe { _mm512_storeu_ps(p, self.0) }
+        }
+        #[inline(always)]
+        fn splat(v: f32) -> Self {
+            unsafe { V16(_mm512_set1_ps(v)) }
+        }
+        #[inline(always)]
+        fn add(self, o: Self) -> Self {
+            unsafe { V16(_mm512_add_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn sub(self, o: Self) -> Self {
+            unsafe { V16(_mm512_sub_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn mul(self, o: Self) -> Self {
+            unsafe { V16(_mm512_mul_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn fma(self, a: Self, b: Self) -> Self {
+            unsafe { V16(_mm512_fmadd_ps(self.0, a.0, b.0)) }
+        }
+        #[inline(always)]
+        fn fms(self, a: Self, b: Self) -> Self {
+            unsafe { V16(_mm512_fmsub_ps(self.0, a.0, b.0)) }
+        }
+        #[inline(always)]
+        fn min(self, o: Self) -> Self {
+            unsafe { V16(_mm512_min_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn rsqrt_pos(self) -> Self {
+            unsafe {
+                let m = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(self.0, _mm512_setzero_ps());
+                let y = V16(_mm512_maskz_rsqrt14_ps(m, self.0));
+                newton!(self, y)
+            }
+        }
+        #[inline(always)]
+        fn select_gt(self, o: Self, v: Self) -> Self {
+            unsafe {
+                let m = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(self.0, o.0);
+                V16(_mm512_maskz_mov_ps(m, v.0))
+            }
+        }
+        #[inline(always)]
+        fn blend_lt(self, o: Self, a: Self, b: Self) -> Self {
+            unsafe {
+                let m = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(self.0, o.0);
+                V16(_mm512_mask_blend_ps(m, b.0, a.0))
+            }
+        }
+        #[inline(always)]
+        fn div(self, o: Self) -> Self {
+            unsafe { V16(_mm512_div_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn exp_neg(self) -> Self {
+            let mut a = [0f32; 16];
+            unsafe { self.store(a.as_mut_ptr()) };
+            for v in &mut a {
+                *v = (-*v).exp();
+            }
+            unsafe { V16::load(a.as_ptr()) }
+        }
+    }
+
+    impl Simd for V8 {
+        const LANES: usize = 8;
+        #[inline(always)]
+        unsafe fn load(p: *const f32) -> Self {
+            unsafe { V8(_mm256_loadu_ps(p)) }
+        }
+        #[inline(always)]
+        unsafe fn store(self, p: *mut f32) {
+            unsafe { _mm256_storeu_ps(p, self.0) }
+        }
+        #[inline(always)]
+        fn splat(v: f32) -> Self {
+            unsafe { V8(_mm256_set1_ps(v)) }
+        }
+        #[inline(always)]
+        fn add(self, o: Self) -> Self {
+            unsafe { V8(_mm256_add_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn sub(self, o: Self) -> Self {
+            unsafe { V8(_mm256_sub_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn mul(self, o: Self) -> Self {
+            unsafe { V8(_mm256_mul_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn fma(self, a: Self, b: Self) -> Self {
+            unsafe { V8(_mm256_fmadd_ps(self.0, a.0, b.0)) }
+        }
+        #[inline(always)]
+        fn fms(self, a: Self, b: Self) -> Self {
+            unsafe { V8(_mm256_fmsub_ps(self.0, a.0, b.0)) }
+        }
+        #[inline(always)]
+        fn min(self, o: Self) -> Self {
+            unsafe { V8(_mm256_min_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn rsqrt_pos(self) -> Self {
+            unsafe {
+                let m = _mm256_cmp_ps::<_CMP_GT_OQ>(self.0, _mm256_setzero_ps());
+                let y = V8(_mm256_and_ps(_mm256_rsqrt_ps(self.0), m));
+                newton!(self, y)
+            }
+        }
+        #[inline(always)]
+        fn select_gt(self, o: Self, v: Self) -> Self {
+            unsafe {
+                let m = _mm256_cmp_ps::<_CMP_GT_OQ>(self.0, o.0);
+                V8(_mm256_and_ps(v.0, m))
+            }
+        }
+        #[inline(always)]
+        fn blend_lt(self, o: Self, a: Self, b: Self) -> Self {
+            unsafe {
+                let m = _mm256_cmp_ps::<_CMP_LT_OQ>(self.0, o.0);
+                V8(_mm256_blendv_ps(b.0, a.0, m))
+            }
+        }
+        #[inline(always)]
+        fn div(self, o: Self) -> Self {
+            unsafe { V8(_mm256_div_ps(self.0, o.0)) }
+        }
+        #[inline(always)]
+        fn exp_neg(self) -> Self {
+            let mut a = [0f32; 8];
+            unsafe { self.store(a.as_mut_ptr()) };
+            for v in &mut a {
+                *v = (-*v).exp();
+            }
+            unsafe { V8::load(a.as_ptr()) }
+        }
+    }
+
+    #[target_feature(enable = "avx512f")]
+    pub unsafe fn particles_avx512(
+        s: &super::ParticlesSoa,
+        t: &super::TargetsSoa,
+        start: usize,
+        end: usize,
+        out: &mut [[f32; 3]],
+    ) {
+        super::particle_block::<V16>(s, t, start, end, out)
+    }
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn particles_avx2(
+        s: &super::ParticlesSoa,
+        t: &super::TargetsSoa,
+        start: usize,
+        end: usize,
+        out: &mut [[f32; 3]],
+    ) {
+        super::particle_block::<V8>(s, t, start, end, out)
+    }
+    #[target_feature(enable = "avx512f")]
+    pub unsafe fn segments_avx512(
+        s: &super::SegmentsSoa,
+        t: &super::TargetsSoa,
+        model: super::CoreModel,
+        start: usize,
+        end: usize,
+        out: &mut [[f32; 3]],
+    ) {
+        super::segment_block::<V16>(s, t, model, start, end, out)
+    }
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn segments_avx2(
+        s: &super::SegmentsSoa,
+        t: &super::TargetsSoa,
+        model: super::CoreModel,
+        start: usize,
+        end: usize,
+        out: &mut [[f32; 3]],
+    ) {
+        super::segment_block::<V8>(s, t, model, start, end, out)
+    }
+}
+
+/// Particle velocities for targets `start..end` (a multiple of 2 x LANES apart, except at the
+/// padded end). Two lane blocks of targets share each broadcast source.
+#[inline(always)]
+fn particle_block<V: Simd>(
+    s: &ParticlesSoa,
+    t: &TargetsSoa,
+    start: usize,
+    end: usize,
+    out: &mut [[f32; 3]],
+) {
+    let l = V::LANES;
+    let mut i = start;
+    while i < end {
+        let load = |v: &Vec<f32>, k: usize| unsafe { V::load(v.as_ptr().add(k)) };
+        let (tx0, ty0, tz0) = (load(&t.x, i), load(&t.y, i), load(&t.z, i));
+        let (tx1, ty1, tz1) = (load(&t.x, i + l), load(&t.y, i + l), load(&t.z, i + l));
+        let zero = V::splat(0.0);
+        let (mut ux0, mut uy0, mut uz0, mut ux1, mut uy1, mut uz1) =
+            (zero, zero, zero, zero, zero, zero);
+        for j in 0..s.x.len() {
+            let (xj, yj, zj) = (V::splat(s.x[j]), V::splat(s.y[j]), V::splat(s.z[j]));
+            let s2 = V::splat(s.sigma2[j]);
+            let (ax, ay, az) = (V::splat(s.ax[j]), V::splat(s.ay[j]), V::splat(s.az[j]));
+            let pair = |tx: V, ty: V, tz: V, ux: &mut V, uy: &mut V, uz: &mut V| {
+                let (dx, dy, dz) = (tx.sub(xj), ty.sub(yj), tz.sub(zj));
+                let rho2 = dx.fma(dx, dy.fma(dy, dz.fma(dz, s2)));
+                let y = rho2.rsqrt_pos();
+                let g = y.mul(y).mul(y);
+                let cx = dy.fms(az, dz.mul(ay));
+                let cy = dz.fms(ax, dx.mul(az));
+                let cz = dx.fms(ay, dy.mul(ax));
+                *ux = g.fma(cx, *ux);
+                *uy = g.fma(cy, *uy);
+                *uz = g.fma(cz, *uz);
+            };
+            pair(tx0, ty0, tz0, &mut ux0, &mut uy0, &mut uz0);
+            pair(tx1, ty1, tz1, &mut ux1, &mut uy1, &mut uz1);
+        }
+        let scale = V::splat(-INV_FOUR_PI as f32);
+        write_lanes(
+            out,
+            i - start,
+            t.len.saturating_sub(i),
+            [ux0.mul(scale), uy0.mul(scale), uz0.mul(scale)],
+        );
+        write_lanes(
+            out,
+            i + l - start,
+            t.len.saturating_sub(i + l),
+            [ux1.mul(scale), uy1.mul(scale), uz1.mul(scale)],
+        );
+        i += 2 * l;
+    }
+}
+
+#[inline(always)]
+fn write_lanes<V: Simd>(out: &mut [[f32; 3]], offset: usize, valid: usize, u: [V; 3]) {
+    let mut buf = [[0f32; 16]; 3];
+    for (c, v) in u.iter().enumerate() {
+        unsafe { v.store(buf[c].as_mut_ptr()) };
+    }
+    for k in 0..V::LANES.min(valid) {
+        out[offset + k] = [buf[0][k], buf[1][k], buf[2][k]];
+    }
+}
+
+/// Segment velocities for targets `start..end`, same layout rules as [`particle_block`].
+#[inline(always)]
+fn segment_block<V: Simd>(
+    s: &SegmentsSoa,
+    t: &TargetsSoa,
+    model: CoreModel,
+    start: usize,
+    end: usize,
+    out: &mut [[f32; 3]],
+) {
+    let l = V::LANES;
+    let one = V::splat(1.0);
+    let endpoint2 = V::splat((ENDPOINT_CUTOFF * ENDPOINT_CUTOFF) as f32);
+    let sin2 = V::splat((SIN_CUTOFF * SIN_CUTOFF) as f32);
+    let mut i = start;
+    while i < end {
+        let load = |v: &Vec<f32>, k: usize| unsafe { V::load(v.as_ptr().add(k)) };
+        let (px, py, pz) = (load(&t.x, i), load(&t.y, i), load(&t.z, i));
+        let zero = V::splat(0.0);
+        let (mut ux, mut uy, mut uz) = (zero, zero, zero);
+        for j in 0..s.ax.len() {
+            let (r1x, r1y, r1z) = (
+                px.sub(V::splat(s.ax[j])),
+                py.sub(V::splat(s.ay[j])),
+                pz.sub(V::splat(s.az[j])),
+            );
+            let (r2x, r2y, r2z) = (
+                px.sub(V::splat(s.bx[j])),
+                py.sub(V::splat(s.by[j])),
+                pz.sub(V::splat(s.bz[j])),
+            );
+            let n1s = r1x.fma(r1x, r1y.fma(r1y, r1z.mul(r1z)));
+            let n2s = r2x.fma(r2x, r2y.fma(r2y, r2z.mul(r2z)));
+            let cx = r1y.mul(r2z).sub(r1z.mul(r2y));
+            let cy = r1z.mul(r2x).sub(r1x.mul(r2z));
+            let cz = r1x.mul(r2y).sub(r1y.mul(r2x));
+            let c2 = cx.fma(cx, cy.fma(cy, cz.mul(cz)));
+            let inv1 = n1s.rsqrt_pos();
+            let inv2 = n2s.rsqrt_pos();
+            let n1 = n1s.mul(inv1);
+            let n2 = n2s.mul(inv2);
+            let n12 = n1.mul(n2);
+            let dot = r1x.fma(r2x, r1y.fma(r2y, r1z.mul(r2z)));
+            // cut-offs: endpoints and the segment's line
+            let keep = n1s
+                .select_gt(endpoint2, one)
+                .mul(n2s.select_gt(endpoint2, one))
+                .mul(c2.select_gt(sin2.mul(n12).mul(n12), one));
+            // squared distance to the segment: beyond an end, to that endpoint
+            let h2 = c2.mul(V::splat(s.inv_len2[j]));
+            let d2 = n1s.blend_lt(dot, n1s, n2s.blend_lt(dot, n2s, h2));
+            let e2 = d2.mul(V::splat(s.inv_rc2[j]));
+            let k = if s.inv_rc2[j] == 0.0 {
+                one
+            } else {
+                match model {
+                    CoreModel::Rankine => e2.min(one),
+                    CoreModel::LambOseen => one.sub(e2.mul(V::splat(1.25643)).exp_neg()),
+                    CoreModel::Vatistas2 => e2.mul(e2.fma(e2, one).rsqrt_pos()),
+                }
+            };
+            let denom = n12.fma(n12, n12.mul(dot));
+            let safe = denom.select_gt(zero, denom).add(one.sub(keep));
+            let f = V::splat(s.gamma4pi[j])
+                .mul(n1.add(n2))
+                .mul(k)
+                .mul(keep)
+                .div(safe);
+            ux = f.fma(cx, ux);
+            uy = f.fma(cy, uy);
+            uz = f.fma(cz, uz);
+        }
+        write_lanes(out, i - start, t.len.saturating_sub(i), [ux, uy, uz]);
+        i += l;
+    }
+}
+
+fn run_chunks(
+    n_padded: usize,
+    len: usize,
+    f: impl Fn(usize, usize, &mut [[f32; 3]]) + Sync,
+) -> Vec<[f32; 3]> {
+    let mut out = vec![[0f32; 3]; len];
+    out.par_chunks_mut(CHUNK)
+        .enumerate()
+        .for_each(|(c, slice)| {
+            let start = c * CHUNK;
+            let end = (start + CHUNK).min(n_padded);
+            f(start, end, slice);
+        });
+    out
+}
+
+/// Particle velocities at every target with the given SIMD level.
+pub fn particle_velocities(s: &ParticlesSoa, t: &TargetsSoa, level: SimdLevel) -> Vec<[f32; 3]> {
+    run_chunks(t.x.len(), t.len, |start, end, out| match level {
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx512 => unsafe { x86::particles_avx512(s, t, start, end, out) },
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx2Fma => unsafe { x86::particles_avx2(s, t, start, end, out) },
+        _ => particle_block::<f32>(s, t, start, end, out),
+    })
+}
+
+/// Segment velocities at every target with the given SIMD level.
+pub fn segment_velocities(
+    s: &SegmentsSoa,
+    t: &TargetsSoa,
+    model: CoreModel,
+    level: SimdLevel,
+) -> Vec<[f32; 3]> {
+    run_chunks(t.x.len(), t.len, |start, end, out| match level {
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx512 => unsafe { x86::segments_avx512(s, t, model, start, end, out) },
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx2Fma => unsafe { x86::segments_avx2(s, t, model, start, end, out) },
+        _ => segment_block::<f32>(s, t, model, start, end, out),
+    })
+}
+
+/// Flops per particle pair counted from the kernel's instructions (FMA = 2): 3 differences,
+/// rho^2 3 FMA, rsqrt 1 + Newton step (2 mul, 1 FMA, 1 mul), g = y^3 2 mul, cross product
+/// 3 mul + 3 fused multiply-subtract, accumulate 3 FMA: 32 flops.
+pub const PARTICLE_FLOPS_PER_PAIR: f64 = 3.0 + 6.0 + 1.0 + 5.0 + 2.0 + 9.0 + 6.0;
+
+/// Flops per segment pair counted the same way (Rankine core): 6 differences, two squared norms
+/// 10, cross product 9, |c|^2 5, two rsqrt with Newton steps 12, n1, n2, n12 3, r1 . r2 5, the
+/// line cut-off threshold and mask products 4, h^2, e^2 and K 3, denominator 3, the cut-off guard 2,
+/// the factor 5 (division counted as 1), accumulation 6: 73 flops.
+pub const SEGMENT_FLOPS_PER_PAIR: f64 = 73.0;

@@ -1,0 +1,429 @@
+//! The wgpu backend: one device, three compute pipelines (one per WGSL entry point), resident
+//! source buffers that grow in place, and typed errors for everything the device can refuse.
+
+use super::EngineError;
+use super::layout::{
+    GpuParams, GpuParticle, GpuSegment, GpuVelocityGradient, SHADER_SOURCE, WORKGROUP_SIZE,
+};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+/// Which adapter to ask wgpu for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AdapterChoice {
+    /// A hardware GPU (discrete or integrated); an error if there is none.
+    Hardware,
+    /// The software fallback adapter (lavapipe on Linux).
+    Software,
+}
+
+/// The three kernels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kernel {
+    /// `segment_velocity`
+    SegmentVelocity,
+    /// `particle_velocity`
+    ParticleVelocity,
+    /// `particle_velocity_gradient`
+    ParticleVelocityGradient,
+}
+
+impl Kernel {
+    /// The WGSL entry point.
+    pub fn entry_point(self) -> &'static str {
+        match self {
+            Kernel::SegmentVelocity => "segment_velocity",
+            Kernel::ParticleVelocity => "particle_velocity",
+            Kernel::ParticleVelocityGradient => "particle_velocity_gradient",
+        }
+    }
+}
+
+/// A storage buffer on the device holding `len` items, with room for `capacity`.
+#[derive(Debug)]
+pub struct DeviceArray {
+    buffer: wgpu::Buffer,
+    capacity: usize,
+    item_size: usize,
+}
+
+/// A GPU and its pipelines.
+pub struct GpuContext {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    info: wgpu::AdapterInfo,
+    layout: wgpu::BindGroupLayout,
+    pipelines: [wgpu::ComputePipeline; 3],
+    lost: Arc<AtomicBool>,
+    /// Stand-ins for the bindings a kernel does not use (one read-only, one read-write: a
+    /// buffer may not be both within one dispatch).
+    dummy_read: wgpu::Buffer,
+    dummy_write: wgpu::Buffer,
+}
+
+impl std::fmt::Debug for GpuContext {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "GpuContext({} / {:?})",
+            self.info.name, self.info.device_type
+        )
+    }
+}
+
+fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+impl GpuContext {
+    /// Opens an adapter of the chosen kind and builds the pipelines.
+    pub fn new(choice: AdapterChoice) -> Result<Self, EngineError> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: choice == AdapterChoice::Software,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        }))
+        .map_err(|e| EngineError::NoAdapter(e.to_string()))?;
+        let info = adapter.get_info();
+        let is_cpu = info.device_type == wgpu::DeviceType::Cpu;
+        match choice {
+            AdapterChoice::Hardware if is_cpu => {
+                return Err(EngineError::NoAdapter(format!(
+                    "only a software adapter is present ({})",
+                    info.name
+                )));
+            }
+            AdapterChoice::Software if !is_cpu => {
+                return Err(EngineError::NoAdapter(format!(
+                    "no software adapter; wgpu offered {} ({:?})",
+                    info.name, info.device_type
+                )));
+            }
+            _ => {}
+        }
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("flapsim induced velocity"),
+            required_features: wgpu::Features::empty(),
+            required_limits: adapter.limits(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| EngineError::RequestDevice(e.to_string()))?;
+        let lost = Arc::new(AtomicBool::new(false));
+        let flag = lost.clone();
+        device.set_device_lost_callback(move |_, _| flag.store(true, Ordering::SeqCst));
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("biot_savart.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(SHADER_SOURCE.into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("biot_savart"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                storage_entry(1, true),
+                storage_entry(2, true),
+                storage_entry(3, true),
+                storage_entry(4, false),
+                storage_entry(5, false),
+            ],
+        });
+        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("biot_savart"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let make = |k: Kernel| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(k.entry_point()),
+                layout: Some(&pl),
+                module: &module,
+                entry_point: Some(k.entry_point()),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        let pipelines = [
+            make(Kernel::SegmentVelocity),
+            make(Kernel::ParticleVelocity),
+            make(Kernel::ParticleVelocityGradient),
+        ];
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(EngineError::Validation(e.to_string()));
+        }
+        let dummy = |label| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: 64,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            })
+        };
+        let (dummy_read, dummy_write) = (dummy("unused input"), dummy("unused output"));
+        Ok(Self {
+            device,
+            queue,
+            info,
+            layout,
+            pipelines,
+            lost,
+            dummy_read,
+            dummy_write,
+        })
+    }
+
+    /// Adapter name.
+    pub fn adapter_name(&self) -> &str {
+        &self.info.name
+    }
+
+    /// Adapter type (`Cpu` for a software adapter).
+    pub fn adapter_type(&self) -> String {
+        format!("{:?}", self.info.device_type)
+    }
+
+    fn check_lost(&self) -> Result<(), EngineError> {
+        if self.lost.load(Ordering::SeqCst) {
+            return Err(EngineError::DeviceLost("the device was lost".into()));
+        }
+        Ok(())
+    }
+
+    /// A resident array with room for `capacity` items of `item_size` bytes.
+    pub fn create_array(
+        &self,
+        capacity: usize,
+        item_size: usize,
+    ) -> Result<DeviceArray, EngineError> {
+        self.check_lost()?;
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let buffer = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("sources"),
+            size: ((capacity.max(1) * item_size) as u64).next_multiple_of(16),
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_DST
+                | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(EngineError::OutOfMemory(e.to_string()));
+        }
+        Ok(DeviceArray {
+            buffer,
+            capacity: capacity.max(1),
+            item_size,
+        })
+    }
+
+    /// Writes `bytes` at item `offset`, growing the array (keeping its contents) if needed.
+    pub fn write_array(
+        &self,
+        array: &mut DeviceArray,
+        offset: usize,
+        bytes: &[u8],
+    ) -> Result<(), EngineError> {
+        let items = bytes.len() / array.item_size;
+        if offset + items > array.capacity {
+            let grown =
+                self.create_array((offset + items).max(2 * array.capacity), array.item_size)?;
+            let mut enc = self.device.create_command_encoder(&Default::default());
+            enc.copy_buffer_to_buffer(
+                &array.buffer,
+                0,
+                &grown.buffer,
+                0,
+                Some((array.capacity * array.item_size) as u64),
+            );
+            self.queue.submit([enc.finish()]);
+            *array = grown;
+        }
+        if !bytes.is_empty() {
+            self.queue
+                .write_buffer(&array.buffer, (offset * array.item_size) as u64, bytes);
+        }
+        Ok(())
+    }
+
+    /// Runs a kernel over `targets` with `n_sources` resident sources; returns the raw output
+    /// (`vec4` per target for velocities, four `vec4` per target for gradients).
+    pub fn dispatch(
+        &self,
+        kernel: Kernel,
+        params: GpuParams,
+        targets: &[[f32; 4]],
+        segments: Option<&DeviceArray>,
+        particles: Option<&DeviceArray>,
+    ) -> Result<Vec<f32>, EngineError> {
+        self.check_lost()?;
+        let n = targets.len();
+        if n == 0 {
+            return Ok(Vec::new());
+        }
+        let floats_per_target = if kernel == Kernel::ParticleVelocityGradient {
+            16
+        } else {
+            4
+        };
+        let out_bytes = (n * floats_per_target * 4) as u64;
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let val = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let mk = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size.max(16),
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let uniform = mk(
+            "params",
+            16,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
+        self.queue
+            .write_buffer(&uniform, 0, bytemuck::bytes_of(&params));
+        let target_buf = mk(
+            "targets",
+            (n * 16) as u64,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        );
+        self.queue
+            .write_buffer(&target_buf, 0, bytemuck::cast_slice(targets));
+        let out = mk(
+            "out",
+            out_bytes,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        );
+        let staging = mk(
+            "readback",
+            out_bytes,
+            wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        );
+        let (vel, grad) = if kernel == Kernel::ParticleVelocityGradient {
+            (&self.dummy_write, &out)
+        } else {
+            (&out, &self.dummy_write)
+        };
+        let bind = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("biot_savart"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniform.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: target_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: segments
+                        .map_or(&self.dummy_read, |a| &a.buffer)
+                        .as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: particles
+                        .map_or(&self.dummy_read, |a| &a.buffer)
+                        .as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: vel.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: grad.as_entire_binding(),
+                },
+            ],
+        });
+        let mut enc = self.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(kernel.entry_point()),
+                timestamp_writes: None,
+            });
+            let pipeline = match kernel {
+                Kernel::SegmentVelocity => &self.pipelines[0],
+                Kernel::ParticleVelocity => &self.pipelines[1],
+                Kernel::ParticleVelocityGradient => &self.pipelines[2],
+            };
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.dispatch_workgroups((n as u32).div_ceil(WORKGROUP_SIZE), 1, 1);
+        }
+        enc.copy_buffer_to_buffer(&out, 0, &staging, 0, Some(out_bytes));
+        self.queue.submit([enc.finish()]);
+        if let Some(e) = pollster::block_on(val.pop()) {
+            return Err(EngineError::Validation(e.to_string()));
+        }
+        if let Some(e) = pollster::block_on(oom.pop()) {
+            return Err(EngineError::OutOfMemory(e.to_string()));
+        }
+        let slice = staging.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: Some(Duration::from_secs(600)),
+            })
+            .map_err(|e| EngineError::DeviceLost(e.to_string()))?;
+        match rx.recv_timeout(Duration::from_secs(5)) {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => return Err(EngineError::DeviceLost(e.to_string())),
+            Err(_) => {
+                return Err(EngineError::DeviceLost(
+                    "the readback never completed".into(),
+                ));
+            }
+        }
+        self.check_lost()?;
+        let data = {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| EngineError::DeviceLost(e.to_string()))?;
+            bytemuck::cast_slice::<u8, f32>(&view).to_vec()
+        };
+        staging.unmap();
+        Ok(data)
+    }
+
+    /// Simulates the loss of the device (for tests of the fallback path).
+    pub fn destroy_for_test(&self) {
+        self.device.destroy();
+        self.lost.store(true, Ordering::SeqCst);
+    }
+}
+
+/// Size of one item of each source kind, bytes.
+pub const SEGMENT_BYTES: usize = std::mem::size_of::<GpuSegment>();
+/// Size of one particle, bytes.
+pub const PARTICLE_BYTES: usize = std::mem::size_of::<GpuParticle>();
+/// Size of one gradient result, bytes.
+pub const GRADIENT_BYTES: usize = std::mem::size_of::<GpuVelocityGradient>();

@@ -1,0 +1,533 @@
+//! The induced-velocity engine: Biot-Savart sums of vortex segments and vortex particles at
+//! arbitrary targets, behind one API with three backends:
+//! - `gpu` ([`gpu`]): WGSL compute shaders (`shaders/biot_savart.wgsl`) through wgpu, on a
+//!   hardware GPU or the software fallback adapter (lavapipe);
+//! - the fast f32 CPU path ([`fast`]): SIMD over targets, threads with rayon;
+//! - the f64 reference ([`kernels`]): twins of the shaders, the ground truth.
+//!
+//! Sources live in [`SegmentSources`] / [`ParticleSources`], which stay resident on the device
+//! between calls and upload only what changed since the last call (a wake that grows by one row
+//! per step uploads one row).
+
+pub mod fast;
+pub mod gpu;
+pub mod kernels;
+pub mod layout;
+
+use crate::scene::Backend;
+use fast::{ParticlesSoa, SegmentsSoa, SimdLevel, TargetsSoa};
+use glam::{DMat3, DVec3};
+use gpu::{AdapterChoice, DeviceArray, GpuContext, Kernel, PARTICLE_BYTES, SEGMENT_BYTES};
+pub use kernels::CoreModel;
+use layout::{GpuParams, GpuParticle, GpuSegment};
+
+/// A straight vortex filament from `start` to `end`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VortexSegment {
+    /// Start point, m.
+    pub start: DVec3,
+    /// End point, m.
+    pub end: DVec3,
+    /// Circulation (right-handed about start -> end), m^2/s.
+    pub circulation: f64,
+    /// Core radius, m (0: singular line).
+    pub core_radius: f64,
+}
+
+/// A vortex particle (regularised blob).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VortexParticle {
+    /// Position, m.
+    pub position: DVec3,
+    /// Vector strength (vorticity integrated over the particle's volume), m^3/s.
+    pub strength: DVec3,
+    /// Smoothing radius, m.
+    pub smoothing_radius: f64,
+}
+
+/// What the engine could not do.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EngineError {
+    /// No adapter of the requested kind.
+    #[error("no suitable GPU adapter: {0}")]
+    NoAdapter(String),
+    /// The adapter refused a device.
+    #[error("the GPU refused a device: {0}")]
+    RequestDevice(String),
+    /// The device ran out of memory.
+    #[error("the GPU is out of memory: {0}")]
+    OutOfMemory(String),
+    /// wgpu rejected a shader, pipeline or command (a bug in flapsim).
+    #[error("GPU validation error: {0}")]
+    Validation(String),
+    /// The device was lost or stopped answering.
+    #[error("the GPU device was lost: {0}")]
+    DeviceLost(String),
+}
+
+fn f4(v: DVec3, w: f64) -> [f32; 4] {
+    [v.x as f32, v.y as f32, v.z as f32, w as f32]
+}
+
+macro_rules! resident_sources {
+    ($name:ident, $item:ty, $packed:ty, $pack:expr, $bytes:expr) => {
+        /// Sources kept on the host (f64 and packed f32) and, once used on a GPU, resident on it;
+        /// only the items changed since the last evaluation are uploaded.
+        #[derive(Debug, Default)]
+        pub struct $name {
+            items: Vec<$item>,
+            packed: Vec<$packed>,
+            /// Items `..clean` are on the device and unchanged.
+            clean: usize,
+            device: Option<DeviceArray>,
+        }
+
+        impl $name {
+            /// Sources from a slice.
+            pub fn new(items: &[$item]) -> Self {
+                let mut s = Self::default();
+                s.push(items);
+                s
+            }
+            /// Appends sources (e.g. the newest wake row).
+            pub fn push(&mut self, items: &[$item]) {
+                self.items.extend_from_slice(items);
+                self.packed.extend(items.iter().map($pack));
+            }
+            /// Overwrites sources from `offset` on (they must exist).
+            pub fn set(&mut self, offset: usize, items: &[$item]) {
+                for (k, it) in items.iter().enumerate() {
+                    self.items[offset + k] = *it;
+                    self.packed[offset + k] = $pack(it);
+                }
+                self.clean = self.clean.min(offset);
+            }
+            /// Drops sources beyond `len` (e.g. a wake length cap).
+            pub fn truncate(&mut self, len: usize) {
+                self.items.truncate(len);
+                self.packed.truncate(len);
+                self.clean = self.clean.min(len);
+            }
+            /// Number of sources.
+            pub fn len(&self) -> usize {
+                self.items.len()
+            }
+            /// No sources.
+            pub fn is_empty(&self) -> bool {
+                self.items.is_empty()
+            }
+            /// The sources.
+            pub fn items(&self) -> &[$item] {
+                &self.items
+            }
+            /// Items uploaded by the last synchronisation (for tests of the resident path).
+            pub fn clean_len(&self) -> usize {
+                self.clean
+            }
+            fn sync(&mut self, gpu: &GpuContext) -> Result<&DeviceArray, EngineError> {
+                if self.device.is_none() {
+                    self.device = Some(gpu.create_array(self.items.len().max(64), $bytes)?);
+                    self.clean = 0;
+                }
+                let dev = self.device.as_mut().expect("created above");
+                gpu.write_array(
+                    dev,
+                    self.clean,
+                    bytemuck::cast_slice(&self.packed[self.clean..]),
+                )?;
+                self.clean = self.items.len();
+                Ok(self.device.as_ref().expect("created above"))
+            }
+            fn forget_device(&mut self) {
+                self.device = None;
+                self.clean = 0;
+            }
+        }
+    };
+}
+
+resident_sources!(
+    SegmentSources,
+    VortexSegment,
+    GpuSegment,
+    |s: &VortexSegment| GpuSegment {
+        start_core: f4(s.start, s.core_radius),
+        end_circulation: f4(s.end, s.circulation),
+    },
+    SEGMENT_BYTES
+);
+resident_sources!(
+    ParticleSources,
+    VortexParticle,
+    GpuParticle,
+    |p: &VortexParticle| GpuParticle {
+        position_radius: f4(p.position, p.smoothing_radius),
+        strength: f4(p.strength, 0.0),
+    },
+    PARTICLE_BYTES
+);
+
+/// Which backend evaluates.
+#[derive(Debug)]
+enum Active {
+    Reference,
+    Fast(SimdLevel),
+    Gpu(Box<GpuContext>),
+}
+
+/// The engine: one backend, chosen once.
+#[derive(Debug)]
+pub struct Engine {
+    active: Active,
+    /// Fall back to the fast CPU path when the GPU fails (the `auto` backend).
+    fallback: bool,
+    /// Messages about fallbacks, in order.
+    pub warnings: Vec<String>,
+}
+
+impl Engine {
+    /// The f64 reference backend.
+    pub fn reference() -> Self {
+        Self {
+            active: Active::Reference,
+            fallback: false,
+            warnings: Vec::new(),
+        }
+    }
+
+    /// The fast f32 CPU backend at the best SIMD level of this machine.
+    pub fn fast_cpu() -> Self {
+        Self {
+            active: Active::Fast(SimdLevel::detect()),
+            fallback: false,
+            warnings: Vec::new(),
+        }
+    }
+
+    /// The engine a backend name asks for: `auto` takes a hardware GPU when present, else the
+    /// fast CPU path (and falls back to it if the GPU later fails); `gpu` insists on hardware;
+    /// `gpu-software` insists on the fallback adapter; `cpu` is the fast CPU path.
+    pub fn new(backend: Backend) -> Result<Self, EngineError> {
+        match backend {
+            Backend::Cpu => Ok(Self::fast_cpu()),
+            Backend::Gpu => Ok(Self {
+                active: Active::Gpu(Box::new(GpuContext::new(AdapterChoice::Hardware)?)),
+                fallback: false,
+                warnings: Vec::new(),
+            }),
+            Backend::GpuSoftware => Ok(Self {
+                active: Active::Gpu(Box::new(GpuContext::new(AdapterChoice::Software)?)),
+                fallback: false,
+                warnings: Vec::new(),
+            }),
+            Backend::Auto => match GpuContext::new(AdapterChoice::Hardware) {
+                Ok(g) => Ok(Self {
+                    active: Active::Gpu(Box::new(g)),
+                    fallback: true,
+                    warnings: Vec::new(),
+                }),
+                Err(_) => Ok(Self::fast_cpu()),
+            },
+        }
+    }
+
+    /// An engine on `backend` that falls back to the CPU on device loss as `auto` does (tests
+    /// use it with the software adapter, since `auto` never picks one).
+    pub fn with_fallback_for_test(backend: Backend) -> Result<Self, EngineError> {
+        let mut e = Self::new(backend)?;
+        e.fallback = true;
+        Ok(e)
+    }
+
+    /// Short description: `gpu (<adapter>)`, `cpu-fast (avx512)`, `cpu-reference (f64)`.
+    pub fn describe(&self) -> String {
+        match &self.active {
+            Active::Reference => "cpu-reference (f64)".into(),
+            Active::Fast(l) => format!("cpu-fast ({}, f32)", l.name()),
+            Active::Gpu(g) => format!("gpu ({}, {}, f32)", g.adapter_name(), g.adapter_type()),
+        }
+    }
+
+    /// Adapter name and type when a GPU evaluates.
+    pub fn adapter(&self) -> Option<(String, String)> {
+        match &self.active {
+            Active::Gpu(g) => Some((g.adapter_name().to_string(), g.adapter_type())),
+            _ => None,
+        }
+    }
+
+    /// The GPU context, when one evaluates (for tests).
+    pub fn gpu(&self) -> Option<&GpuContext> {
+        match &self.active {
+            Active::Gpu(g) => Some(g),
+            _ => None,
+        }
+    }
+
+    fn degrade(&mut self, e: &EngineError) -> bool {
+        if !self.fallback || !matches!(e, EngineError::DeviceLost(_) | EngineError::OutOfMemory(_))
+        {
+            return false;
+        }
+        let msg = format!("warning: {e}; continuing on the fast CPU path");
+        eprintln!("{msg}");
+        self.warnings.push(msg);
+        self.active = Active::Fast(SimdLevel::detect());
+        true
+    }
+
+    /// Velocities induced by the segments at the targets.
+    pub fn segment_velocities(
+        &mut self,
+        sources: &mut SegmentSources,
+        targets: &[DVec3],
+        core: CoreModel,
+    ) -> Result<Vec<DVec3>, EngineError> {
+        loop {
+            let r = match &self.active {
+                Active::Reference => Ok(targets
+                    .iter()
+                    .map(|&p| {
+                        sources
+                            .items
+                            .iter()
+                            .map(|s| {
+                                kernels::segment_pair(
+                                    p,
+                                    s.start,
+                                    s.end,
+                                    s.core_radius,
+                                    s.circulation,
+                                    core,
+                                )
+                            })
+                            .sum()
+                    })
+                    .collect()),
+                Active::Fast(level) => Ok(fast_segments(&sources.packed, targets, core, *level)),
+                Active::Gpu(g) => gpu_velocities(
+                    g,
+                    Kernel::SegmentVelocity,
+                    core,
+                    targets,
+                    sources.len(),
+                    sources.sync(g).map(Some),
+                    Ok(None),
+                ),
+            };
+            match r {
+                Err(e) if self.degrade(&e) => sources.forget_device(),
+                other => return other,
+            }
+        }
+    }
+
+    /// Velocities induced by the particles at the targets.
+    pub fn particle_velocities(
+        &mut self,
+        sources: &mut ParticleSources,
+        targets: &[DVec3],
+    ) -> Result<Vec<DVec3>, EngineError> {
+        loop {
+            let r = match &self.active {
+                Active::Reference => Ok(targets
+                    .iter()
+                    .map(|&x| {
+                        sources
+                            .items
+                            .iter()
+                            .map(|p| {
+                                kernels::particle_pair(
+                                    x,
+                                    p.position,
+                                    p.strength,
+                                    p.smoothing_radius,
+                                )
+                            })
+                            .sum()
+                    })
+                    .collect()),
+                Active::Fast(level) => Ok(fast_particles(&sources.packed, targets, *level)),
+                Active::Gpu(g) => gpu_velocities(
+                    g,
+                    Kernel::ParticleVelocity,
+                    CoreModel::Rankine,
+                    targets,
+                    sources.len(),
+                    Ok(None),
+                    sources.sync(g).map(Some),
+                ),
+            };
+            match r {
+                Err(e) if self.degrade(&e) => sources.forget_device(),
+                other => return other,
+            }
+        }
+    }
+
+    /// Velocities and velocity gradients (`G.col(b)` = du/dx_b) induced by the particles.
+    /// The fast CPU path evaluates gradients with the f64 reference (not yet vectorised).
+    pub fn particle_velocity_gradients(
+        &mut self,
+        sources: &mut ParticleSources,
+        targets: &[DVec3],
+    ) -> Result<Vec<(DVec3, DMat3)>, EngineError> {
+        loop {
+            let r = match &self.active {
+                Active::Reference | Active::Fast(_) => Ok(targets
+                    .iter()
+                    .map(|&x| {
+                        sources
+                            .items
+                            .iter()
+                            .fold((DVec3::ZERO, DMat3::ZERO), |(u, g), p| {
+                                let (du, dg) = kernels::particle_pair_gradient(
+                                    x,
+                                    p.position,
+                                    p.strength,
+                                    p.smoothing_radius,
+                                );
+                                (u + du, g + dg)
+                            })
+                    })
+                    .collect()),
+                Active::Gpu(g) => {
+                    let n = sources.len();
+                    sources.sync(g).and_then(|dev| {
+                        let raw = g.dispatch(
+                            Kernel::ParticleVelocityGradient,
+                            params(n, targets.len(), CoreModel::Rankine),
+                            &pack_targets(targets),
+                            None,
+                            Some(dev),
+                        )?;
+                        Ok(raw
+                            .chunks_exact(16)
+                            .map(|c| {
+                                let v = |k: usize| {
+                                    DVec3::new(
+                                        f64::from(c[k]),
+                                        f64::from(c[k + 1]),
+                                        f64::from(c[k + 2]),
+                                    )
+                                };
+                                (v(0), DMat3::from_cols(v(4), v(8), v(12)).transpose())
+                            })
+                            .collect())
+                    })
+                }
+            };
+            match r {
+                Err(e) if self.degrade(&e) => sources.forget_device(),
+                other => return other,
+            }
+        }
+    }
+}
+
+fn params(n_sources: usize, n_targets: usize, core: CoreModel) -> GpuParams {
+    GpuParams {
+        n_sources: n_sources as u32,
+        n_targets: n_targets as u32,
+        core_model: core.code(),
+        pad: 0,
+    }
+}
+
+fn pack_targets(targets: &[DVec3]) -> Vec<[f32; 4]> {
+    targets.iter().map(|t| f4(*t, 0.0)).collect()
+}
+
+fn gpu_velocities(
+    g: &GpuContext,
+    kernel: Kernel,
+    core: CoreModel,
+    targets: &[DVec3],
+    n_sources: usize,
+    segments: Result<Option<&DeviceArray>, EngineError>,
+    particles: Result<Option<&DeviceArray>, EngineError>,
+) -> Result<Vec<DVec3>, EngineError> {
+    let raw = g.dispatch(
+        kernel,
+        params(n_sources, targets.len(), core),
+        &pack_targets(targets),
+        segments?,
+        particles?,
+    )?;
+    Ok(raw
+        .chunks_exact(4)
+        .map(|c| DVec3::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2])))
+        .collect())
+}
+
+/// Packs segments for the fast path.
+pub fn segments_soa(packed: &[GpuSegment]) -> SegmentsSoa {
+    let mut s = SegmentsSoa::default();
+    for p in packed {
+        let (a, b) = (p.start_core, p.end_circulation);
+        s.ax.push(a[0]);
+        s.ay.push(a[1]);
+        s.az.push(a[2]);
+        s.bx.push(b[0]);
+        s.by.push(b[1]);
+        s.bz.push(b[2]);
+        let l2 = (b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2);
+        s.inv_len2.push(if l2 > 0.0 { 1.0 / l2 } else { 0.0 });
+        s.inv_rc2
+            .push(if a[3] > 0.0 { 1.0 / (a[3] * a[3]) } else { 0.0 });
+        s.gamma4pi.push(b[3] * kernels::INV_FOUR_PI as f32);
+    }
+    s
+}
+
+/// Packs particles for the fast path.
+pub fn particles_soa(packed: &[GpuParticle]) -> ParticlesSoa {
+    let mut s = ParticlesSoa::default();
+    for p in packed {
+        s.x.push(p.position_radius[0]);
+        s.y.push(p.position_radius[1]);
+        s.z.push(p.position_radius[2]);
+        s.sigma2.push(p.position_radius[3] * p.position_radius[3]);
+        s.ax.push(p.strength[0]);
+        s.ay.push(p.strength[1]);
+        s.az.push(p.strength[2]);
+    }
+    s
+}
+
+fn targets_soa(targets: &[DVec3]) -> TargetsSoa {
+    TargetsSoa::new(
+        &targets
+            .iter()
+            .map(|t| [t.x as f32, t.y as f32, t.z as f32])
+            .collect::<Vec<_>>(),
+    )
+}
+
+fn widen(v: Vec<[f32; 3]>) -> Vec<DVec3> {
+    v.into_iter()
+        .map(|u| DVec3::new(f64::from(u[0]), f64::from(u[1]), f64::from(u[2])))
+        .collect()
+}
+
+fn fast_segments(
+    packed: &[GpuSegment],
+    targets: &[DVec3],
+    core: CoreModel,
+    level: SimdLevel,
+) -> Vec<DVec3> {
+    widen(fast::segment_velocities(
+        &segments_soa(packed),
+        &targets_soa(targets),
+        core,
+        level,
+    ))
+}
+
+fn fast_particles(packed: &[GpuParticle], targets: &[DVec3], level: SimdLevel) -> Vec<DVec3> {
+    widen(fast::particle_velocities(
+        &particles_soa(packed),
+        &targets_soa(targets),
+        level,
+    ))
+}
