@@ -5,6 +5,7 @@
 //! written by [`output`].
 
 pub mod aero;
+pub mod bench;
 pub mod dynamics;
 pub mod geometry;
 pub mod induced;

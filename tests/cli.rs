@@ -246,3 +246,25 @@ fn a_diverging_run_exits_1_and_keeps_the_rows_before_the_failure() {
     let m = std::fs::read_to_string(dir.join("o/manifest.json")).unwrap();
     assert!(m.contains("\"failed\""));
 }
+
+#[test]
+fn bench_quick_prints_a_table_and_writes_json() {
+    let dir = temp_dir("bench");
+    let o = flapsim(&["bench", "--quick", "--out", "b.json"], &dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        table.contains("pairs/s") && table.contains("peak"),
+        "{table}"
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("b.json")).unwrap()).unwrap();
+    assert!(report["peak"]["gflops"].as_f64().unwrap() > 0.0);
+    let rows = report["throughput"].as_array().unwrap();
+    assert!(
+        rows.iter()
+            .any(|r| r["backend"].as_str().unwrap().starts_with("cpu-fast")
+                && r["pairs_per_s"].as_f64().is_some())
+    );
+    assert!(!report["step_calls"].as_array().unwrap().is_empty());
+}

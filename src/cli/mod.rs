@@ -48,11 +48,26 @@ pub enum Command {
         /// Never draw a progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Override the scene's induced-velocity backend: auto, gpu, gpu-software or cpu.
+        #[arg(long, value_parser = ["auto", "gpu", "gpu-software", "cpu"])]
+        backend: Option<String>,
     },
     /// Validate a scene and print it resolved (SI units, defaults filled in).
     Check {
         /// Scene file.
         scene: PathBuf,
+    },
+    /// Benchmark the induced-velocity engine on every backend; print a table and write JSON.
+    Bench {
+        /// JSON output file.
+        #[arg(long, default_value = "bench.json")]
+        out: PathBuf,
+        /// A seconds-long smoke run with small sizes.
+        #[arg(long)]
+        quick: bool,
+        /// Wall-clock budget of the throughput sweep, s.
+        #[arg(long)]
+        budget_s: Option<f64>,
     },
 }
 
@@ -101,7 +116,34 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
             println!("{s:#?}");
             Ok(())
         }
-        Command::Run { scene, out, quiet } => run_command(scene.as_deref(), out, quiet),
+        Command::Run {
+            scene,
+            out,
+            quiet,
+            backend,
+        } => run_command(scene.as_deref(), out, quiet, backend.as_deref()),
+        Command::Bench {
+            out,
+            quick,
+            budget_s,
+        } => {
+            let mut settings = if quick {
+                flapsim::bench::Settings::quick()
+            } else {
+                flapsim::bench::Settings::full()
+            };
+            if let Some(b) = budget_s {
+                settings.budget_s = b;
+            }
+            let report = flapsim::bench::run(&settings, &mut |line| eprintln!("{line}"));
+            print!("{}", flapsim::bench::table(&report));
+            let json = serde_json::to_string_pretty(&report).map_err(|e| io_failure(e.into()))?;
+            std::fs::write(&out, json + "\n")
+                .with_context(|| format!("cannot write {}", out.display()))
+                .map_err(io_failure)?;
+            println!("wrote {}", out.display());
+            Ok(())
+        }
     }
 }
 
@@ -109,9 +151,13 @@ fn run_command(
     scene_path: Option<&Path>,
     out: Option<PathBuf>,
     quiet: bool,
+    backend: Option<&str>,
 ) -> Result<(), Failure> {
     let t0 = Instant::now();
-    let scene = load_scene(scene_path)?;
+    let mut scene = load_scene(scene_path)?;
+    if let Some(b) = backend.and_then(flapsim::scene::Backend::parse) {
+        scene.backend = b;
+    }
     let load_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let model = Model::from_scene(&scene);

@@ -429,6 +429,31 @@ mod x86 {
     }
 }
 
+/// Adds one particle's (unscaled) velocity to a lane block of targets. A plain function, not a
+/// closure: closures do not inherit the caller's target features, and an intrinsic that cannot
+/// be inlined becomes a call per operation.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn particle_pair<V: Simd>(src: [V; 7], tx: V, ty: V, tz: V, ux: &mut V, uy: &mut V, uz: &mut V) {
+    let [xj, yj, zj, s2, ax, ay, az] = src;
+    let (dx, dy, dz) = (tx.sub(xj), ty.sub(yj), tz.sub(zj));
+    let rho2 = dx.fma(dx, dy.fma(dy, dz.fma(dz, s2)));
+    let y = rho2.rsqrt_pos();
+    let g = y.mul(y).mul(y);
+    let cx = dy.fms(az, dz.mul(ay));
+    let cy = dz.fms(ax, dx.mul(az));
+    let cz = dx.fms(ay, dy.mul(ax));
+    *ux = g.fma(cx, *ux);
+    *uy = g.fma(cy, *uy);
+    *uz = g.fma(cz, *uz);
+}
+
+#[inline(always)]
+fn load_at<V: Simd>(v: &[f32], k: usize) -> V {
+    debug_assert!(k + V::LANES <= v.len());
+    unsafe { V::load(v.as_ptr().add(k)) }
+}
+
 /// Particle velocities for targets `start..end` (a multiple of 2 x LANES apart, except at the
 /// padded end). Two lane blocks of targets share each broadcast source.
 #[inline(always)]
@@ -442,9 +467,16 @@ fn particle_block<V: Simd>(
     let l = V::LANES;
     let mut i = start;
     while i < end {
-        let load = |v: &Vec<f32>, k: usize| unsafe { V::load(v.as_ptr().add(k)) };
-        let (tx0, ty0, tz0) = (load(&t.x, i), load(&t.y, i), load(&t.z, i));
-        let (tx1, ty1, tz1) = (load(&t.x, i + l), load(&t.y, i + l), load(&t.z, i + l));
+        let (tx0, ty0, tz0) = (
+            load_at::<V>(&t.x, i),
+            load_at::<V>(&t.y, i),
+            load_at::<V>(&t.z, i),
+        );
+        let (tx1, ty1, tz1) = (
+            load_at::<V>(&t.x, i + l),
+            load_at::<V>(&t.y, i + l),
+            load_at::<V>(&t.z, i + l),
+        );
         let zero = V::splat(0.0);
         let (mut ux0, mut uy0, mut uz0, mut ux1, mut uy1, mut uz1) =
             (zero, zero, zero, zero, zero, zero);
@@ -452,20 +484,9 @@ fn particle_block<V: Simd>(
             let (xj, yj, zj) = (V::splat(s.x[j]), V::splat(s.y[j]), V::splat(s.z[j]));
             let s2 = V::splat(s.sigma2[j]);
             let (ax, ay, az) = (V::splat(s.ax[j]), V::splat(s.ay[j]), V::splat(s.az[j]));
-            let pair = |tx: V, ty: V, tz: V, ux: &mut V, uy: &mut V, uz: &mut V| {
-                let (dx, dy, dz) = (tx.sub(xj), ty.sub(yj), tz.sub(zj));
-                let rho2 = dx.fma(dx, dy.fma(dy, dz.fma(dz, s2)));
-                let y = rho2.rsqrt_pos();
-                let g = y.mul(y).mul(y);
-                let cx = dy.fms(az, dz.mul(ay));
-                let cy = dz.fms(ax, dx.mul(az));
-                let cz = dx.fms(ay, dy.mul(ax));
-                *ux = g.fma(cx, *ux);
-                *uy = g.fma(cy, *uy);
-                *uz = g.fma(cz, *uz);
-            };
-            pair(tx0, ty0, tz0, &mut ux0, &mut uy0, &mut uz0);
-            pair(tx1, ty1, tz1, &mut ux1, &mut uy1, &mut uz1);
+            let src = [xj, yj, zj, s2, ax, ay, az];
+            particle_pair(src, tx0, ty0, tz0, &mut ux0, &mut uy0, &mut uz0);
+            particle_pair(src, tx1, ty1, tz1, &mut ux1, &mut uy1, &mut uz1);
         }
         let scale = V::splat(-INV_FOUR_PI as f32);
         write_lanes(
@@ -511,8 +532,11 @@ fn segment_block<V: Simd>(
     let sin2 = V::splat((SIN_CUTOFF * SIN_CUTOFF) as f32);
     let mut i = start;
     while i < end {
-        let load = |v: &Vec<f32>, k: usize| unsafe { V::load(v.as_ptr().add(k)) };
-        let (px, py, pz) = (load(&t.x, i), load(&t.y, i), load(&t.z, i));
+        let (px, py, pz) = (
+            load_at::<V>(&t.x, i),
+            load_at::<V>(&t.y, i),
+            load_at::<V>(&t.z, i),
+        );
         let zero = V::splat(0.0);
         let (mut ux, mut uy, mut uz) = (zero, zero, zero);
         for j in 0..s.ax.len() {

@@ -1,0 +1,459 @@
+//! Headless benchmarks of the induced-velocity engine: the machine's measured f32 FMA peak, the
+//! throughput of every backend for N sources = N targets, and the cost of one engine call inside
+//! a time step. Prints a table and writes JSON; never asserts a time.
+
+use crate::induced::fast::{PARTICLE_FLOPS_PER_PAIR, SEGMENT_FLOPS_PER_PAIR, SimdLevel};
+use crate::induced::{
+    CoreModel, Engine, EngineError, ParticleSources, SegmentSources, VortexParticle, VortexSegment,
+};
+use crate::scene::Backend;
+use glam::DVec3;
+use serde::Serialize;
+use std::time::Instant;
+
+/// The measured peak.
+#[derive(Debug, Clone, Serialize)]
+pub struct Peak {
+    /// f32 GFLOP/s over all threads (an FMA counts 2).
+    pub gflops: f64,
+    /// Vector width used.
+    pub simd: String,
+    /// Threads.
+    pub threads: usize,
+}
+
+/// One throughput measurement.
+#[derive(Debug, Clone, Serialize)]
+pub struct Throughput {
+    /// `segments` or `particles`.
+    pub kernel: String,
+    /// Backend description.
+    pub backend: String,
+    /// N sources = N targets.
+    pub n: usize,
+    /// Seconds per evaluation (None when skipped).
+    pub seconds: Option<f64>,
+    /// Pairs per second.
+    pub pairs_per_s: Option<f64>,
+    /// GFLOP/s from the counted flops per pair.
+    pub gflops: Option<f64>,
+    /// Fraction of the measured CPU peak (GPU rows: of the CPU peak too; see BENCHMARKS.md).
+    pub fraction_of_cpu_peak: Option<f64>,
+    /// Why a size was skipped.
+    pub note: Option<String>,
+}
+
+/// One engine call inside a time step.
+#[derive(Debug, Clone, Serialize)]
+pub struct StepCall {
+    /// Backend description.
+    pub backend: String,
+    /// Wake segments resident before the call.
+    pub sources: usize,
+    /// Targets (collocation points and wake nodes).
+    pub targets: usize,
+    /// Seconds for: append one wake row, upload what changed, dispatch, read back.
+    pub seconds: f64,
+}
+
+/// The whole report.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// CPU model.
+    pub cpu: String,
+    /// Logical cores.
+    pub cores: usize,
+    /// The peak.
+    pub peak: Peak,
+    /// Flops counted per segment pair.
+    pub segment_flops_per_pair: f64,
+    /// Flops counted per particle pair.
+    pub particle_flops_per_pair: f64,
+    /// Throughputs.
+    pub throughput: Vec<Throughput>,
+    /// Time-step calls.
+    pub step_calls: Vec<StepCall>,
+    /// Adapters that could not be opened.
+    pub unavailable: Vec<String>,
+}
+
+/// Measures the f32 FMA peak with 12 independent accumulator chains of the widest vectors per
+/// thread, one thread per core.
+pub fn fma_peak() -> Peak {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let level = SimdLevel::detect();
+    let iters: u64 = 20_000_000;
+    let start = Instant::now();
+    let total: f64 = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|_| s.spawn(move || fma_chains(level, iters)))
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap_or(0.0)).sum()
+    });
+    let secs = start.elapsed().as_secs_f64();
+    let flops = threads as f64 * iters as f64 * 12.0 * level.lanes() as f64 * 2.0;
+    std::hint::black_box(total);
+    Peak {
+        gflops: flops / secs / 1e9,
+        simd: level.name().into(),
+        threads,
+    }
+}
+
+fn fma_chains(level: SimdLevel, iters: u64) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if level == SimdLevel::Avx512 {
+            return unsafe { peak_x86::avx512(iters) };
+        }
+        if level == SimdLevel::Avx2Fma {
+            return unsafe { peak_x86::avx2(iters) };
+        }
+    }
+    let mut acc = [1.0f32; 12];
+    for _ in 0..iters {
+        for a in &mut acc {
+            *a = a.mul_add(0.999_999, 1e-7);
+        }
+    }
+    acc.iter().map(|&a| f64::from(a)).sum()
+}
+
+#[cfg(target_arch = "x86_64")]
+mod peak_x86 {
+    use std::arch::x86_64::*;
+    macro_rules! chains {
+        ($set:ident, $fma:ident, $store:ident, $ty:ty, $lanes:expr, $iters:expr) => {{
+            let m = $set(0.999_999);
+            let c = $set(1e-7);
+            let mut a: [$ty; 12] = [$set(1.0); 12];
+            for _ in 0..$iters {
+                for x in a.iter_mut() {
+                    *x = $fma(*x, m, c);
+                }
+            }
+            let mut out = [0f32; $lanes];
+            let mut sum = 0.0f64;
+            for x in a {
+                $store(out.as_mut_ptr(), x);
+                sum += out.iter().map(|&v| f64::from(v)).sum::<f64>();
+            }
+            sum
+        }};
+    }
+    #[target_feature(enable = "avx512f")]
+    pub unsafe fn avx512(iters: u64) -> f64 {
+        unsafe {
+            chains!(
+                _mm512_set1_ps,
+                _mm512_fmadd_ps,
+                _mm512_storeu_ps,
+                __m512,
+                16,
+                iters
+            )
+        }
+    }
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn avx2(iters: u64) -> f64 {
+        unsafe {
+            chains!(
+                _mm256_set1_ps,
+                _mm256_fmadd_ps,
+                _mm256_storeu_ps,
+                __m256,
+                8,
+                iters
+            )
+        }
+    }
+}
+
+/// Deterministic pseudo-random points in the unit cube (SplitMix64).
+fn cloud(n: usize, seed: u64) -> Vec<DVec3> {
+    let mut s = seed;
+    let mut next = move || {
+        s = s.wrapping_add(0x9e3779b97f4a7c15);
+        let mut z = s;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    (0..n).map(|_| DVec3::new(next(), next(), next())).collect()
+}
+
+fn segments(n: usize) -> Vec<VortexSegment> {
+    let p = cloud(2 * n, 1);
+    (0..n)
+        .map(|i| VortexSegment {
+            start: p[2 * i],
+            end: p[2 * i] + 0.05 * p[2 * i + 1],
+            circulation: 1.0,
+            core_radius: 0.01,
+        })
+        .collect()
+}
+
+fn particles(n: usize) -> Vec<VortexParticle> {
+    let p = cloud(2 * n, 2);
+    (0..n)
+        .map(|i| VortexParticle {
+            position: p[2 * i],
+            strength: 0.01 * p[2 * i + 1],
+            smoothing_radius: 0.02,
+        })
+        .collect()
+}
+
+/// Times `f` until `min_seconds` have passed (at least once); returns seconds per call.
+fn time_per_call(
+    min_seconds: f64,
+    mut f: impl FnMut() -> Result<(), EngineError>,
+) -> Result<f64, EngineError> {
+    let start = Instant::now();
+    let mut reps = 0;
+    while reps == 0 || start.elapsed().as_secs_f64() < min_seconds {
+        f()?;
+        reps += 1;
+    }
+    Ok(start.elapsed().as_secs_f64() / reps as f64)
+}
+
+/// Benchmark settings.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    /// Sizes N.
+    pub sizes: Vec<usize>,
+    /// Wall-clock budget for the throughput sweep, s.
+    pub budget_s: f64,
+    /// Minimum timing window per measurement, s.
+    pub min_window_s: f64,
+    /// Wake sizes for the time-step calls.
+    pub wake_sizes: Vec<usize>,
+}
+
+impl Settings {
+    /// The full benchmark: N from 1 000 to 262 144 within about two minutes.
+    pub fn full() -> Self {
+        Self {
+            sizes: vec![1000, 4096, 16384, 65536, 262144],
+            budget_s: 120.0,
+            min_window_s: 0.3,
+            wake_sizes: vec![820, 3280, 13120],
+        }
+    }
+    /// A seconds-long smoke run (tests, CI).
+    pub fn quick() -> Self {
+        Self {
+            sizes: vec![1000, 2048],
+            budget_s: 10.0,
+            min_window_s: 0.01,
+            wake_sizes: vec![820],
+        }
+    }
+}
+
+/// Runs the benchmark; `log` receives one line per measurement as it is made.
+pub fn run(settings: &Settings, log: &mut dyn FnMut(&str)) -> Report {
+    let peak = fma_peak();
+    log(&format!(
+        "peak: {:.1} GFLOP/s f32 ({} x {} threads)",
+        peak.gflops, peak.simd, peak.threads
+    ));
+    let mut engines: Vec<(String, Engine)> = vec![
+        ("cpu-fast".into(), Engine::fast_cpu()),
+        ("cpu-reference".into(), Engine::reference()),
+    ];
+    let mut unavailable = Vec::new();
+    for (name, backend) in [
+        ("gpu", Backend::Gpu),
+        ("gpu-software", Backend::GpuSoftware),
+    ] {
+        match Engine::new(backend) {
+            Ok(e) => engines.push((name.into(), e)),
+            Err(e) => unavailable.push(format!("{name}: {e}")),
+        }
+    }
+    // the fast CPU path and a hardware GPU get three shares of the budget each, the reference
+    // and the software adapter (correctness paths) one each, so the fast paths reach the
+    // largest sizes
+    let weight = |name: &str| {
+        if name == "cpu-fast" || name == "gpu" {
+            3.0
+        } else {
+            1.0
+        }
+    };
+    let total_weight: f64 = 2.0 * engines.iter().map(|(n, _)| weight(n)).sum::<f64>();
+    let mut throughput = Vec::new();
+    for kernel in ["particles", "segments"] {
+        for (name, engine) in engines.iter_mut() {
+            let per_combo = settings.budget_s * weight(name) / total_weight;
+            let desc = engine.describe();
+            let started = Instant::now();
+            let mut last: Option<(usize, f64)> = None;
+            for &n in &settings.sizes {
+                let predicted = last.map_or(0.0, |(m, s)| s * (n as f64 / m as f64).powi(2));
+                let spent = started.elapsed().as_secs_f64();
+                let mut row = Throughput {
+                    kernel: kernel.into(),
+                    backend: desc.clone(),
+                    n,
+                    seconds: None,
+                    pairs_per_s: None,
+                    gflops: None,
+                    fraction_of_cpu_peak: None,
+                    note: None,
+                };
+                if spent + predicted.max(settings.min_window_s) > per_combo {
+                    row.note = Some(format!(
+                        "skipped: predicted {predicted:.1} s exceeds this backend's share of the budget"
+                    ));
+                    log(&format!(
+                        "{kernel:9} {desc:40} N = {n:7}: {}",
+                        row.note.as_deref().unwrap_or("")
+                    ));
+                    throughput.push(row);
+                    continue;
+                }
+                let t = cloud(n, 3);
+                let result = if kernel == "particles" {
+                    let mut s = ParticleSources::new(&particles(n));
+                    time_per_call(settings.min_window_s, || {
+                        engine.particle_velocities(&mut s, &t).map(|_| ())
+                    })
+                } else {
+                    let mut s = SegmentSources::new(&segments(n));
+                    time_per_call(settings.min_window_s, || {
+                        engine
+                            .segment_velocities(&mut s, &t, CoreModel::Rankine)
+                            .map(|_| ())
+                    })
+                };
+                match result {
+                    Ok(secs) => {
+                        let pairs = (n * n) as f64 / secs;
+                        let flops = if kernel == "particles" {
+                            PARTICLE_FLOPS_PER_PAIR
+                        } else {
+                            SEGMENT_FLOPS_PER_PAIR
+                        };
+                        row.seconds = Some(secs);
+                        row.pairs_per_s = Some(pairs);
+                        row.gflops = Some(pairs * flops / 1e9);
+                        row.fraction_of_cpu_peak = Some(pairs * flops / 1e9 / peak.gflops);
+                        last = Some((n, secs));
+                        log(&format!(
+                            "{kernel:9} {desc:40} N = {n:7}: {secs:.3e} s, {pairs:.3e} pairs/s, {:.1} GFLOP/s, {:.1} % of CPU peak",
+                            pairs * flops / 1e9,
+                            100.0 * pairs * flops / 1e9 / peak.gflops
+                        ));
+                    }
+                    Err(e) => row.note = Some(format!("failed: {e}")),
+                }
+                throughput.push(row);
+            }
+        }
+    }
+    let mut step_calls = Vec::new();
+    for (_, engine) in engines.iter_mut() {
+        for &w in &settings.wake_sizes {
+            // a butterfly-like wake: 82 segments per shed row (2 wings x (20 + 21)), targets are
+            // 40 collocation points plus the wake's nodes (about half the segment count)
+            let row = 82;
+            let all = segments(w + row * 20);
+            let mut s = SegmentSources::new(&all[..w]);
+            let targets = cloud(w / 2 + 40, 4);
+            let _ = engine.segment_velocities(&mut s, &targets, CoreModel::LambOseen);
+            let mut k = 0;
+            let secs = time_per_call(settings.min_window_s, || {
+                let start = w + (k % 20) * row;
+                k += 1;
+                s.truncate(start);
+                s.push(&all[start..start + row]);
+                engine
+                    .segment_velocities(&mut s, &targets, CoreModel::LambOseen)
+                    .map(|_| ())
+            });
+            if let Ok(secs) = secs {
+                log(&format!(
+                    "step call {:40} wake {w:6} targets {:6}: {secs:.3e} s",
+                    engine.describe(),
+                    targets.len()
+                ));
+                step_calls.push(StepCall {
+                    backend: engine.describe(),
+                    sources: w + row,
+                    targets: targets.len(),
+                    seconds: secs,
+                });
+            }
+        }
+    }
+    Report {
+        cpu: cpu_model(),
+        cores: peak.threads,
+        peak,
+        segment_flops_per_pair: SEGMENT_FLOPS_PER_PAIR,
+        particle_flops_per_pair: PARTICLE_FLOPS_PER_PAIR,
+        throughput,
+        step_calls,
+        unavailable,
+    }
+}
+
+fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| std::env::consts::ARCH.to_string())
+}
+
+/// The report as a table.
+pub fn table(r: &Report) -> String {
+    let mut s = format!(
+        "machine: {} ({} threads); peak {:.1} GFLOP/s f32 ({})\n",
+        r.cpu, r.cores, r.peak.gflops, r.peak.simd
+    );
+    s.push_str(&format!(
+        "{:<10} {:<44} {:>8} {:>12} {:>12} {:>9} {:>7}\n",
+        "kernel", "backend", "N", "s/eval", "pairs/s", "GFLOP/s", "% peak"
+    ));
+    for t in &r.throughput {
+        match t.seconds {
+            Some(sec) => s.push_str(&format!(
+                "{:<10} {:<44} {:>8} {:>12.3e} {:>12.3e} {:>9.1} {:>7.1}\n",
+                t.kernel,
+                t.backend,
+                t.n,
+                sec,
+                t.pairs_per_s.unwrap_or(0.0),
+                t.gflops.unwrap_or(0.0),
+                100.0 * t.fraction_of_cpu_peak.unwrap_or(0.0)
+            )),
+            None => s.push_str(&format!(
+                "{:<10} {:<44} {:>8} {}\n",
+                t.kernel,
+                t.backend,
+                t.n,
+                t.note.as_deref().unwrap_or("")
+            )),
+        }
+    }
+    s.push_str("engine call in a time step (append one wake row, upload, dispatch, read back):\n");
+    for c in &r.step_calls {
+        s.push_str(&format!(
+            "  {:<44} wake {:>6} targets {:>6}: {:.3e} s\n",
+            c.backend, c.sources, c.targets, c.seconds
+        ));
+    }
+    for u in &r.unavailable {
+        s.push_str(&format!("unavailable: {u}\n"));
+    }
+    s
+}
