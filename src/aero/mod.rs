@@ -8,6 +8,7 @@
 pub mod added_mass;
 pub mod quasi_steady;
 pub mod simple;
+pub mod vortex;
 
 use glam::DVec3;
 pub use quasi_steady::{QuasiSteady, TranslationalFit};

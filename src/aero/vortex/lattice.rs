@@ -1,0 +1,136 @@
+//! The vortex-ring lattice of one wing (Katz & Plotkin, *Low-Speed Aerodynamics*, 2nd ed.,
+//! sections 12.3 and 13.12): `ns` spanwise strips by `nc` chordwise elements; each element's ring
+//! has its leading segment at the element's quarter chord and its trailing segment at the next
+//! element's quarter chord (a quarter element behind the trailing edge for the last one), and its
+//! collocation point at the element's three-quarter chord. With `nc = 1` this is the lumped-vortex
+//! strip of Senda et al. (bound vortex at the quarter chord, collocation at three quarters,
+//! which satisfies the Kutta condition at the trailing edge).
+
+use crate::geometry::{Planform, strips};
+use glam::{DMat3, DVec3};
+
+/// A wing's lattice in its body frame (left-wing coordinates mirrored by `side`).
+#[derive(Debug, Clone)]
+pub struct Lattice {
+    /// Spanwise strips.
+    pub ns: usize,
+    /// Chordwise elements.
+    pub nc: usize,
+    /// Ring corner nodes, `(nc + 1) x (ns + 1)`, row `i` (chordwise) major.
+    pub ring_nodes: Vec<DVec3>,
+    /// Collocation points, `nc x ns`.
+    pub collocation: Vec<DVec3>,
+    /// Element areas (of the geometric elements), `nc x ns`.
+    pub areas: Vec<f64>,
+}
+
+/// A wing's rigid pose and motion (body frame to world).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WingFrame {
+    /// Body-to-world rotation.
+    pub rotation: DMat3,
+    /// Body origin in the world.
+    pub origin: DVec3,
+    /// Angular velocity, world.
+    pub omega: DVec3,
+    /// Velocity of the body origin, world.
+    pub velocity: DVec3,
+}
+
+impl WingFrame {
+    /// World position of a body-frame point.
+    pub fn point(&self, p: DVec3) -> DVec3 {
+        self.origin + self.rotation * p
+    }
+    /// World velocity of a body-frame point.
+    pub fn point_velocity(&self, p: DVec3) -> DVec3 {
+        self.velocity + self.omega.cross(self.rotation * p)
+    }
+}
+
+impl Lattice {
+    /// Builds the lattice of `planform` with `ns` strips and `nc` elements; `side = -1` mirrors
+    /// it to the right wing (`y -> -y`). The leading and trailing edges at each strip boundary are
+    /// the means of the two neighbouring strips' equivalent rectangles, so adjacent rings share
+    /// their sides exactly (rectangles and trapezoids are reproduced exactly).
+    pub fn new(planform: &Planform, ns: usize, nc: usize, side: f64) -> Self {
+        let st = strips(planform, ns);
+        let ns = st.len();
+        let span = planform.span();
+        let dy = span / ns as f64;
+        let mut le = vec![0.0; ns + 1];
+        let mut te = vec![0.0; ns + 1];
+        let mut y = vec![0.0; ns + 1];
+        for j in 0..=ns {
+            let neighbours: Vec<_> = [j.checked_sub(1), (j < ns).then_some(j)]
+                .into_iter()
+                .flatten()
+                .map(|k| st[k])
+                .collect();
+            le[j] = neighbours.iter().map(|s| s.x_leading_edge()).sum::<f64>()
+                / neighbours.len() as f64;
+            te[j] = neighbours
+                .iter()
+                .map(|s| s.x_leading_edge() - s.chord)
+                .sum::<f64>()
+                / neighbours.len() as f64;
+            y[j] = dy * j as f64;
+        }
+        // geometric nodes, chordwise from the leading edge
+        let node = |i: usize, j: usize| {
+            DVec3::new(
+                le[j] + (te[j] - le[j]) * i as f64 / nc as f64,
+                side * y[j],
+                0.0,
+            )
+        };
+        let mut ring_nodes = Vec::with_capacity((nc + 1) * (ns + 1));
+        for i in 0..=nc {
+            for j in 0..=ns {
+                let (a, b) = if i < nc {
+                    (node(i, j), node(i + 1, j))
+                } else {
+                    (node(nc, j), 2.0 * node(nc, j) - node(nc - 1, j))
+                };
+                ring_nodes.push(a + 0.25 * (b - a));
+            }
+        }
+        let mut collocation = Vec::with_capacity(nc * ns);
+        let mut areas = Vec::with_capacity(nc * ns);
+        for i in 0..nc {
+            for j in 0..ns {
+                let p = |jj: usize| node(i, jj) + 0.75 * (node(i + 1, jj) - node(i, jj));
+                collocation.push(0.5 * (p(j) + p(j + 1)));
+                let (a, b, c, d) = (
+                    node(i, j),
+                    node(i, j + 1),
+                    node(i + 1, j + 1),
+                    node(i + 1, j),
+                );
+                areas.push(0.5 * (c - a).cross(d - b).length());
+            }
+        }
+        Self {
+            ns,
+            nc,
+            ring_nodes,
+            collocation,
+            areas,
+        }
+    }
+
+    /// Number of rings.
+    pub fn len(&self) -> usize {
+        self.ns * self.nc
+    }
+
+    /// No rings.
+    pub fn is_empty(&self) -> bool {
+        self.ns == 0 || self.nc == 0
+    }
+
+    /// Index of ring node `(i, j)`.
+    pub fn node_index(&self, i: usize, j: usize) -> usize {
+        i * (self.ns + 1) + j
+    }
+}

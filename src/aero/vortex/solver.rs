@@ -1,0 +1,541 @@
+//! The unsteady vortex-lattice solver (Katz & Plotkin, *Low-Speed Aerodynamics*, 2nd ed.,
+//! section 13.12): ring strengths from zero normal flow at the collocation points with every
+//! induced velocity counted (own rings, own wake, the other wing and its wake), the circulation of
+//! the trailing-edge rings shed into the wake each step (Kelvin's theorem holds ring by ring), the
+//! wake convected with the free stream (prescribed) or with the local velocity (free), and loads
+//! from Kutta-Joukowski on every bound segment plus the unsteady term of Bernoulli's equation.
+
+use super::lattice::{Lattice, WingFrame};
+use crate::induced::kernels::{self, CoreModel};
+use crate::induced::{Engine, EngineError, SegmentSources, VortexSegment};
+use glam::DVec3;
+use nalgebra::{DMatrix, DVector};
+
+/// Settings of the vortex method (the scene's `[aero.vortex]` and effect switches).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VortexSettings {
+    /// Free wake (nodes move with the local velocity) or prescribed (with the free stream).
+    pub free_wake: bool,
+    /// Core radius of wake segments, m.
+    pub wake_core_radius: f64,
+    /// Core model of every segment.
+    pub core: CoreModel,
+    /// Each wing's boundary condition sees the other wing and its wake (wing-wing interaction).
+    pub interaction: bool,
+    /// The chordwise legs of rings and wake (the trailing tip vortices) induce velocity: 3-D strips.
+    /// Off: only spanwise vorticity acts, i.e. 2-D strips without tip-vortex downwash.
+    pub trailing_legs: bool,
+    /// Oldest wake rows beyond this count are dropped.
+    pub max_wake_rows: Option<usize>,
+    /// Air density, kg/m^3.
+    pub density: f64,
+}
+
+/// The wake of one wing: rows of rings behind the trailing edge. Ring row `r` lies between node
+/// row `r` and `r + 1`, where node row 0 is the current trailing-edge line of the lattice and node
+/// row `r + 1` is `free_nodes[r]`.
+#[derive(Debug, Clone, Default)]
+pub struct WakeSheet {
+    /// Convected node rows, `ns + 1` nodes each.
+    pub free_nodes: Vec<Vec<DVec3>>,
+    /// Ring strengths, `ns` per row, newest first.
+    pub gamma: Vec<Vec<f64>>,
+}
+
+/// Loads of one step.
+#[derive(Debug, Clone, Default)]
+pub struct VortexLoads {
+    /// Force on each element, world, N (per wing).
+    pub element_forces: Vec<Vec<DVec3>>,
+    /// Where each element's force acts (its quarter-chord line's midpoint), world.
+    pub element_points: Vec<Vec<DVec3>>,
+    /// Pressure difference across each element (lower minus upper), Pa.
+    pub element_pressure: Vec<Vec<f64>>,
+    /// Total force on each wing, world, N.
+    pub wing_force: Vec<DVec3>,
+}
+
+/// One wing in world coordinates at the current step.
+struct WorldWing {
+    ring: Vec<DVec3>,
+    colloc: Vec<DVec3>,
+    normal: Vec<DVec3>,
+    colloc_velocity: Vec<DVec3>,
+}
+
+/// The solver's state across steps.
+pub struct VortexSolver {
+    /// One lattice per wing.
+    pub lattices: Vec<Lattice>,
+    /// Settings.
+    pub settings: VortexSettings,
+    /// One wake per wing.
+    pub wakes: Vec<WakeSheet>,
+    /// Ring strengths per wing (row-major, chordwise rows).
+    pub gamma: Vec<Vec<f64>>,
+    gamma_prev: Option<Vec<Vec<f64>>>,
+    engine: Engine,
+}
+
+/// Segments of a ring grid with net circulations: `nodes` has `rows` rows of `cols` nodes,
+/// `gamma` `rows - 1` rows of `cols - 1` strengths. Spanwise segment at node row r: net
+/// `g[r] - g[r-1]`; chordwise segment at column j between rows r and r+1: `g[r][j-1] - g[r][j]`.
+fn grid_segments(
+    node: &dyn Fn(usize, usize) -> DVec3,
+    rows: usize,
+    cols: usize,
+    gamma: &dyn Fn(usize, usize) -> f64,
+    legs: bool,
+    core_radius: f64,
+    out: &mut Vec<VortexSegment>,
+) {
+    let g = |r: isize, j: isize| -> f64 {
+        if r < 0 || j < 0 || r as usize >= rows - 1 || j as usize >= cols - 1 {
+            0.0
+        } else {
+            gamma(r as usize, j as usize)
+        }
+    };
+    for r in 0..rows {
+        for j in 0..cols - 1 {
+            let net = g(r as isize, j as isize) - g(r as isize - 1, j as isize);
+            if net != 0.0 {
+                out.push(VortexSegment {
+                    start: node(r, j),
+                    end: node(r, j + 1),
+                    circulation: net,
+                    core_radius,
+                });
+            }
+        }
+    }
+    if legs {
+        for r in 0..rows - 1 {
+            for j in 0..cols {
+                let net = g(r as isize, j as isize - 1) - g(r as isize, j as isize);
+                if net != 0.0 {
+                    out.push(VortexSegment {
+                        start: node(r, j),
+                        end: node(r + 1, j),
+                        circulation: net,
+                        core_radius,
+                    });
+                }
+            }
+        }
+    }
+}
+
+impl VortexSolver {
+    /// A solver at rest (no wake, no circulation).
+    pub fn new(lattices: Vec<Lattice>, settings: VortexSettings, engine: Engine) -> Self {
+        let n = lattices.len();
+        let gamma = lattices.iter().map(|l| vec![0.0; l.len()]).collect();
+        Self {
+            lattices,
+            settings,
+            wakes: vec![WakeSheet::default(); n],
+            gamma,
+            gamma_prev: None,
+            engine,
+        }
+    }
+
+    /// The engine's description (for manifests).
+    pub fn engine(&self) -> &Engine {
+        &self.engine
+    }
+
+    fn world(&self, frames: &[WingFrame]) -> Vec<WorldWing> {
+        self.lattices
+            .iter()
+            .zip(frames)
+            .map(|(l, f)| {
+                let ring: Vec<DVec3> = l.ring_nodes.iter().map(|p| f.point(*p)).collect();
+                let mut normal = Vec::with_capacity(l.len());
+                for i in 0..l.nc {
+                    for j in 0..l.ns {
+                        let a = ring[l.node_index(i, j)];
+                        let b = ring[l.node_index(i, j + 1)];
+                        let c = ring[l.node_index(i + 1, j + 1)];
+                        let d = ring[l.node_index(i + 1, j)];
+                        normal.push((c - a).cross(d - b).normalize());
+                    }
+                }
+                WorldWing {
+                    colloc: l.collocation.iter().map(|p| f.point(*p)).collect(),
+                    colloc_velocity: l.collocation.iter().map(|p| f.point_velocity(*p)).collect(),
+                    ring,
+                    normal,
+                }
+            })
+            .collect()
+    }
+
+    /// Segments of wing `w`'s bound rings with the current strengths.
+    fn bound_segments(
+        &self,
+        w: usize,
+        world: &WorldWing,
+        legs: bool,
+        out: &mut Vec<VortexSegment>,
+    ) {
+        let l = &self.lattices[w];
+        let gam = &self.gamma[w];
+        grid_segments(
+            &|r, j| world.ring[l.node_index(r, j)],
+            l.nc + 1,
+            l.ns + 1,
+            &|r, j| gam[r * l.ns + j],
+            legs,
+            0.0,
+            out,
+        );
+    }
+
+    /// Segments of wing `w`'s wake.
+    fn wake_segments(&self, w: usize, world: &WorldWing, legs: bool, out: &mut Vec<VortexSegment>) {
+        let l = &self.lattices[w];
+        let wake = &self.wakes[w];
+        if wake.gamma.is_empty() {
+            return;
+        }
+        let node = |r: usize, j: usize| {
+            if r == 0 {
+                world.ring[l.node_index(l.nc, j)]
+            } else {
+                wake.free_nodes[r - 1][j]
+            }
+        };
+        grid_segments(
+            &node,
+            wake.gamma.len() + 1,
+            l.ns + 1,
+            &|r, j| wake.gamma[r][j],
+            legs,
+            self.settings.wake_core_radius,
+            out,
+        );
+    }
+
+    fn sees(&self, target: usize, source: usize) -> bool {
+        target == source || self.settings.interaction
+    }
+
+    /// Solves the ring strengths at the current pose and returns the loads. `dt` is the step
+    /// since the previous call (for `dGamma/dt`); the wake is left as it is (see [`Self::shed`]).
+    #[expect(
+        clippy::needless_range_loop,
+        reason = "the wing index selects from parallel arrays (lattices, wakes, world geometry)"
+    )]
+    pub fn solve(
+        &mut self,
+        frames: &[WingFrame],
+        air_velocity: DVec3,
+        dt: f64,
+    ) -> Result<VortexLoads, EngineError> {
+        let s = self.settings;
+        let world = self.world(frames);
+        let nw = self.lattices.len();
+        // wake-induced velocity at the collocation points
+        let mut rhs_parts = Vec::with_capacity(nw);
+        for t in 0..nw {
+            let mut segs = Vec::new();
+            for w in 0..nw {
+                if self.sees(t, w) {
+                    self.wake_segments(w, &world[w], s.trailing_legs, &mut segs);
+                }
+            }
+            let u = self.engine.segment_velocities(
+                &mut SegmentSources::new(&segs),
+                &world[t].colloc,
+                s.core,
+            )?;
+            rhs_parts.push(u);
+        }
+        // influence matrix of unit rings (f64 reference kernel; rebuilt: the wings move)
+        let offsets: Vec<usize> = self
+            .lattices
+            .iter()
+            .scan(0, |acc, l| {
+                let o = *acc;
+                *acc += l.len();
+                Some(o)
+            })
+            .collect();
+        let n: usize = self.lattices.iter().map(|l| l.len()).sum();
+        let mut a = DMatrix::<f64>::zeros(n, n);
+        let mut b = DVector::<f64>::zeros(n);
+        for t in 0..nw {
+            for (i, (&p, &nrm)) in world[t].colloc.iter().zip(&world[t].normal).enumerate() {
+                let row = offsets[t] + i;
+                let v_rel = air_velocity - world[t].colloc_velocity[i] + rhs_parts[t][i];
+                b[row] = -v_rel.dot(nrm);
+                for w in 0..nw {
+                    if !self.sees(t, w) {
+                        continue;
+                    }
+                    let l = &self.lattices[w];
+                    let ring = &world[w].ring;
+                    for ri in 0..l.nc {
+                        for rj in 0..l.ns {
+                            let c = [
+                                ring[l.node_index(ri, rj)],
+                                ring[l.node_index(ri, rj + 1)],
+                                ring[l.node_index(ri + 1, rj + 1)],
+                                ring[l.node_index(ri + 1, rj)],
+                            ];
+                            let mut u = DVec3::ZERO;
+                            for k in 0..4 {
+                                let spanwise = k % 2 == 0;
+                                if spanwise || s.trailing_legs {
+                                    u += kernels::segment_pair(
+                                        p,
+                                        c[k],
+                                        c[(k + 1) % 4],
+                                        0.0,
+                                        1.0,
+                                        s.core,
+                                    );
+                                }
+                            }
+                            a[(row, offsets[w] + ri * l.ns + rj)] = u.dot(nrm);
+                        }
+                    }
+                }
+            }
+        }
+        let sol = a.lu().solve(&b).ok_or_else(|| {
+            EngineError::Validation("singular vortex-lattice influence matrix".into())
+        })?;
+        let previous = std::mem::replace(
+            &mut self.gamma,
+            (0..nw)
+                .map(|w| {
+                    sol.rows(offsets[w], self.lattices[w].len())
+                        .iter()
+                        .copied()
+                        .collect()
+                })
+                .collect(),
+        );
+        let prev = self
+            .gamma_prev
+            .replace(previous.clone())
+            .map(|_| previous)
+            .unwrap_or_else(|| self.gamma.iter().map(|g| vec![0.0; g.len()]).collect());
+        self.loads(frames, &world, air_velocity, dt, &prev)
+    }
+
+    #[expect(
+        clippy::needless_range_loop,
+        reason = "the wing index selects from parallel arrays (lattices, wakes, world geometry)"
+    )]
+    fn loads(
+        &mut self,
+        frames: &[WingFrame],
+        world: &[WorldWing],
+        air: DVec3,
+        dt: f64,
+        prev: &[Vec<f64>],
+    ) -> Result<VortexLoads, EngineError> {
+        let s = self.settings;
+        let nw = self.lattices.len();
+        let mut out = VortexLoads::default();
+        for t in 0..nw {
+            let l = &self.lattices[t];
+            let ring = &world[t].ring;
+            let gam = &self.gamma[t];
+            let g = |i: isize, j: isize| {
+                if i < 0 || j < 0 || i as usize >= l.nc || j as usize >= l.ns {
+                    0.0
+                } else {
+                    gam[i as usize * l.ns + j as usize]
+                }
+            };
+            // bound segments carrying force: each element's leading segment (net of the element
+            // ahead) and its side legs (net of the spanwise neighbours, shared half and half)
+            struct Piece {
+                a: DVec3,
+                b: DVec3,
+                net: f64,
+                owners: [(usize, f64); 2],
+            }
+            let mut pieces = Vec::new();
+            for i in 0..l.nc {
+                for j in 0..l.ns {
+                    let (ii, jj) = (i as isize, j as isize);
+                    let e = i * l.ns + j;
+                    pieces.push(Piece {
+                        a: ring[l.node_index(i, j)],
+                        b: ring[l.node_index(i, j + 1)],
+                        net: g(ii, jj) - g(ii - 1, jj),
+                        owners: [(e, 1.0), (e, 0.0)],
+                    });
+                }
+                for j in 0..=l.ns {
+                    let (ii, jj) = (i as isize, j as isize);
+                    let left = (j > 0).then(|| i * l.ns + j - 1);
+                    let right = (j < l.ns).then(|| i * l.ns + j);
+                    let owners = match (left, right) {
+                        (Some(a), Some(b)) => [(a, 0.5), (b, 0.5)],
+                        (Some(a), None) => [(a, 1.0), (a, 0.0)],
+                        (None, Some(b)) => [(b, 1.0), (b, 0.0)],
+                        (None, None) => unreachable!("a strip has two sides"),
+                    };
+                    pieces.push(Piece {
+                        a: ring[l.node_index(i, j)],
+                        b: ring[l.node_index(i + 1, j)],
+                        net: g(ii, jj - 1) - g(ii, jj),
+                        owners,
+                    });
+                }
+            }
+            let mids: Vec<DVec3> = pieces.iter().map(|p| 0.5 * (p.a + p.b)).collect();
+            let mut segs = Vec::new();
+            for w in 0..nw {
+                if self.sees(t, w) {
+                    self.bound_segments(w, &world[w], s.trailing_legs, &mut segs);
+                    self.wake_segments(w, &world[w], s.trailing_legs, &mut segs);
+                }
+            }
+            let induced =
+                self.engine
+                    .segment_velocities(&mut SegmentSources::new(&segs), &mids, s.core)?;
+            let inv_rot = frames[t].rotation.transpose();
+            let mut forces = vec![DVec3::ZERO; l.len()];
+            for (k, p) in pieces.iter().enumerate() {
+                if p.net == 0.0 {
+                    continue;
+                }
+                let v_kin = frames[t].point_velocity(inv_rot * (mids[k] - frames[t].origin));
+                let v = air - v_kin + induced[k];
+                let f = s.density * p.net * v.cross(p.b - p.a);
+                for (owner, share) in p.owners {
+                    forces[owner] += share * f;
+                }
+            }
+            let mut points = Vec::with_capacity(l.len());
+            let mut pressure = Vec::with_capacity(l.len());
+            for i in 0..l.nc {
+                for j in 0..l.ns {
+                    let e = i * l.ns + j;
+                    // unsteady Bernoulli term: -rho dGamma/dt A n (n the ring's right-hand normal)
+                    if dt > 0.0 {
+                        forces[e] += -s.density * (gam[e] - prev[t][e]) / dt
+                            * l.areas[e]
+                            * world[t].normal[e];
+                    }
+                    points.push(0.5 * (ring[l.node_index(i, j)] + ring[l.node_index(i, j + 1)]));
+                    pressure.push(-forces[e].dot(world[t].normal[e]) / l.areas[e]);
+                }
+            }
+            out.wing_force.push(forces.iter().copied().sum());
+            out.element_forces.push(forces);
+            out.element_points.push(points);
+            out.element_pressure.push(pressure);
+        }
+        Ok(out)
+    }
+
+    /// Sheds the trailing-edge circulation into the wake (Kelvin) and convects the wake over
+    /// `dt` with the free stream (prescribed) or the local velocity (free wake, explicit Euler
+    /// as in Katz & Plotkin 13.12). Call after [`Self::solve`] at the same pose.
+    #[expect(
+        clippy::needless_range_loop,
+        reason = "the wing index selects from parallel arrays (lattices, wakes, world geometry)"
+    )]
+    pub fn shed(
+        &mut self,
+        frames: &[WingFrame],
+        air_velocity: DVec3,
+        dt: f64,
+    ) -> Result<(), EngineError> {
+        let s = self.settings;
+        let world = self.world(frames);
+        let nw = self.lattices.len();
+        // node rows to convect: the trailing-edge line and every free row, per wing
+        let mut rows: Vec<Vec<Vec<DVec3>>> = Vec::with_capacity(nw);
+        for w in 0..nw {
+            let l = &self.lattices[w];
+            let te: Vec<DVec3> = (0..=l.ns)
+                .map(|j| world[w].ring[l.node_index(l.nc, j)])
+                .collect();
+            let mut r = vec![te];
+            r.extend(self.wakes[w].free_nodes.iter().cloned());
+            rows.push(r);
+        }
+        let velocities: Vec<Vec<DVec3>> = if s.free_wake {
+            let mut segs = Vec::new();
+            for w in 0..nw {
+                self.bound_segments(w, &world[w], true, &mut segs);
+                self.wake_segments(w, &world[w], true, &mut segs);
+            }
+            let targets: Vec<DVec3> = rows.iter().flatten().flatten().copied().collect();
+            let u = self.engine.segment_velocities(
+                &mut SegmentSources::new(&segs),
+                &targets,
+                s.core,
+            )?;
+            let mut it = u.into_iter();
+            rows.iter()
+                .map(|r| {
+                    r.iter()
+                        .flatten()
+                        .map(|_| air_velocity + it.next().unwrap_or_default())
+                        .collect()
+                })
+                .collect()
+        } else {
+            rows.iter()
+                .map(|r| vec![air_velocity; r.iter().map(|x| x.len()).sum()])
+                .collect()
+        };
+        for w in 0..nw {
+            let l = &self.lattices[w];
+            let mut v = velocities[w].iter();
+            let moved: Vec<Vec<DVec3>> = rows[w]
+                .iter()
+                .map(|r| {
+                    r.iter()
+                        .map(|p| *p + dt * *v.next().unwrap_or(&air_velocity))
+                        .collect()
+                })
+                .collect();
+            let wake = &mut self.wakes[w];
+            wake.free_nodes = moved;
+            let te_gamma: Vec<f64> = (0..l.ns)
+                .map(|j| self.gamma[w][(l.nc - 1) * l.ns + j])
+                .collect();
+            wake.gamma.insert(0, te_gamma);
+            if let Some(max) = s.max_wake_rows {
+                wake.gamma.truncate(max);
+                wake.free_nodes.truncate(max);
+            }
+        }
+        Ok(())
+    }
+
+    /// Kelvin's theorem as bookkept: the sum of the net circulations of every spanwise segment,
+    /// bound and wake, of wing `w` (each column of rings telescopes to zero: the trailing-edge
+    /// line carries the bound `-Gamma_TE` and the newest wake ring's `+Gamma_TE` of the previous
+    /// step, the oldest wake row closes the starting vortex), and the sum of their magnitudes.
+    pub fn circulation_balance(&self, frames: &[WingFrame], w: usize) -> (f64, f64) {
+        let world = self.world(frames);
+        let mut segs = Vec::new();
+        self.bound_segments(w, &world[w], false, &mut segs);
+        self.wake_segments(w, &world[w], false, &mut segs);
+        (
+            segs.iter().map(|s| s.circulation).sum(),
+            segs.iter().map(|s| s.circulation.abs()).sum(),
+        )
+    }
+
+    /// Number of wake rings of all wings.
+    pub fn wake_rings(&self) -> usize {
+        self.wakes
+            .iter()
+            .map(|w| w.gamma.iter().map(Vec::len).sum::<usize>())
+            .sum()
+    }
+}
