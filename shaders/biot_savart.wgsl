@@ -89,7 +89,15 @@ fn segment_pair(p: vec3<f32>, a: vec3<f32>, b: vec3<f32>, rc: f32, gamma: f32, m
     let n2s = dot(r2, r2);
     let d2 = select(select(c2 / dot(r0, r0), n2s, n2s < d12), n1s, n1s < d12);
     let k = core_factor(d2, rc, model);
-    let s = gamma * INV_FOUR_PI * (n1 + n2) / (n12 * (n12 + dot(r1, r2))) * k;
+    // n12 + r1.r2 = n12 (1 + cos) cancels catastrophically near the segment (cos -> -1);
+    // there it equals |r1 x r2|^2 / (n12 - r1.r2), which does not
+    var den = n12 * (n12 + d12);
+    var num = 1.0;
+    if (d12 < 0.0) {
+        den = n12 * c2;
+        num = n12 - d12;
+    }
+    let s = gamma * INV_FOUR_PI * (n1 + n2) * num / den * k;
     return s * c;
 }
 

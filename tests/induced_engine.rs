@@ -666,3 +666,45 @@ fn a_lost_device_is_a_typed_error_and_auto_falls_back_to_the_cpu() {
         auto.warnings
     );
 }
+
+/// Regression (issue 4): `n12 + r1.r2` cancels catastrophically in f32 for targets just off a
+/// segment's interior; the kernels now use `|r1 x r2|^2 / (n12 - r1.r2)` there.
+#[test]
+fn regression_issue4_targets_just_off_a_segment_interior() {
+    let seg = VortexSegment {
+        start: DVec3::new(-0.5, 0.0, 0.0),
+        end: DVec3::new(0.5, 0.0, 0.0),
+        circulation: 1.0,
+        core_radius: 0.0,
+    };
+    let targets: Vec<DVec3> = [1e-5, 3e-5, 1e-4, 1e-3]
+        .iter()
+        .map(|&h| DVec3::new(0.1, h, 0.0))
+        .collect();
+    let reference = Engine::reference()
+        .segment_velocities(
+            &mut SegmentSources::new(&[seg]),
+            &targets,
+            CoreModel::Rankine,
+        )
+        .unwrap();
+    let mut engines = vec![Engine::fast_cpu()];
+    engines.extend(gpu());
+    for mut e in engines {
+        let got = e
+            .segment_velocities(
+                &mut SegmentSources::new(&[seg]),
+                &targets,
+                CoreModel::Rankine,
+            )
+            .unwrap();
+        for (g, r) in got.iter().zip(&reference) {
+            // near the line the velocity is 1/(2 pi h): f32 keeps 1e-5 relative here
+            assert!(
+                (*g - *r).length() < 1e-4 * r.length(),
+                "{}: {g:?} vs {r:?}",
+                e.describe()
+            );
+        }
+    }
+}

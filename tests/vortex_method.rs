@@ -1,5 +1,6 @@
-//! The vortex method (issue 4): the peer's flapping-wing cases (PteraSoftware 5.1.0, measured in
-//! ../shared/docs/BENCH-CASES.md), Kelvin's theorem, and mirror symmetry of a wing pair.
+//! The vortex method's solver (issue 4) on the peer's flapping plate driven directly (no scene):
+//! Kelvin's theorem, mirror symmetry of a wing pair, fast vs f64 engine. The peer comparisons
+//! themselves run from the shipped scenes in `tests/peer_cases.rs`.
 
 use flapsim::aero::vortex::{Lattice, VortexSettings, VortexSolver, WingFrame};
 use flapsim::geometry::Planform;
@@ -10,25 +11,6 @@ use glam::{DMat3, DQuat, DVec3};
 /// The peer's "flap" case: a rectangular plate c = 1 m, b = 4 m, root LE at the origin, flapping
 /// phi = A sin(2 pi t / T) about the root chord, U = 10 m/s at 5 deg, dt = c / (nc U), 3 cycles.
 /// Returns the per-step (C_L, C_D) and the solver at the end.
-fn flap_case(
-    ns: usize,
-    nc: usize,
-    cycles: usize,
-    free: bool,
-    amplitude_deg: f64,
-    pair_gap: Option<f64>,
-) -> (Vec<(f64, f64)>, VortexSolver, Vec<WingFrame>) {
-    flap_case_on(
-        Engine::fast_cpu(),
-        ns,
-        nc,
-        cycles,
-        free,
-        amplitude_deg,
-        pair_gap,
-    )
-}
-
 fn flap_case_on(
     engine: Engine,
     ns: usize,
@@ -98,49 +80,6 @@ fn flap_case_on(
     (coeffs, solver, frames)
 }
 
-fn last_cycle_mean(c: &[(f64, f64)], steps_per_cycle: usize) -> (f64, f64) {
-    let last = &c[c.len() - steps_per_cycle..];
-    let n = last.len() as f64;
-    (
-        last.iter().map(|x| x.0).sum::<f64>() / n,
-        last.iter().map(|x| x.1).sum::<f64>() / n,
-    )
-}
-
-#[test]
-fn peer_case_u8_no_flapping() {
-    let (c, solver, _) = flap_case(16, 4, 3, true, 0.0, None);
-    assert_eq!(solver.wake_rings(), 1904);
-    let (cl, cd) = last_cycle_mean(&c, 40);
-    eprintln!("U8: C_L {cl:.4} (peer 0.334), C_D {cd:.4} (peer 0.008)");
-    assert!((cl - 0.334).abs() < 0.03 * 0.334, "C_L {cl}");
-    // the peer's drag is given to one significant digit: within half a unit of it
-    assert!((cd - 0.008).abs() < 0.0005, "C_D {cd}");
-}
-
-#[test]
-fn peer_case_u1_base_free_wake() {
-    let (c, _, _) = flap_case(16, 4, 3, true, 15.0, None);
-    let (cl, cd) = last_cycle_mean(&c, 40);
-    eprintln!("U1: C_L {cl:.4} (peer 0.345), C_D {cd:.4} (peer -0.127)");
-    assert!((cl - 0.345).abs() < 0.03 * 0.345, "C_L {cl}");
-    assert!((cd + 0.127).abs() < 0.03 * 0.127, "C_D {cd}");
-}
-
-#[test]
-fn peer_case_u6_one_chordwise_panel() {
-    let (c, _, _) = flap_case(16, 1, 3, true, 15.0, None);
-    let (cl, cd) = last_cycle_mean(&c, 10);
-    eprintln!("U6: C_L {cl:.4} (peer 0.340), C_D {cd:.4} (peer -0.136)");
-    assert!((cl - 0.340).abs() < 0.03 * 0.340, "C_L {cl}");
-    // The mean drag at this step (dt = c / U, ten steps a cycle) is not converged in time: it
-    // reads -0.128, -0.137, -0.140 at dt, dt/2, dt/4 (measured, docs/VORTEX.md), a 10 % spread
-    // that contains the peer's -0.136. Both codes are first order in dt and differ in where the
-    // step's lag falls, so the comparison at 3 % is made on C_L only here; the drag is checked
-    // to lie on our own time-convergence path: between the dt and the dt/4 values.
-    assert!(cd < 0.0 && cd > -0.141, "C_D {cd}");
-}
-
 #[test]
 fn kelvin_theorem_holds_and_a_mirrored_pair_gives_mirror_image_loads() {
     // the f64 reference engine, so that symmetry holds to round-off
@@ -171,4 +110,22 @@ fn kelvin_theorem_holds_and_a_mirrored_pair_gives_mirror_image_loads() {
         }
     }
     assert!(c.iter().all(|x| x.0.is_finite() && x.1.is_finite()));
+}
+
+/// Regression (issue 4): at 32 x 4 the fast f32 engine gave NaN at step 4, then a force 10^4 too
+/// large: the segment kernel's `n12 + r1.r2` cancels near a segment, and f32 load points rounded
+/// off the bound segment they sit on felt a near-singular velocity. Fast and f64 must now agree.
+#[test]
+fn regression_issue4_fast_engine_matches_reference_at_32_by_4() {
+    let (fast, _, _) = flap_case_on(Engine::fast_cpu(), 32, 4, 1, true, 15.0, None);
+    let (reference, _, _) = flap_case_on(Engine::reference(), 32, 4, 1, true, 15.0, None);
+    for (k, (f, r)) in fast.iter().zip(&reference).enumerate() {
+        assert!(f.0.is_finite() && f.1.is_finite(), "step {k}");
+        // f32 wake influence: relative 1e-6 per evaluation, amplified by the free wake over 40 steps
+        assert!(
+            (f.0 - r.0).abs() < 1e-4 * r.0.abs().max(0.1)
+                && (f.1 - r.1).abs() < 1e-4 * r.1.abs().max(0.1),
+            "step {k}: {f:?} vs {r:?}"
+        );
+    }
 }

@@ -68,13 +68,16 @@ pub enum AeroModel {
     Simple(SimpleMethod),
     /// Quasi-steady blade-element coefficients (PHYSICS.md section 3).
     QuasiSteady(QuasiSteady),
+    /// The vortex method ([`vortex`]): its loads come from the stateful solver stepped by the
+    /// run, not from a per-strip formula; its settings are `Scene::vortex`.
+    Vortex,
 }
 
 impl AeroModel {
     /// Aerodynamic force on one strip (applied at its centroid), world frame.
     pub fn strip_force(&self, strip: &StripKinematics, flow: &Flow) -> DVec3 {
         match self {
-            AeroModel::None => DVec3::ZERO,
+            AeroModel::None | AeroModel::Vortex => DVec3::ZERO,
             AeroModel::Simple(m) => m.strip_force(strip, flow),
             AeroModel::QuasiSteady(m) => m.strip_force(strip, flow),
         }
@@ -85,6 +88,7 @@ impl AeroModel {
         match self {
             AeroModel::None => "none",
             AeroModel::Simple(_) => "simple",
+            AeroModel::Vortex => "vortex",
             AeroModel::QuasiSteady(q) => match q.fit {
                 TranslationalFit::Wang2004 => "wang2004",
                 TranslationalFit::Dickinson1999 => "dickinson1999",

@@ -89,6 +89,8 @@ pub struct WingedBodyParams {
     pub wing_left: MassProperties,
     /// Left wing root in the thorax frame.
     pub wing_root_left_thorax: DVec3,
+    /// Build the right wing as a massless link (single-wing cases).
+    pub right_wing_massless: bool,
     /// Gravity, world frame.
     pub gravity_world: DVec3,
 }
@@ -185,7 +187,15 @@ pub fn build(params: &WingedBodyParams) -> (Multibody, WingedBodies) {
         "right",
         mirror_point(params.wing_root_left_thorax),
         true,
-        params.wing_left.mirrored(),
+        if params.right_wing_massless {
+            MassProperties {
+                mass_kg: 0.0,
+                com: DVec3::ZERO,
+                inertia_com: DMat3::ZERO,
+            }
+        } else {
+            params.wing_left.mirrored()
+        },
     );
     // tree order: base_x, base_z, thorax, abdomen, L flap, L lag, L feather, R flap, R lag, R feather
     let tree_to_gen = [0, 1, 2, 3, 4, 5, 6, 4, 5, 6];

@@ -580,12 +580,15 @@ fn segment_block<V: Simd>(
                     CoreModel::Vatistas2 => e2.mul(e2.fma(e2, one).rsqrt_pos()),
                 }
             };
-            let denom = n12.fma(n12, n12.mul(dot));
-            let safe = denom.select_gt(zero, denom).add(one.sub(keep));
+            // n12 + r1.r2 cancels near the segment (cos -> -1); there use |c|^2 / (n12 - r1.r2)
+            let num = dot.blend_lt(zero, n12.sub(dot), one);
+            let den = dot.blend_lt(zero, n12.mul(c2), n12.mul(n12.add(dot)));
+            let safe = den.select_gt(zero, den).add(one.sub(keep));
             let f = V::splat(s.gamma4pi[j])
                 .mul(n1.add(n2))
                 .mul(k)
                 .mul(keep)
+                .mul(num)
                 .div(safe);
             ux = f.fma(cx, ux);
             uy = f.fma(cy, uy);
@@ -646,6 +649,7 @@ pub const PARTICLE_FLOPS_PER_PAIR: f64 = 3.0 + 6.0 + 1.0 + 5.0 + 2.0 + 9.0 + 6.0
 
 /// Flops per segment pair counted the same way (Rankine core): 6 differences, two squared norms
 /// 10, cross product 9, |c|^2 5, two rsqrt with Newton steps 12, n1, n2, n12 3, r1 . r2 5, the
-/// line cut-off threshold and mask products 4, h^2, e^2 and K 3, denominator 3, the cut-off guard 2,
-/// the factor 5 (division counted as 1), accumulation 6: 73 flops.
-pub const SEGMENT_FLOPS_PER_PAIR: f64 = 73.0;
+/// line cut-off threshold and mask products 4, h^2, e^2 and K 3, the cancellation-free denominator
+/// and numerator 5 (both branches computed, one blended), the cut-off guard 2, the factor 6
+/// (division counted as 1), accumulation 6: 76 flops.
+pub const SEGMENT_FLOPS_PER_PAIR: f64 = 76.0;

@@ -110,7 +110,14 @@ pub fn segment_pair(p: DVec3, a: DVec3, b: DVec3, rc: f64, gamma: f64, model: Co
         c2 / r0.dot(r0)
     };
     let k = core_factor(d2, rc, model);
-    gamma * INV_FOUR_PI * (n1 + n2) / (n12 * (n12 + r1.dot(r2))) * k * c
+    // n12 + r1.r2 = n12 (1 + cos) cancels catastrophically near the segment (cos -> -1); there it
+    // equals |r1 x r2|^2 / (n12 - r1.r2), which does not (same branch as the shader)
+    let (num, den) = if d12 < 0.0 {
+        (n12 - d12, n12 * c2)
+    } else {
+        (1.0, n12 * (n12 + d12))
+    };
+    gamma * INV_FOUR_PI * (n1 + n2) * num / den * k * c
 }
 
 /// Velocity at `x` induced by a particle at `xj` of strength `alpha` and smoothing radius

@@ -94,8 +94,10 @@ pub struct Manifest {
     pub backend_requested: String,
     /// Backend that evaluated induced velocities.
     pub backend_used: String,
-    /// Adapter name, when a GPU was used.
+    /// Adapter name and type, when a GPU was used.
     pub adapter: Option<String>,
+    /// Engine fallback warnings.
+    pub warnings: Vec<String>,
     /// Floating-point precision of the physics.
     pub precision: String,
     /// Steps taken.
@@ -115,7 +117,6 @@ pub struct Manifest {
 impl Manifest {
     /// The manifest of a run of `scene`.
     pub fn new(scene: &Scene, out: &RunOutput, times: StageTimes, files: Vec<String>) -> Self {
-        let uses_engine = false; // strip models evaluate no induced velocity
         Self {
             flapsim_version: env!("CARGO_PKG_VERSION").into(),
             git_revision: env!("FLAPSIM_GIT_REVISION").into(),
@@ -125,12 +126,18 @@ impl Manifest {
             mode: format!("{:?}", scene.mode).to_lowercase(),
             aero_model: scene.aero.name().into(),
             backend_requested: scene.backend.name().into(),
-            backend_used: if uses_engine {
-                scene.backend.name().into()
-            } else {
-                "none (strip model: no induced velocity)".into()
-            },
-            adapter: None,
+            backend_used: out.engine.as_ref().map_or_else(
+                || "none (strip model: no induced velocity)".to_string(),
+                |e| e.description.clone(),
+            ),
+            adapter: out
+                .engine
+                .as_ref()
+                .and_then(|e| e.adapter.as_ref().map(|(n, t)| format!("{n} ({t})"))),
+            warnings: out
+                .engine
+                .as_ref()
+                .map_or_else(Vec::new, |e| e.warnings.clone()),
             precision: "f64".into(),
             steps: out.steps,
             rows: out.rows.len(),

@@ -85,6 +85,8 @@ pub struct WingSpec {
     pub strips: usize,
     /// Chordwise elements.
     pub chordwise: usize,
+    /// Both wings (false: the left one only).
+    pub mirror: bool,
 }
 
 /// A validated scene in SI units.
@@ -120,6 +122,8 @@ pub struct Scene {
     pub aero: AeroModel,
     /// Added mass on.
     pub added_mass: bool,
+    /// Vortex-method settings when `aero` is [`AeroModel::Vortex`].
+    pub vortex: Option<crate::aero::vortex::VortexSettings>,
     /// Run mode.
     pub mode: RunMode,
     /// Duration, s.
@@ -293,6 +297,9 @@ fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Scene, SceneE
     }
 
     let aero = build_aero(ctx, &f)?;
+    if aero == AeroModel::Vortex && f.run.mode == "free" {
+        return Err(ctx.field("run.mode", "free flight with the vortex method is not supported yet (its wake is stepped once per time step, not inside the integrator's stages); use `tethered`, or a strip model for free flight"));
+    }
 
     let mode = match f.run.mode.as_str() {
         "tethered" => RunMode::Tethered,
@@ -399,6 +406,7 @@ fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Scene, SceneE
         gravity,
         aero,
         added_mass: f.aero.added_mass,
+        vortex: build_vortex(ctx, &f, density)?,
         mode,
         duration_s,
         dt_s,
@@ -494,6 +502,7 @@ fn build_wing(
         planform,
         strips: w.strips as usize,
         chordwise: w.chordwise as usize,
+        mirror: w.mirror,
     })
 }
 
@@ -525,13 +534,96 @@ fn build_aero(ctx: &ErrorContext, f: &SceneFile) -> Result<AeroModel, SceneError
         })),
         "wang2004" => qs(TranslationalFit::Wang2004),
         "dickinson1999" => qs(TranslationalFit::Dickinson1999),
+        "vortex" => Ok(AeroModel::Vortex),
         other => Err(ctx.field(
             "aero.model",
             format!(
-                "got \"{other}\", expected \"simple\", \"wang2004\", \"dickinson1999\" or \"none\""
+                "got \"{other}\", expected \"simple\", \"wang2004\", \"dickinson1999\", \"vortex\" or \"none\""
             ),
         )),
     }
+}
+
+fn build_vortex(
+    ctx: &ErrorContext,
+    f: &SceneFile,
+    density: f64,
+) -> Result<Option<crate::aero::vortex::VortexSettings>, SceneError> {
+    use crate::induced::CoreModel;
+    if f.aero.model != "vortex" {
+        for (present, name) in [
+            (f.aero.vortex.is_some(), "aero.vortex"),
+            (f.aero.effects.is_some(), "aero.effects"),
+        ] {
+            if present {
+                return Err(ctx.field(
+                    name,
+                    format!(
+                        "this table belongs to model = \"vortex\"; the scene's model is \"{}\"",
+                        f.aero.model
+                    ),
+                ));
+            }
+        }
+        return Ok(None);
+    }
+    let v = f.aero.vortex.clone().unwrap_or(schema::VortexFile {
+        wake: "free".into(),
+        wake_core_radius_m: 1e-3,
+        core_model: "rankine".into(),
+        max_wake_rows: None,
+    });
+    let free_wake = match v.wake.as_str() {
+        "free" => true,
+        "prescribed" => false,
+        other => {
+            return Err(ctx.field(
+                "aero.vortex.wake",
+                format!("got \"{other}\", expected \"free\" or \"prescribed\""),
+            ));
+        }
+    };
+    let core = match v.core_model.as_str() {
+        "rankine" => CoreModel::Rankine,
+        "lamb_oseen" => CoreModel::LambOseen,
+        "vatistas" => CoreModel::Vatistas2,
+        other => {
+            return Err(ctx.field(
+                "aero.vortex.core_model",
+                format!("got \"{other}\", expected \"rankine\", \"lamb_oseen\" or \"vatistas\""),
+            ));
+        }
+    };
+    let max_wake_rows = match v.max_wake_rows {
+        Some(m) if m < 1 => {
+            return Err(ctx.field(
+                "aero.vortex.max_wake_rows",
+                format!("got {m}, expected an integer >= 1"),
+            ));
+        }
+        Some(m) => Some(m as usize),
+        None => None,
+    };
+    let effects = f.aero.effects.clone().unwrap_or(schema::EffectsFile {
+        wing_interaction: true,
+        tip_vortex_downwash: true,
+    });
+    Ok(Some(crate::aero::vortex::VortexSettings {
+        free_wake,
+        wake_core_radius: check(
+            ctx,
+            "aero.vortex.wake_core_radius_m",
+            v.wake_core_radius_m,
+            0.0,
+            f64::INFINITY,
+            false,
+        )?,
+        core,
+        interaction: effects.wing_interaction,
+        trailing_legs: effects.tip_vortex_downwash,
+        max_wake_rows,
+        density,
+    }))
 }
 
 fn build_motion(

@@ -79,6 +79,10 @@ pub struct WingFile {
     /// Chordwise elements per strip (vortex lattice; 1 = lumped vortex).
     #[serde(default = "one")]
     pub chordwise: i64,
+    /// Both wings (the right one the mirror image of the left); `false`: the left wing only
+    /// (the right one is then massless and has no aerodynamics), as in single-wing test cases.
+    #[serde(default = "yes")]
+    pub mirror: bool,
 }
 
 fn one() -> i64 {
@@ -210,7 +214,7 @@ fn standard_gravity() -> [f64; 3] {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AeroFile {
-    /// `simple`, `wang2004`, `dickinson1999` or `none`.
+    /// `simple`, `wang2004`, `dickinson1999`, `vortex` or `none`.
     pub model: String,
     /// Simple method: normal-force coefficient.
     pub c_n: Option<f64>,
@@ -224,6 +228,50 @@ pub struct AeroFile {
     /// Include the added mass of the strips.
     #[serde(default = "yes")]
     pub added_mass: bool,
+    /// The vortex method's settings (`model = "vortex"`).
+    pub vortex: Option<VortexFile>,
+    /// Effects of the vortex method, each on or off.
+    pub effects: Option<EffectsFile>,
+}
+
+/// `[aero.vortex]`
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VortexFile {
+    /// `free` (wake nodes move with the local flow) or `prescribed` (with the free stream).
+    #[serde(default = "free")]
+    pub wake: String,
+    /// Core radius of the wake filaments, m.
+    #[serde(default = "wake_core")]
+    pub wake_core_radius_m: f64,
+    /// `rankine`, `lamb_oseen` or `vatistas`.
+    #[serde(default = "rankine")]
+    pub core_model: String,
+    /// Keep at most this many wake rows (the oldest are dropped).
+    pub max_wake_rows: Option<i64>,
+}
+
+fn free() -> String {
+    "free".into()
+}
+fn wake_core() -> f64 {
+    1e-3
+}
+fn rankine() -> String {
+    "rankine".into()
+}
+
+/// `[aero.effects]`: switches of the vortex method's physical effects.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EffectsFile {
+    /// Each wing's boundary condition sees the other wing and its wake.
+    #[serde(default = "yes")]
+    pub wing_interaction: bool,
+    /// The trailing (tip) vortices of rings and wakes induce downwash (3-D strips); off gives
+    /// 2-D strips.
+    #[serde(default = "yes")]
+    pub tip_vortex_downwash: bool,
 }
 
 /// `[run]`

@@ -1,11 +1,13 @@
 //! The runnable model built from a scene: the multibody, the wing strips, the prescribed
 //! motions and the aerodynamic model, and one evaluation of all loads at a state.
 
+use crate::aero::vortex::{Lattice, VortexLoads, VortexSettings, VortexSolver, WingFrame};
 use crate::aero::{AeroModel, Flow, StripKinematics, added_mass};
 use crate::dynamics::solve::GeneralizedLoads;
 use crate::dynamics::winged::{self, MassProperties, WingedBodies, WingedBodyParams};
 use crate::dynamics::{BodyState, Multibody, Wrench};
 use crate::geometry::{Planform, Strip, strips};
+use crate::induced::Engine;
 use crate::kinematics::Motion;
 use crate::scene::Scene;
 use glam::{DMat3, DVec3};
@@ -30,6 +32,12 @@ pub struct Model {
     pub flow: Flow,
     /// Left wing root in the thorax frame.
     pub wing_root_left: DVec3,
+    /// Number of wings with aerodynamics (2, or 1 for a single left wing).
+    pub wings: usize,
+    /// The vortex lattices of the wings, when the model is the vortex method.
+    pub lattices: Vec<Lattice>,
+    /// Vortex-method settings.
+    pub vortex: Option<VortexSettings>,
 }
 
 /// Mass properties of a uniform thin plate over `planform` (wing frame, origin at the root).
@@ -73,6 +81,21 @@ pub struct AeroEvaluation {
     pub normal_jacobian: Vec<DVector<f64>>,
     /// `n . a_bias` of each strip centroid.
     pub normal_bias: Vec<f64>,
+    /// Loads of other models on wing elements (the vortex method's), already in `loads`.
+    pub element_loads: Vec<ElementLoad>,
+}
+
+/// A force on a wing element from a model other than the strips.
+#[derive(Debug, Clone, Copy)]
+pub struct ElementLoad {
+    /// 0 = left, 1 = right.
+    pub wing: usize,
+    /// Where it acts.
+    pub point_world: DVec3,
+    /// The force.
+    pub force_world: DVec3,
+    /// Velocity of the point.
+    pub velocity_world: DVec3,
 }
 
 /// Per-wing and total loads once the accelerations are known.
@@ -112,7 +135,24 @@ impl Model {
             abdomen_hinge_thorax: scene.abdomen_hinge,
             wing_left: plate_mass_properties(&scene.wing.planform, scene.wing.mass_kg),
             wing_root_left_thorax: scene.wing.root_thorax,
+            right_wing_massless: !scene.wing.mirror,
             gravity_world: scene.gravity,
+        };
+        let wings = if scene.wing.mirror { 2 } else { 1 };
+        let lattices = if scene.vortex.is_some() {
+            [1.0, -1.0][..wings]
+                .iter()
+                .map(|&side| {
+                    Lattice::new(
+                        &scene.wing.planform,
+                        scene.wing.strips,
+                        scene.wing.chordwise,
+                        side,
+                    )
+                })
+                .collect()
+        } else {
+            Vec::new()
         };
         let (multibody, bodies) = winged::build(&params);
         Self {
@@ -127,7 +167,69 @@ impl Model {
                 density: scene.density,
             },
             wing_root_left: scene.wing.root_thorax,
+            wings,
+            lattices,
+            vortex: scene.vortex,
         }
+    }
+
+    /// Tree bodies of the aerodynamic wings (left first).
+    pub fn wing_bodies(&self) -> Vec<usize> {
+        [self.bodies.wing_left, self.bodies.wing_right][..self.wings].to_vec()
+    }
+
+    /// The wings' poses and motions for the vortex method.
+    pub fn wing_frames(&self, states: &[BodyState]) -> Vec<WingFrame> {
+        self.wing_bodies()
+            .iter()
+            .map(|&b| {
+                let s = &states[b];
+                WingFrame {
+                    rotation: s.rotation,
+                    origin: s.origin_world,
+                    omega: s.omega_world,
+                    velocity: s.velocity_world,
+                }
+            })
+            .collect()
+    }
+
+    /// A vortex solver at rest for this model, when it uses the vortex method.
+    pub fn vortex_solver(&self, engine: Engine) -> Option<VortexSolver> {
+        self.vortex
+            .map(|settings| VortexSolver::new(self.lattices.clone(), settings, engine))
+    }
+
+    /// Adds the vortex method's element forces to an evaluation: as wrenches on the wing bodies,
+    /// in the generalized forces, and in the per-wing summary.
+    pub fn add_vortex_loads(
+        &self,
+        states: &[BodyState],
+        eval: &mut AeroEvaluation,
+        loads: &VortexLoads,
+    ) {
+        let bodies = self.wing_bodies();
+        for (w, (forces, points)) in loads
+            .element_forces
+            .iter()
+            .zip(&loads.element_points)
+            .enumerate()
+        {
+            let body = bodies[w];
+            for (f, p) in forces.iter().zip(points) {
+                eval.loads.wrenches[body].add_force_at(*f, *p, states[body].origin_world);
+                let p_body = states[body].rotation.transpose() * (*p - states[body].origin_world);
+                eval.element_loads.push(ElementLoad {
+                    wing: w,
+                    point_world: *p,
+                    force_world: *f,
+                    velocity_world: states[body].point_velocity_world(p_body),
+                });
+            }
+        }
+        eval.loads.aero = self
+            .multibody
+            .generalized_forces(states, &eval.loads.wrenches);
     }
 
     /// Prescribed `(q, q', q'')` of every coordinate at time `t`.
@@ -220,6 +322,7 @@ impl Model {
             strip_added_mass,
             normal_jacobian,
             normal_bias,
+            element_loads: Vec::new(),
         }
     }
 
@@ -243,6 +346,12 @@ impl Model {
             out.wing_moment[s.wing] += (s.point_world - roots[s.wing]).cross(f);
             out.total_force += f;
             out.power -= f.dot(s.velocity_world);
+        }
+        for e in &eval.element_loads {
+            out.wing_force[e.wing] += e.force_world;
+            out.wing_moment[e.wing] += (e.point_world - roots[e.wing]).cross(e.force_world);
+            out.total_force += e.force_world;
+            out.power -= e.force_world.dot(e.velocity_world);
         }
         out
     }

@@ -3,9 +3,11 @@
 //! recorded before it.
 
 use super::model::{AeroSummary, Model};
+use crate::aero::vortex::VortexSolver;
 use crate::dynamics::Integrator;
 use crate::dynamics::integrate::{IntegrationError, dopri5_advance, rk4_step};
 use crate::dynamics::solve::{self, SolveError};
+use crate::induced::Engine;
 use crate::scene::{RunMode, Scene};
 use glam::DVec3;
 use nalgebra::DVector;
@@ -60,6 +62,14 @@ pub enum SimError {
     /// The adaptive integrator failed.
     #[error("integrator failed: {0}")]
     Integrator(String),
+    /// The induced-velocity engine failed (and could not fall back).
+    #[error("at t = {time:.6} s the induced-velocity engine failed: {source}")]
+    Engine {
+        /// Time, s.
+        time: f64,
+        /// The engine's error.
+        source: crate::induced::EngineError,
+    },
 }
 
 /// What a run produced.
@@ -71,6 +81,19 @@ pub struct RunOutput {
     pub steps: usize,
     /// Why it stopped early, if it did.
     pub error: Option<SimError>,
+    /// The induced-velocity engine used (`None` for strip models) and its adapter.
+    pub engine: Option<EngineInfo>,
+}
+
+/// Which engine a run used.
+#[derive(Debug, Clone)]
+pub struct EngineInfo {
+    /// Description (`cpu-fast (avx512, f32)`, `gpu (<adapter>, ...)`).
+    pub description: String,
+    /// Adapter name and type when a GPU evaluated.
+    pub adapter: Option<(String, String)>,
+    /// Fallback warnings.
+    pub warnings: Vec<String>,
 }
 
 /// Directions in which the balance's (or the aerodynamic) force is read: lift is normal to the
@@ -101,6 +124,27 @@ fn run_tethered(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> 
     let mb = &model.multibody;
     let n_steps = step_count(scene);
     let (lift_dir, drag_dir) = lift_drag_axes(model.flow.air_velocity_world);
+    let air = model.flow.air_velocity_world;
+    let mut vortex = match model.vortex.is_some().then(|| Engine::new(scene.backend)) {
+        None => None,
+        Some(Ok(engine)) => model.vortex_solver(engine),
+        Some(Err(source)) => {
+            let error = Some(SimError::Engine { time: 0.0, source });
+            return RunOutput {
+                rows: Vec::new(),
+                steps: 0,
+                error,
+                engine: None,
+            };
+        }
+    };
+    let info = |v: &Option<VortexSolver>| {
+        v.as_ref().map(|v| EngineInfo {
+            description: v.engine().describe(),
+            adapter: v.engine().adapter(),
+            warnings: v.engine().warnings.clone(),
+        })
+    };
     // a tared balance reads zero with the animal at rest in its t = 0 posture, in still air
     let tare = if scene.tare {
         let (q0, _, _) = model.prescribed(0.0);
@@ -115,13 +159,29 @@ fn run_tethered(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> 
         let t = (i as f64 * scene.dt_s).min(scene.duration_s);
         let (q, qd, qdd) = model.prescribed(t);
         let states = mb.body_states(&q, &qd);
-        let eval = model.evaluate_aero(&states, &qd);
+        let mut eval = model.evaluate_aero(&states, &qd);
+        let frames = model.wing_frames(&states);
+        if let Some(v) = vortex.as_mut() {
+            match v.solve(&frames, air, scene.dt_s) {
+                Ok(loads) => model.add_vortex_loads(&states, &mut eval, &loads),
+                Err(source) => {
+                    let error = Some(SimError::Engine { time: t, source });
+                    return RunOutput {
+                        rows,
+                        steps: i,
+                        error,
+                        engine: info(&vortex),
+                    };
+                }
+            }
+        }
         let tau = solve::inverse_dynamics(mb, &states, &qd, &qdd, &eval.loads);
         if let Some(e) = non_finite(mb, t, &q, &qd).or_else(|| check_vec(t, &tau, "balance")) {
             return RunOutput {
                 rows,
                 steps: i,
                 error: Some(e),
+                engine: info(&vortex),
             };
         }
         if i % scene.output_every == 0 || i == n_steps {
@@ -140,12 +200,26 @@ fn run_tethered(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> 
                 aero: summary,
             });
         }
+        // shed the trailing-edge circulation and convect the wake to the next step
+        if i < n_steps
+            && let Some(v) = vortex.as_mut()
+            && let Err(source) = v.shed(&frames, air, scene.dt_s)
+        {
+            let error = Some(SimError::Engine { time: t, source });
+            return RunOutput {
+                rows,
+                steps: i + 1,
+                error,
+                engine: info(&vortex),
+            };
+        }
         progress(i as f64 / n_steps as f64);
     }
     RunOutput {
         rows,
         steps: n_steps + 1,
         error: None,
+        engine: info(&vortex),
     }
 }
 
@@ -304,6 +378,7 @@ fn run_free(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunO
                         rows,
                         steps,
                         error: Some(e),
+                        engine: None,
                     };
                 }
             }
@@ -320,6 +395,7 @@ fn run_free(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunO
                     rows,
                     steps,
                     error: Some(err),
+                    engine: None,
                 };
             }
         };
@@ -328,6 +404,7 @@ fn run_free(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunO
                 rows,
                 steps,
                 error: Some(err),
+                engine: None,
             };
         }
         rows.push(Row {
@@ -346,5 +423,6 @@ fn run_free(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunO
         rows,
         steps,
         error: None,
+        engine: None,
     }
 }

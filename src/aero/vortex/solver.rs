@@ -392,16 +392,35 @@ impl VortexSolver {
                 }
             }
             let mids: Vec<DVec3> = pieces.iter().map(|p| 0.5 * (p.a + p.b)).collect();
-            let mut segs = Vec::new();
+            // The bound lattice is summed in f64: the targets lie on its own lines, and in f32 a
+            // point rounded off a segment it sits on (by eps |x|, several times the angular
+            // cut-off for metre-size coordinates) would feel a spurious near-singular velocity.
+            // The wakes are far enough for the engine's f32.
+            let (mut bound, mut wake) = (Vec::new(), Vec::new());
             for w in 0..nw {
                 if self.sees(t, w) {
-                    self.bound_segments(w, &world[w], s.trailing_legs, &mut segs);
-                    self.wake_segments(w, &world[w], s.trailing_legs, &mut segs);
+                    self.bound_segments(w, &world[w], s.trailing_legs, &mut bound);
+                    self.wake_segments(w, &world[w], s.trailing_legs, &mut wake);
                 }
             }
-            let induced =
+            let mut induced =
                 self.engine
-                    .segment_velocities(&mut SegmentSources::new(&segs), &mids, s.core)?;
+                    .segment_velocities(&mut SegmentSources::new(&wake), &mids, s.core)?;
+            for (u, m) in induced.iter_mut().zip(&mids) {
+                *u += bound
+                    .iter()
+                    .map(|g| {
+                        kernels::segment_pair(
+                            *m,
+                            g.start,
+                            g.end,
+                            g.core_radius,
+                            g.circulation,
+                            s.core,
+                        )
+                    })
+                    .sum::<DVec3>();
+            }
             let inv_rot = frames[t].rotation.transpose();
             let mut forces = vec![DVec3::ZERO; l.len()];
             for (k, p) in pieces.iter().enumerate() {
