@@ -11,19 +11,31 @@ use glam::{DMat3, DQuat, DVec3};
 /// The peer's "flap" case: a rectangular plate c = 1 m, b = 4 m, root LE at the origin, flapping
 /// phi = A sin(2 pi t / T) about the root chord, U = 10 m/s at 5 deg, dt = c / (nc U), 3 cycles.
 /// Returns the per-step (C_L, C_D) and the solver at the end.
-fn flap_case_on(
-    engine: Engine,
+/// The case's discretisation and variant.
+struct Flap {
+    dt_divisor: f64,
     ns: usize,
     nc: usize,
     cycles: usize,
     free: bool,
     amplitude_deg: f64,
     pair_gap: Option<f64>,
-) -> (Vec<(f64, f64)>, VortexSolver, Vec<WingFrame>) {
+}
+
+fn flap_case_on(engine: Engine, case: Flap) -> (Vec<(f64, f64)>, VortexSolver, Vec<WingFrame>) {
+    let Flap {
+        dt_divisor,
+        ns,
+        nc,
+        cycles,
+        free,
+        amplitude_deg,
+        pair_gap,
+    } = case;
     let (c, b, u, rho) = (1.0, 4.0, 10.0, 1.225);
     let alpha = 5f64.to_radians();
     let air = u * DVec3::new(-alpha.cos(), 0.0, alpha.sin());
-    let dt = c / (nc as f64 * u);
+    let dt = c / (nc as f64 * u) / dt_divisor;
     let steps = (cycles as f64 / dt).round() as usize;
     let planform = Planform::rectangle(b, c, 0.0);
     let mut lattices = vec![Lattice::new(&planform, ns, nc, 1.0)];
@@ -83,7 +95,18 @@ fn flap_case_on(
 #[test]
 fn kelvin_theorem_holds_and_a_mirrored_pair_gives_mirror_image_loads() {
     // the f64 reference engine, so that symmetry holds to round-off
-    let (c, solver, frames) = flap_case_on(Engine::reference(), 8, 2, 1, true, 15.0, Some(0.1));
+    let (c, solver, frames) = flap_case_on(
+        Engine::reference(),
+        Flap {
+            dt_divisor: 1.0,
+            ns: 8,
+            nc: 2,
+            cycles: 1,
+            free: true,
+            amplitude_deg: 15.0,
+            pair_gap: Some(0.1),
+        },
+    );
     for w in 0..2 {
         let (sum, scale) = solver.circulation_balance(&frames, w);
         assert!(
@@ -117,8 +140,30 @@ fn kelvin_theorem_holds_and_a_mirrored_pair_gives_mirror_image_loads() {
 /// off the bound segment they sit on felt a near-singular velocity. Fast and f64 must now agree.
 #[test]
 fn regression_issue4_fast_engine_matches_reference_at_32_by_4() {
-    let (fast, _, _) = flap_case_on(Engine::fast_cpu(), 32, 4, 1, true, 15.0, None);
-    let (reference, _, _) = flap_case_on(Engine::reference(), 32, 4, 1, true, 15.0, None);
+    let (fast, _, _) = flap_case_on(
+        Engine::fast_cpu(),
+        Flap {
+            dt_divisor: 1.0,
+            ns: 32,
+            nc: 4,
+            cycles: 1,
+            free: true,
+            amplitude_deg: 15.0,
+            pair_gap: None,
+        },
+    );
+    let (reference, _, _) = flap_case_on(
+        Engine::reference(),
+        Flap {
+            dt_divisor: 1.0,
+            ns: 32,
+            nc: 4,
+            cycles: 1,
+            free: true,
+            amplitude_deg: 15.0,
+            pair_gap: None,
+        },
+    );
     for (k, (f, r)) in fast.iter().zip(&reference).enumerate() {
         assert!(f.0.is_finite() && f.1.is_finite(), "step {k}");
         // f32 wake influence: relative 1e-6 per evaluation, amplified by the free wake over 40 steps
@@ -127,5 +172,37 @@ fn regression_issue4_fast_engine_matches_reference_at_32_by_4() {
                 && (f.1 - r.1).abs() < 1e-4 * r.1.abs().max(0.1),
             "step {k}: {f:?} vs {r:?}"
         );
+    }
+}
+
+/// The time-step study quoted in tests/peer_cases.rs and docs/VORTEX.md: last-cycle mean C_L and
+/// C_D of U6 (16 x 1) and U1 (16 x 4) at dt = c / (nc U) divided by 1, 2 and 4.
+/// Run with `cargo test --release --test vortex_method -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn time_step_study_u6_u1() {
+    for nc in [1, 4] {
+        for div in [1.0, 2.0, 4.0] {
+            let (c, _, _) = flap_case_on(
+                Engine::fast_cpu(),
+                Flap {
+                    dt_divisor: div,
+                    ns: 16,
+                    nc,
+                    cycles: 3,
+                    free: true,
+                    amplitude_deg: 15.0,
+                    pair_gap: None,
+                },
+            );
+            let per_cycle = (10.0 * nc as f64 * div) as usize;
+            let last = &c[c.len() - per_cycle..];
+            let n = last.len() as f64;
+            let (cl, cd) = (
+                last.iter().map(|x| x.0).sum::<f64>() / n,
+                last.iter().map(|x| x.1).sum::<f64>() / n,
+            );
+            eprintln!("16 x {nc}, dt / {div}: C_L {cl:.4}, C_D {cd:.4}");
+        }
     }
 }

@@ -74,6 +74,7 @@ pub struct VortexSolver {
     /// Ring strengths per wing (row-major, chordwise rows).
     pub gamma: Vec<Vec<f64>>,
     gamma_prev: Option<Vec<Vec<f64>>>,
+    steps: usize,
     engine: Engine,
 }
 
@@ -137,6 +138,7 @@ impl VortexSolver {
             wakes: vec![WakeSheet::default(); n],
             gamma,
             gamma_prev: None,
+            steps: 0,
             engine,
         }
     }
@@ -308,23 +310,32 @@ impl VortexSolver {
         let sol = a.lu().solve(&b).ok_or_else(|| {
             EngineError::Validation("singular vortex-lattice influence matrix".into())
         })?;
-        let previous = std::mem::replace(
-            &mut self.gamma,
-            (0..nw)
-                .map(|w| {
-                    sol.rows(offsets[w], self.lattices[w].len())
-                        .iter()
-                        .copied()
-                        .collect()
-                })
-                .collect(),
-        );
-        let prev = self
-            .gamma_prev
-            .replace(previous.clone())
-            .map(|_| previous)
-            .unwrap_or_else(|| self.gamma.iter().map(|g| vec![0.0; g.len()]).collect());
-        self.loads(frames, &world, air_velocity, dt, &prev)
+        let solved: Vec<Vec<f64>> = (0..nw)
+            .map(|w| {
+                sol.rows(offsets[w], self.lattices[w].len())
+                    .iter()
+                    .copied()
+                    .collect()
+            })
+            .collect();
+        let previous = std::mem::replace(&mut self.gamma, solved);
+        let before = self.gamma_prev.replace(previous.clone());
+        // dGamma/dt: second-order backward difference once two earlier steps exist, first order
+        // at the second step, and the jump from rest at the first (an impulsive start)
+        let rate: Vec<Vec<f64>> = (0..nw)
+            .map(|w| {
+                (0..self.gamma[w].len())
+                    .map(|e| match (&before, self.steps) {
+                        (Some(b), n) if n >= 2 => {
+                            (3.0 * self.gamma[w][e] - 4.0 * previous[w][e] + b[w][e]) / (2.0 * dt)
+                        }
+                        _ => (self.gamma[w][e] - previous[w][e]) / dt,
+                    })
+                    .collect()
+            })
+            .collect();
+        self.steps += 1;
+        self.loads(frames, &world, air_velocity, &rate)
     }
 
     #[expect(
@@ -336,8 +347,7 @@ impl VortexSolver {
         frames: &[WingFrame],
         world: &[WorldWing],
         air: DVec3,
-        dt: f64,
-        prev: &[Vec<f64>],
+        rate: &[Vec<f64>],
     ) -> Result<VortexLoads, EngineError> {
         let s = self.settings;
         let nw = self.lattices.len();
@@ -440,11 +450,7 @@ impl VortexSolver {
                 for j in 0..l.ns {
                     let e = i * l.ns + j;
                     // unsteady Bernoulli term: -rho dGamma/dt A n (n the ring's right-hand normal)
-                    if dt > 0.0 {
-                        forces[e] += -s.density * (gam[e] - prev[t][e]) / dt
-                            * l.areas[e]
-                            * world[t].normal[e];
-                    }
+                    forces[e] += -s.density * rate[t][e] * l.areas[e] * world[t].normal[e];
                     points.push(0.5 * (ring[l.node_index(i, j)] + ring[l.node_index(i, j + 1)]));
                     pressure.push(-forces[e].dot(world[t].normal[e]) / l.areas[e]);
                 }

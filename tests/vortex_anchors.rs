@@ -1,0 +1,284 @@
+//! The vortex method against the classical unsteady aerofoil results (issue 4, PHYSICS.md
+//! section 5), in 2-D mode: one strip of span 1000 chords with the trailing legs off
+//! (`tip_vortex_downwash = false`), so that the strip's mid-span sees only spanwise vorticity.
+
+use flapsim::aero::vortex::{Lattice, VortexSettings, VortexSolver, WingFrame};
+use flapsim::geometry::Planform;
+use flapsim::induced::{CoreModel, Engine};
+use glam::{DMat3, DQuat, DVec3};
+
+const SPAN: f64 = 1000.0;
+
+fn solver_2d(nc: usize) -> VortexSolver {
+    // chord 1 with the axis at the leading edge; the strip's centre is at mid-span
+    let planform = Planform::rectangle(SPAN, 1.0, 0.0);
+    let settings = VortexSettings {
+        free_wake: false,
+        wake_core_radius: 0.0,
+        core: CoreModel::Rankine,
+        interaction: true,
+        trailing_legs: false,
+        max_wake_rows: None,
+        density: 1.0,
+    };
+    VortexSolver::new(
+        vec![Lattice::new(&planform, 1, nc, 1.0)],
+        settings,
+        Engine::reference(),
+    )
+}
+
+/// Impulsive start at angle of attack `alpha`: C_L at each step with s = 2 U t / c.
+fn wagner(nc: usize, steps_per_chord: usize, s_max: f64, alpha: f64) -> Vec<(f64, f64)> {
+    let u = 1.0;
+    let dt = 1.0 / (steps_per_chord as f64 * u);
+    let mut solver = solver_2d(nc);
+    // the plate pitched nose up by alpha about its leading edge (rotation about -Y)
+    let frame = WingFrame {
+        rotation: DMat3::from_quat(DQuat::from_axis_angle(DVec3::NEG_Y, alpha)),
+        origin: DVec3::new(0.0, -0.5 * SPAN, 0.0),
+        omega: DVec3::ZERO,
+        velocity: DVec3::ZERO,
+    };
+    let air = DVec3::new(-u, 0.0, 0.0);
+    let mut out = Vec::new();
+    let mut k = 0;
+    loop {
+        let t = k as f64 * dt;
+        let s = 2.0 * u * t;
+        if s > s_max {
+            break;
+        }
+        let loads = solver.solve(&[frame], air, dt).unwrap();
+        out.push((s, loads.wing_force[0].z / (0.5 * u * u * SPAN)));
+        solver.shed(&[frame], air, dt).unwrap();
+        k += 1;
+    }
+    out
+}
+
+/// Wagner's function, exact values (PHYSICS.md section 5; Jones's fit between them is not used).
+const WAGNER: [(f64, f64); 3] = [(4.0, 0.7580), (10.0, 0.8750), (20.0, 0.9366)];
+
+fn at(series: &[(f64, f64)], s: f64) -> f64 {
+    // linear interpolation between steps
+    let i = series.iter().position(|p| p.0 >= s).unwrap();
+    let (a, b) = (series[i - 1], series[i]);
+    a.1 + (b.1 - a.1) * (s - a.0) / (b.0 - a.0)
+}
+
+#[test]
+#[ignore]
+fn wagner_study() {
+    let alpha = 1f64.to_radians();
+    for (nc, spc) in [(1, 4), (4, 4), (4, 8), (8, 8), (8, 16), (16, 16)] {
+        let w = wagner(nc, spc, 21.0, alpha);
+        let r: Vec<String> = WAGNER
+            .iter()
+            .map(|(s, phi)| {
+                format!(
+                    "s={s}: {:.4} ({:+.2} %)",
+                    at(&w, *s) / (2.0 * std::f64::consts::PI * alpha),
+                    100.0 * (at(&w, *s) / (2.0 * std::f64::consts::PI * alpha) / phi - 1.0)
+                )
+            })
+            .collect();
+        eprintln!("nc {nc} steps/chord {spc}: {}", r.join(", "));
+    }
+}
+
+/// Harmonic plunge `h = H sin(w t)` (h positive down, as in Theodorsen's theory) at reduced
+/// frequency `k = w b / U`: the complex amplitude of C_L per unit `h` over the last cycle, and the
+/// mean thrust coefficient `T / (q c)` over the last cycle.
+fn plunge(k: f64, h_amp: f64, nc: usize, cycles: usize) -> (num_complex_lite::C, f64) {
+    let (u, c) = (1.0, 1.0);
+    let b = 0.5 * c;
+    let w = k * u / b;
+    let period = 2.0 * std::f64::consts::PI / w;
+    let dt = c / (nc as f64 * u);
+    let steps_per_cycle = (period / dt).round() as usize;
+    let dt = period / steps_per_cycle as f64;
+    let mut solver = solver_2d(nc);
+    let air = DVec3::new(-u, 0.0, 0.0);
+    let q = 0.5 * u * u * c * SPAN;
+    let (mut cl_hat, mut h_hat, mut thrust) = (
+        num_complex_lite::C::default(),
+        num_complex_lite::C::default(),
+        0.0,
+    );
+    let total = cycles * steps_per_cycle;
+    for step in 0..total {
+        let t = step as f64 * dt;
+        let h = h_amp * (w * t).sin();
+        let hdot = h_amp * w * (w * t).cos();
+        let frame = WingFrame {
+            rotation: DMat3::IDENTITY,
+            origin: DVec3::new(0.0, -0.5 * SPAN, -h),
+            omega: DVec3::ZERO,
+            velocity: DVec3::new(0.0, 0.0, -hdot),
+        };
+        let loads = solver.solve(&[frame], air, dt).unwrap();
+        let f = loads.wing_force[0];
+        if step >= total - steps_per_cycle {
+            let e = num_complex_lite::C::expi(-w * t);
+            cl_hat = cl_hat + e.scale(f.z / q);
+            h_hat = h_hat + e.scale(h);
+            thrust += f.x / q; // thrust is along +X (the plate's forward direction)
+        }
+        solver.shed(&[frame], air, dt).unwrap();
+    }
+    (cl_hat.div(h_hat), thrust / steps_per_cycle as f64)
+}
+
+/// A minimal complex number for the phasors of these tests.
+mod num_complex_lite {
+    #[derive(Debug, Clone, Copy, Default, PartialEq)]
+    pub struct C {
+        pub re: f64,
+        pub im: f64,
+    }
+    impl C {
+        pub fn new(re: f64, im: f64) -> Self {
+            Self { re, im }
+        }
+        pub fn expi(x: f64) -> Self {
+            Self::new(x.cos(), x.sin())
+        }
+        pub fn scale(self, s: f64) -> Self {
+            Self::new(self.re * s, self.im * s)
+        }
+        pub fn mul(self, o: Self) -> Self {
+            Self::new(
+                self.re * o.re - self.im * o.im,
+                self.re * o.im + self.im * o.re,
+            )
+        }
+        pub fn div(self, o: Self) -> Self {
+            let d = o.re * o.re + o.im * o.im;
+            Self::new(
+                (self.re * o.re + self.im * o.im) / d,
+                (self.im * o.re - self.re * o.im) / d,
+            )
+        }
+        pub fn abs(self) -> f64 {
+            self.re.hypot(self.im)
+        }
+        pub fn arg(self) -> f64 {
+            self.im.atan2(self.re)
+        }
+    }
+    impl std::ops::Add for C {
+        type Output = C;
+        fn add(self, o: C) -> C {
+            C::new(self.re + o.re, self.im + o.im)
+        }
+    }
+}
+
+/// Theodorsen for pure plunge (h down, L up): `L = pi rho b^2 h'' + 2 pi rho U b C(k) h'`, so per
+/// unit h, `C_L / h = (-pi k^2 + 2 pi i k C(k)) / b` with `C_L = L / (rho U^2 b)`.
+fn theodorsen_cl_per_h(k: f64, ck: num_complex_lite::C) -> num_complex_lite::C {
+    use num_complex_lite::C;
+    let b = 0.5;
+    (C::new(-std::f64::consts::PI * k * k, 0.0)
+        + C::new(0.0, 2.0 * std::f64::consts::PI * k).mul(ck))
+    .scale(1.0 / b)
+}
+
+#[test]
+#[ignore]
+fn theodorsen_study() {
+    use num_complex_lite::C;
+    for (k, ck) in [
+        (0.1, C::new(0.83192, -0.17230)),
+        (0.5, C::new(0.59794, -0.15071)),
+        (1.0, C::new(0.53943, -0.10027)),
+    ] {
+        let theory = theodorsen_cl_per_h(k, ck);
+        for nc in [4, 8, 16] {
+            let cycles = if k < 0.3 { 3 } else { 8 };
+            let (got, ct) = plunge(k, 0.05, nc, cycles);
+            let hstar2 = (0.05f64 / 0.5).powi(2);
+            eprintln!(
+                "k {k} nc {nc}: |C_L/h| {:.4} vs {:.4} ({:+.2} %), phase {:.2} vs {:.2} deg, C_T/H*^2 {:.4}",
+                got.abs(),
+                theory.abs(),
+                100.0 * (got.abs() / theory.abs() - 1.0),
+                got.arg().to_degrees(),
+                theory.arg().to_degrees(),
+                ct / hstar2
+            );
+        }
+    }
+}
+
+#[test]
+fn wagner_impulsive_start_is_matched_at_converged_settings() {
+    // converged settings: 16 chordwise elements, dt = c / (16 U) (one element length per step;
+    // finer steps than the element make the near wake rings shorter than the elements and worse,
+    // see the study). Halving the elements from 16 to 8 moves C_L by under 1 % at s >= 4.
+    let alpha = 1f64.to_radians();
+    let fine = wagner(16, 16, 21.0, alpha);
+    let coarse = wagner(8, 8, 21.0, alpha);
+    let two_pi_alpha = 2.0 * std::f64::consts::PI * alpha;
+    for (s, phi) in WAGNER {
+        let got = at(&fine, s) / two_pi_alpha;
+        assert!(
+            (got / phi - 1.0).abs() < 0.03,
+            "s = {s}: {got} vs Wagner {phi}"
+        );
+        assert!(
+            (at(&coarse, s) / at(&fine, s) - 1.0).abs() < 0.01,
+            "not converged at s = {s}"
+        );
+    }
+}
+
+#[test]
+fn one_lumped_vortex_at_a_quarter_chord_step_overshoots_wagner_early() {
+    // One element at dt = c / (4U): +12.7 % at s = 4, +4.1 % at s = 10, +1.3 % at s = 20. The
+    // element's ring ends a quarter chord behind the trailing edge and the shed rings are a
+    // quarter chord long: the newest wake vorticity, which holds the lift back early, sits on
+    // average farther from the three-quarter-chord collocation point than the continuous wake it
+    // stands for, so the lift rises too fast; as the wake leaves the difference fades.
+    let alpha = 1f64.to_radians();
+    let w = wagner(1, 4, 21.0, alpha);
+    let two_pi_alpha = 2.0 * std::f64::consts::PI * alpha;
+    assert!(at(&w, 4.0) / two_pi_alpha / 0.7580 > 1.05);
+    assert!((at(&w, 20.0) / two_pi_alpha / 0.9366 - 1.0).abs() < 0.02);
+}
+
+#[test]
+fn harmonic_plunge_matches_theodorsen_and_garrick() {
+    use num_complex_lite::C;
+    // 16 elements, dt = c / (16 U); the last of 3 (k = 0.1) or 8 cycles. The amplitude error
+    // halves with each halving of the element (first order): at k = 1 it is +21.8, +8.7, +3.9 %
+    // for 4, 8, 16 elements (the study below).
+    let cases = [
+        (0.1, C::new(0.83192, -0.17230), 3, None),
+        (0.5, C::new(0.59794, -0.15071), 8, Some(0.29864)),
+        (1.0, C::new(0.53943, -0.10027), 8, Some(0.94576)),
+    ];
+    let h = 0.05;
+    let hstar2 = (h / 0.5f64).powi(2);
+    for (k, ck, cycles, garrick) in cases {
+        let theory = theodorsen_cl_per_h(k, ck);
+        let (got, ct) = plunge(k, h, 16, cycles);
+        assert!(
+            (got.abs() / theory.abs() - 1.0).abs() < 0.05,
+            "k = {k}: |C_L/h| {} vs {}",
+            got.abs(),
+            theory.abs()
+        );
+        let dphase = (got.arg() - theory.arg()).to_degrees();
+        assert!(dphase.abs() < 3.0, "k = {k}: phase off by {dphase} deg");
+        if let Some(g) = garrick {
+            // Garrick: mean thrust coefficient pi k^2 H*^2 (F^2 + G^2)
+            assert!(
+                (ct / hstar2 / g - 1.0).abs() < 0.03,
+                "k = {k}: C_T / H*^2 {} vs Garrick {g}",
+                ct / hstar2
+            );
+        }
+    }
+}
