@@ -282,3 +282,181 @@ fn harmonic_plunge_matches_theodorsen_and_garrick() {
         }
     }
 }
+
+/// Steady finite wing at small incidence by marching the unsteady solver with a prescribed wake
+/// for 40 chords; returns (C_L, C_D near field, TE circulation per strip, strip edges y).
+fn steady_wing(
+    planform: &Planform,
+    ns: usize,
+    nc: usize,
+    alpha: f64,
+) -> (f64, f64, Vec<f64>, Vec<f64>) {
+    let settings = VortexSettings {
+        free_wake: false,
+        wake_core_radius: 0.0,
+        core: CoreModel::Rankine,
+        interaction: true,
+        trailing_legs: true,
+        max_wake_rows: None,
+        density: 1.0,
+    };
+    let lattice = Lattice::new(planform, ns, nc, 1.0);
+    let root_chord = planform
+        .outline
+        .iter()
+        .map(|p| p[0])
+        .fold(f64::MIN, f64::max)
+        - planform
+            .outline
+            .iter()
+            .map(|p| p[0])
+            .fold(f64::MAX, f64::min);
+    let mut solver = VortexSolver::new(vec![lattice.clone()], settings, Engine::fast_cpu());
+    let u = 1.0;
+    let dt = root_chord / (nc as f64 * u);
+    let air = DVec3::new(-u * alpha.cos(), 0.0, u * alpha.sin());
+    let frame = WingFrame {
+        rotation: DMat3::IDENTITY,
+        origin: DVec3::ZERO,
+        omega: DVec3::ZERO,
+        velocity: DVec3::ZERO,
+    };
+    let steps = (40.0 / (u * dt) * root_chord).round() as usize;
+    let mut loads = None;
+    for _ in 0..steps {
+        loads = Some(solver.solve(&[frame], air, dt).unwrap());
+        solver.shed(&[frame], air, dt).unwrap();
+    }
+    let f = loads.unwrap().wing_force[0];
+    let (lift, drag) = flapsim::sim::run::lift_drag_axes(air);
+    let q = 0.5 * u * u * planform.moments().area;
+    let te: Vec<f64> = (0..lattice.ns)
+        .map(|j| solver.gamma[0][(nc - 1) * lattice.ns + j])
+        .collect();
+    let edges: Vec<f64> = (0..=lattice.ns)
+        .map(|j| lattice.ring_nodes[lattice.node_index(0, j)].y)
+        .collect();
+    (f.dot(lift) / q, f.dot(drag) / q, te, edges)
+}
+
+/// Trefftz-plane induced drag of a planar wake whose trailing vortices leave the strip edges
+/// with strengths `Gamma_{j-1} - Gamma_j` (2-D Biot-Savart in the far wake; Katz & Plotkin
+/// section 8.3): `D = -rho/2 sum_j Gamma_j w_j dy_j`, `w` the downwash at the strip centres.
+fn trefftz_drag_coefficient(gamma: &[f64], edges: &[f64], u: f64, area: f64) -> f64 {
+    let n = gamma.len();
+    let g = |j: isize| {
+        if j < 0 || j as usize >= n {
+            0.0
+        } else {
+            gamma[j as usize]
+        }
+    };
+    let mut drag = 0.0;
+    for j in 0..n {
+        let yc = 0.5 * (edges[j] + edges[j + 1]);
+        let w: f64 = (0..=n)
+            .map(|k| {
+                (g(k as isize - 1) - g(k as isize)) / (2.0 * std::f64::consts::PI * (yc - edges[k]))
+            })
+            .sum();
+        drag += -0.5 * gamma[j] * w * (edges[j + 1] - edges[j]);
+    }
+    drag / (0.5 * u * u * area)
+}
+
+#[test]
+#[ignore]
+fn steady_wing_study() {
+    let alpha = 2f64.to_radians();
+    for ar in [2.0, 4.0, 8.0] {
+        // rectangle of chord 1 and span AR (one wing with two free tips)
+        for ns in [16, 32, 64] {
+            let (cl, cd, g, e) = steady_wing(&Planform::rectangle(ar, 1.0, 0.25), ns, 4, alpha);
+            let helm = 2.0 * std::f64::consts::PI * ar / (2.0 + (ar * ar + 4.0).sqrt());
+            let cdi = trefftz_drag_coefficient(&g, &e, 1.0, ar);
+            eprintln!(
+                "rect AR {ar} ns {ns}: slope {:.4} Helmbold {helm:.4} ({:+.2} %), C_D near {cd:.6} Trefftz {cdi:.6}",
+                cl / alpha.sin(),
+                100.0 * (cl / alpha.sin() / helm - 1.0)
+            );
+        }
+    }
+    for ns in [32, 64] {
+        // elliptic planform of full span 4 (as one wing of span 4 with an elliptic chord about mid-span)
+        let ar = 4.0;
+        let p = elliptic_full_wing(4.0, 4.0 / ar * 4.0 / std::f64::consts::PI);
+        let area = p.moments().area;
+        let (cl, cd, g, e) = steady_wing(&p, ns, 4, alpha);
+        let helm = 2.0 * std::f64::consts::PI * ar / (2.0 + (ar * ar + 4.0).sqrt());
+        let cdi = trefftz_drag_coefficient(&g, &e, 1.0, area);
+        eprintln!(
+            "ellipse AR {ar} ns {ns}: slope {:.4} Helmbold {helm:.4} ({:+.2} %), C_D near {cd:.6} Trefftz {cdi:.6} C_L^2/(pi AR) {:.6}",
+            cl / alpha.sin(),
+            100.0 * (cl / alpha.sin() / helm - 1.0),
+            cl * cl / (std::f64::consts::PI * ar)
+        );
+    }
+}
+
+/// A complete elliptic wing of span `b` and root chord `c0` as one lattice (y from 0 to b, the
+/// chord elliptic about y = b/2), quarter-chord line straight.
+fn elliptic_full_wing(b: f64, c0: f64) -> Planform {
+    let n = 200;
+    let mut le = Vec::new();
+    let mut te = Vec::new();
+    for i in 0..=n {
+        let th = std::f64::consts::PI * i as f64 / n as f64;
+        let y = 0.5 * b * (1.0 - th.cos());
+        let c = c0 * th.sin();
+        le.push([0.25 * c, y]);
+        te.push([-0.75 * c, y]);
+    }
+    let mut outline: Vec<[f64; 2]> = te;
+    outline.extend(le.into_iter().rev().skip(1).take(n - 1));
+    outline.dedup();
+    Planform { outline }
+}
+
+#[test]
+fn elliptic_wing_lift_slope_and_induced_drag_match_helmbold_and_the_trefftz_plane() {
+    // AR 4 elliptic wing, 32 strips x 4 elements, 40 chords of prescribed wake (steady): the lift
+    // slope sits 2.3 % below Helmbold (3.1 % at 64 strips) and the Trefftz-plane induced drag
+    // 2.8 % below C_L^2 / (pi AR) (1.2 % at 64 strips).
+    let alpha = 2f64.to_radians();
+    let ar = 4.0;
+    let p = elliptic_full_wing(4.0, 16.0 / (ar * std::f64::consts::PI));
+    let area = p.moments().area;
+    assert!(
+        (4.0 * 4.0 / area - ar).abs() < 0.01,
+        "aspect ratio {}",
+        16.0 / area
+    );
+    let (cl, _, g, e) = steady_wing(&p, 32, 4, alpha);
+    let helmbold = 2.0 * std::f64::consts::PI * ar / (2.0 + (ar * ar + 4.0).sqrt());
+    assert!(
+        (cl / alpha.sin() / helmbold - 1.0).abs() < 0.05,
+        "slope {} vs Helmbold {helmbold}",
+        cl / alpha.sin()
+    );
+    let cdi = trefftz_drag_coefficient(&g, &e, 1.0, area);
+    let ideal = cl * cl / (std::f64::consts::PI * ar);
+    assert!(
+        (cdi / ideal - 1.0).abs() < 0.05,
+        "induced drag {cdi} vs {ideal}"
+    );
+}
+
+#[test]
+fn rectangular_wing_of_aspect_ratio_2_matches_helmbold() {
+    // 2.6 % below Helmbold at 32 strips. At AR 4 and 8 the converged ring lattice sits about 6 %
+    // below Helmbold (docs/VORTEX.md: a plain numpy lattice gives the same figures), so those two
+    // are recorded there rather than asserted against a formula they do not meet.
+    let alpha = 2f64.to_radians();
+    let (cl, _, _, _) = steady_wing(&Planform::rectangle(2.0, 1.0, 0.25), 32, 4, alpha);
+    let helmbold = 2.0 * std::f64::consts::PI * 2.0 / (2.0 + 8f64.sqrt());
+    assert!(
+        (cl / alpha.sin() / helmbold - 1.0).abs() < 0.05,
+        "slope {} vs {helmbold}",
+        cl / alpha.sin()
+    );
+}

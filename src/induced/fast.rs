@@ -221,6 +221,26 @@ mod x86 {
     use super::Simd;
     use std::arch::x86_64::*;
 
+    /// 2^f for |f| <= 1/2: Taylor series of exp(f ln 2) to the sixth power (Horner).
+    #[inline(always)]
+    fn pow2_fraction<V: Simd>(f: V) -> V {
+        let ln2 = std::f32::consts::LN_2;
+        let c = [
+            1.0,
+            ln2,
+            ln2.powi(2) / 2.0,
+            ln2.powi(3) / 6.0,
+            ln2.powi(4) / 24.0,
+            ln2.powi(5) / 120.0,
+            ln2.powi(6) / 720.0,
+        ];
+        let mut p = V::splat(c[6]);
+        for k in (0..6).rev() {
+            p = p.fma(f, V::splat(c[k]));
+        }
+        p
+    }
+
     #[derive(Clone, Copy)]
     pub struct V16(pub __m512);
     #[derive(Clone, Copy)]
@@ -301,12 +321,19 @@ mod x86 {
         }
         #[inline(always)]
         fn exp_neg(self) -> Self {
-            let mut a = [0f32; 16];
-            unsafe { self.store(a.as_mut_ptr()) };
-            for v in &mut a {
-                *v = (-*v).exp();
+            // exp(-x) = 2^t, t = -x log2(e) = n + f, |f| <= 1/2: 2^f by its Taylor series to f^6
+            // (truncation below 1.2e-7 relative), then scaled by 2^n with vscalefps
+            unsafe {
+                let x = _mm512_min_ps(
+                    _mm512_max_ps(self.0, _mm512_setzero_ps()),
+                    _mm512_set1_ps(87.0),
+                );
+                let t = _mm512_mul_ps(x, _mm512_set1_ps(-std::f32::consts::LOG2_E));
+                let n =
+                    _mm512_roundscale_ps::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(t);
+                let f = V16(_mm512_sub_ps(t, n));
+                V16(_mm512_scalef_ps(pow2_fraction(f).0, n))
             }
-            unsafe { V16::load(a.as_ptr()) }
         }
     }
 
@@ -376,12 +403,22 @@ mod x86 {
         }
         #[inline(always)]
         fn exp_neg(self) -> Self {
-            let mut a = [0f32; 8];
-            unsafe { self.store(a.as_mut_ptr()) };
-            for v in &mut a {
-                *v = (-*v).exp();
+            // as for V16, with 2^n built in the exponent bits (n >= -126 after the clamp)
+            unsafe {
+                let x = _mm256_min_ps(
+                    _mm256_max_ps(self.0, _mm256_setzero_ps()),
+                    _mm256_set1_ps(87.0),
+                );
+                let t = _mm256_mul_ps(x, _mm256_set1_ps(-std::f32::consts::LOG2_E));
+                let n = _mm256_round_ps::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(t);
+                let f = V8(_mm256_sub_ps(t, n));
+                let p = pow2_fraction(f).0;
+                let bits = _mm256_add_epi32(
+                    _mm256_castps_si256(p),
+                    _mm256_slli_epi32::<23>(_mm256_cvtps_epi32(n)),
+                );
+                V8(_mm256_castsi256_ps(bits))
             }
-            unsafe { V8::load(a.as_ptr()) }
         }
     }
 
