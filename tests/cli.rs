@@ -230,7 +230,7 @@ fn a_diverging_run_exits_1_and_keeps_the_rows_before_the_failure() {
         ("body.thorax.mass_kg", Some("1e-9")),
         ("body.abdomen.mass_kg", Some("1e-9")),
         ("wing.mass_kg", Some("1e-9")),
-        ("aero.added_mass", Some("false")),
+        ("aero.effects.added_mass", Some("false")),
     ]);
     let dir = temp_dir("diverge");
     std::fs::write(dir.join("diverge.toml"), &text).unwrap();

@@ -14,7 +14,7 @@ use nalgebra::DVector;
 fn vacuum_model(gravity: &str) -> Model {
     let text = common::edited(&[
         ("aero.model", Some("\"none\"")),
-        ("aero.added_mass", Some("false")),
+        ("aero.effects.added_mass", Some("false")),
         ("flow.gravity_m_s2", Some(gravity)),
         ("run.mode", Some("\"free\"")),
     ]);

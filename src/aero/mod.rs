@@ -6,6 +6,7 @@
 //! free stream and the full rigid-body velocity of each strip (thorax motion included).
 
 pub mod added_mass;
+pub mod effects;
 pub mod quasi_steady;
 pub mod simple;
 pub mod vortex;

@@ -122,8 +122,10 @@ pub struct Scene {
     pub aero: AeroModel,
     /// Added mass on.
     pub added_mass: bool,
-    /// Vortex-method settings when `aero` is [`AeroModel::Vortex`].
+    /// Vortex-method settings when `aero` is [`AeroModel::Vortex`] (after the effects' switches).
     pub vortex: Option<crate::aero::vortex::VortexSettings>,
+    /// Every registered effect, on or off, with its parameters.
+    pub effects: Vec<crate::aero::effects::EffectSetting>,
     /// Run mode.
     pub mode: RunMode,
     /// Duration, s.
@@ -297,6 +299,14 @@ fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Scene, SceneE
     }
 
     let aero = build_aero(ctx, &f)?;
+    let effects = build_effects(ctx, &f)?;
+    let mut config = crate::aero::effects::ModelConfig {
+        added_mass: false,
+        vortex: build_vortex(ctx, &f, density)?,
+    };
+    for e in &effects {
+        e.effect.configure(&mut config, e.on, e.values());
+    }
     if aero == AeroModel::Vortex && f.run.mode == "free" {
         return Err(ctx.field("run.mode", "free flight with the vortex method is not supported yet (its wake is stepped once per time step, not inside the integrator's stages); use `tethered`, or a strip model for free flight"));
     }
@@ -405,8 +415,9 @@ fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Scene, SceneE
         density,
         gravity,
         aero,
-        added_mass: f.aero.added_mass,
-        vortex: build_vortex(ctx, &f, density)?,
+        added_mass: config.added_mass,
+        vortex: config.vortex,
+        effects,
         mode,
         duration_s,
         dt_s,
@@ -551,10 +562,7 @@ fn build_vortex(
 ) -> Result<Option<crate::aero::vortex::VortexSettings>, SceneError> {
     use crate::induced::CoreModel;
     if f.aero.model != "vortex" {
-        for (present, name) in [
-            (f.aero.vortex.is_some(), "aero.vortex"),
-            (f.aero.effects.is_some(), "aero.effects"),
-        ] {
+        for (present, name) in [(f.aero.vortex.is_some(), "aero.vortex")] {
             if present {
                 return Err(ctx.field(
                     name,
@@ -604,10 +612,6 @@ fn build_vortex(
         Some(m) => Some(m as usize),
         None => None,
     };
-    let effects = f.aero.effects.clone().unwrap_or(schema::EffectsFile {
-        wing_interaction: true,
-        tip_vortex_downwash: true,
-    });
     Ok(Some(crate::aero::vortex::VortexSettings {
         free_wake,
         wake_core_radius: check(
@@ -619,11 +623,87 @@ fn build_vortex(
             false,
         )?,
         core,
-        interaction: effects.wing_interaction,
-        trailing_legs: effects.tip_vortex_downwash,
+        // set by the wing_interaction and tip_vortex_downwash effects
+        interaction: true,
+        trailing_legs: true,
         max_wake_rows,
         density,
     }))
+}
+
+fn build_effects(
+    ctx: &ErrorContext,
+    f: &SceneFile,
+) -> Result<Vec<crate::aero::effects::EffectSetting>, SceneError> {
+    use crate::aero::effects::{EffectSetting, find, registry};
+    let mut settings: Vec<EffectSetting> = registry()
+        .iter()
+        .map(|e| EffectSetting::default_for(*e))
+        .collect();
+    let Some(table) = &f.aero.effects else {
+        return Ok(settings);
+    };
+    let known = || {
+        registry()
+            .iter()
+            .map(|e| e.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    for (name, value) in table {
+        let field = format!("aero.effects.{name}");
+        let effect = find(name).ok_or_else(|| {
+            ctx.field(
+                &field,
+                format!("unknown effect `{name}`; known effects: {}", known()),
+            )
+        })?;
+        let slot = settings
+            .iter_mut()
+            .find(|s| s.effect.name() == name)
+            .expect("registered");
+        match value {
+            toml::Value::Boolean(on) => slot.on = *on,
+            toml::Value::Table(t) => {
+                slot.on = true;
+                for (key, v) in t {
+                    let pfield = format!("{field}.{key}");
+                    if key == "on" {
+                        slot.on = v
+                            .as_bool()
+                            .ok_or_else(|| ctx.field(&pfield, "expected true or false"))?;
+                        continue;
+                    }
+                    let specs = effect.parameters();
+                    let Some(i) = specs.iter().position(|p| p.name == key) else {
+                        let names: Vec<_> = specs.iter().map(|p| p.name).collect();
+                        return Err(ctx.field(
+                            &pfield,
+                            format!(
+                                "`{name}` has no parameter `{key}`; its parameters: on{}{}",
+                                if names.is_empty() { "" } else { ", " },
+                                names.join(", ")
+                            ),
+                        ));
+                    };
+                    let x = v
+                        .as_float()
+                        .or_else(|| v.as_integer().map(|i| i as f64))
+                        .ok_or_else(|| {
+                            ctx.field(&pfield, format!("expected a number in {}", specs[i].unit))
+                        })?;
+                    slot.params[i] = check(ctx, &pfield, x, specs[i].min, specs[i].max, false)?;
+                }
+            }
+            _ => {
+                return Err(ctx.field(
+                    &field,
+                    "expected true, false or a table `{ on = true, parameter = value }`",
+                ));
+            }
+        }
+    }
+    Ok(settings)
 }
 
 fn build_motion(

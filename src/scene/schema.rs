@@ -225,13 +225,11 @@ pub struct AeroFile {
     pub rotational: bool,
     /// Quasi-steady: fixed rotational coefficient (default pi (3/4 - x0) per strip).
     pub c_rot: Option<f64>,
-    /// Include the added mass of the strips.
-    #[serde(default = "yes")]
-    pub added_mass: bool,
     /// The vortex method's settings (`model = "vortex"`).
     pub vortex: Option<VortexFile>,
-    /// Effects of the vortex method, each on or off.
-    pub effects: Option<EffectsFile>,
+    /// Physical effects by name (`crate::aero::effects::registry`): `name = true | false` or
+    /// `name = { on = true, parameter = value, ... }`.
+    pub effects: Option<toml::Table>,
 }
 
 /// `[aero.vortex]`
@@ -259,19 +257,6 @@ fn wake_core() -> f64 {
 }
 fn rankine() -> String {
     "rankine".into()
-}
-
-/// `[aero.effects]`: switches of the vortex method's physical effects.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EffectsFile {
-    /// Each wing's boundary condition sees the other wing and its wake.
-    #[serde(default = "yes")]
-    pub wing_interaction: bool,
-    /// The trailing (tip) vortices of rings and wakes induce downwash (3-D strips); off gives
-    /// 2-D strips.
-    #[serde(default = "yes")]
-    pub tip_vortex_downwash: bool,
 }
 
 /// `[run]`

@@ -1,6 +1,7 @@
 //! The runnable model built from a scene: the multibody, the wing strips, the prescribed
 //! motions and the aerodynamic model, and one evaluation of all loads at a state.
 
+use crate::aero::effects::{EffectContext, EffectSetting};
 use crate::aero::vortex::{Lattice, VortexLoads, VortexSettings, VortexSolver, WingFrame};
 use crate::aero::{AeroModel, Flow, StripKinematics, added_mass};
 use crate::dynamics::solve::GeneralizedLoads;
@@ -38,6 +39,8 @@ pub struct Model {
     pub lattices: Vec<Lattice>,
     /// Vortex-method settings.
     pub vortex: Option<VortexSettings>,
+    /// The effects that are on (their load hooks run every evaluation).
+    pub effects: Vec<EffectSetting>,
 }
 
 /// Mass properties of a uniform thin plate over `planform` (wing frame, origin at the root).
@@ -170,6 +173,7 @@ impl Model {
             wings,
             lattices,
             vortex: scene.vortex,
+            effects: scene.effects.iter().filter(|e| e.on).copied().collect(),
         }
     }
 
@@ -285,6 +289,29 @@ impl Model {
                 f
             })
             .collect();
+        // the effects' load hooks: forces on strips, at their centroids
+        let mut element_loads = Vec::new();
+        let ctx = EffectContext {
+            strips: &strips,
+            flow: &self.flow,
+            wings: self.wings,
+        };
+        for e in &self.effects {
+            for sf in e.effect.loads(&ctx, e.values()) {
+                let s = &strips[sf.strip];
+                wrenches[s.body].add_force_at(
+                    sf.force_world,
+                    s.point_world,
+                    states[s.body].origin_world,
+                );
+                element_loads.push(ElementLoad {
+                    wing: s.wing,
+                    point_world: s.point_world,
+                    force_world: sf.force_world,
+                    velocity_world: s.velocity_world,
+                });
+            }
+        }
         let aero = mb.generalized_forces(states, &wrenches);
         let mut added = DMatrix::zeros(n, n);
         let mut added_bias = DVector::zeros(n);
@@ -322,7 +349,7 @@ impl Model {
             strip_added_mass,
             normal_jacobian,
             normal_bias,
-            element_loads: Vec::new(),
+            element_loads,
         }
     }
 

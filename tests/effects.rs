@@ -1,0 +1,219 @@
+//! The effect library (issue 4): one trait, one registry; scenes switch effects and set their
+//! parameters by name; the switches reach the vortex method; damming's load hook behaves as its
+//! physics says.
+
+mod common;
+
+use flapsim::aero::effects::{Effect, EffectContext, damming::Damming, find, registry};
+use flapsim::aero::{Flow, StripKinematics};
+use flapsim::scene::Scene;
+use glam::DVec3;
+use std::path::Path;
+
+#[test]
+fn registry_names_are_unique_and_parameters_sane() {
+    let names: Vec<_> = registry().iter().map(|e| e.name()).collect();
+    for (i, n) in names.iter().enumerate() {
+        assert!(!names[..i].contains(n), "duplicate effect {n}");
+        assert!(find(n).is_some());
+    }
+    for e in registry() {
+        assert!(!e.description().is_empty());
+        for p in e.parameters() {
+            assert!(
+                p.min <= p.default && p.default <= p.max,
+                "{}.{}",
+                e.name(),
+                p.name
+            );
+        }
+    }
+    assert!(
+        names.contains(&"wing_interaction")
+            && names.contains(&"tip_vortex_downwash")
+            && names.contains(&"damming")
+            && names.contains(&"added_mass")
+    );
+}
+
+fn vortex_scene(effects: &str) -> Result<Scene, flapsim::scene::SceneError> {
+    let text =
+        std::fs::read_to_string(common::repo().join("scenes/butterfly_vortex.toml")).unwrap();
+    let start = text.find("[aero.effects]").unwrap();
+    let end = start + text[start..].find("\n[run]").unwrap();
+    let text = format!(
+        "{}[aero.effects]\n{effects}\n{}",
+        &text[..start],
+        &text[end..]
+    );
+    Scene::parse(Path::new("effects.toml"), &text)
+}
+
+#[test]
+fn scenes_switch_effects_and_set_parameters_by_name() {
+    let s = vortex_scene("wing_interaction = false\ntip_vortex_downwash = false\ndamming = { coefficient = 2.5, rear_fraction = 0.9 }").unwrap();
+    let v = s.vortex.unwrap();
+    assert!(!v.interaction && !v.trailing_legs);
+    let d = s
+        .effects
+        .iter()
+        .find(|e| e.effect.name() == "damming")
+        .unwrap();
+    assert!(d.on && d.values() == [2.5, 0.9, 1.0e-3]);
+    let s = vortex_scene("added_mass = false").unwrap();
+    assert!(
+        !s.added_mass && s.vortex.unwrap().interaction,
+        "defaults for the rest"
+    );
+
+    let err = vortex_scene("peel_off = true").unwrap_err().to_string();
+    assert!(
+        err.contains("unknown effect `peel_off`") && err.contains("damming"),
+        "{err}"
+    );
+    let err = vortex_scene("damming = { strength = 1.0 }")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("no parameter `strength`") && err.contains("rear_fraction"),
+        "{err}"
+    );
+    let err = vortex_scene("damming = { rear_fraction = 1.5 }")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("aero.effects.damming.rear_fraction") && err.contains("[0, 1]"),
+        "{err}"
+    );
+    let err = vortex_scene("damming = 3").unwrap_err().to_string();
+    assert!(err.contains("expected true, false or a table"), "{err}");
+}
+
+fn strip(y: f64, vy: f64) -> StripKinematics {
+    StripKinematics {
+        wing: if y > 0.0 { 0 } else { 1 },
+        body: 0,
+        point_world: DVec3::new(0.0, y, 0.05),
+        velocity_world: DVec3::new(0.0, vy, 0.0),
+        omega_world: DVec3::ZERO,
+        normal_world: DVec3::Y,
+        chord_dir_world: DVec3::X,
+        span_dir_world: DVec3::Z,
+        chord: 0.02,
+        width: 0.01,
+        area: 2e-4,
+        pivot_fraction: 0.25,
+    }
+}
+
+#[test]
+fn damming_pushes_closing_wings_forward_and_leaves_opening_wings_alone() {
+    let flow = Flow {
+        air_velocity_world: DVec3::ZERO,
+        density: 1.2,
+    };
+    // wings (near vertical) 10 mm apart, closing at 1 m/s each
+    let closing = [strip(0.005, -1.0), strip(-0.005, 1.0)];
+    let params = [1.0, 0.75, 1e-3];
+    let f = Damming.loads(
+        &EffectContext {
+            strips: &closing,
+            flow: &flow,
+            wings: 2,
+        },
+        &params,
+    );
+    let total: DVec3 = f.iter().map(|s| s.force_world).sum();
+    // Q = A * 2 m/s = 4e-4 m^3/s; A_e = dy g = 1e-4 m^2; F = rho Q^2 (f^2 - (1-f)^2) / A_e
+    let expected = 1.2 * 4e-4f64.powi(2) * (0.75f64.powi(2) - 0.25f64.powi(2)) / 1e-4;
+    assert!(
+        (total.x - expected).abs() < 1e-12 && total.y.abs() < 1e-15 && total.z.abs() < 1e-15,
+        "{total:?} vs {expected}"
+    );
+    // opening: nothing; equal split front and back: nothing; one wing: nothing
+    let opening = [strip(0.005, 1.0), strip(-0.005, -1.0)];
+    assert!(
+        Damming
+            .loads(
+                &EffectContext {
+                    strips: &opening,
+                    flow: &flow,
+                    wings: 2
+                },
+                &params
+            )
+            .is_empty()
+    );
+    let even: DVec3 = Damming
+        .loads(
+            &EffectContext {
+                strips: &closing,
+                flow: &flow,
+                wings: 2,
+            },
+            &[1.0, 0.5, 1e-3],
+        )
+        .iter()
+        .map(|s| s.force_world)
+        .sum();
+    assert!(even.length() < 1e-18);
+    assert!(
+        Damming
+            .loads(
+                &EffectContext {
+                    strips: &closing[..1],
+                    flow: &flow,
+                    wings: 1
+                },
+                &params
+            )
+            .is_empty()
+    );
+}
+
+#[test]
+fn damming_in_a_butterfly_run_acts_only_while_the_wings_close() {
+    use flapsim::sim::{Model, run::run};
+    let base = common::edited(&[("run.cycles", Some("1"))]);
+    let with = common::edited(&[
+        ("run.cycles", Some("1")),
+        ("aero.effects.damming", Some("true")),
+    ]);
+    let (a, b) = (common::scene(&base), common::scene(&with));
+    let model = Model::from_scene(&b);
+    let (ra, rb) = (
+        run(&Model::from_scene(&a), &a, &mut |_| {}),
+        run(&model, &b, &mut |_| {}),
+    );
+    // the volume between the wings, sum A_j |p_L - p_R|, from positions alone, and its rate by
+    // central differences in time (independent of the effect's analytic gap rate)
+    let volume = |t: f64| {
+        let (q, qd, _) = model.prescribed(t);
+        let st = model.strip_kinematics(&model.multibody.body_states(&q, &qd));
+        let n = st.len() / 2;
+        (0..n)
+            .map(|j| st[j].area * (st[j].point_world - st[j + n].point_world).length())
+            .sum::<f64>()
+    };
+    let (mut closing, mut opening) = (0, 0);
+    for (x, y) in ra.rows.iter().zip(&rb.rows) {
+        let h = 1e-6;
+        let rate = (volume(x.t + h) - volume(x.t - h)) / (2.0 * h);
+        let diff = (y.aero.total_force - x.aero.total_force).length();
+        if rate > 1e-9 {
+            opening += 1;
+            assert!(
+                diff < 1e-15,
+                "t = {}: damming acted while the wings opened",
+                x.t
+            );
+        } else if rate < -1e-9 {
+            closing += 1;
+            assert!(diff > 0.0, "t = {}: no damming while the wings closed", x.t);
+        }
+    }
+    assert!(
+        closing > 10 && opening > 10,
+        "closing {closing}, opening {opening}"
+    );
+}
