@@ -11,6 +11,7 @@ use clap::{Parser, Subcommand};
 use flapsim::output::{Manifest, StageTimes, write_csv};
 use flapsim::scene::{Scene, SceneError};
 use flapsim::sim::{Model, run::run};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -112,8 +113,8 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Check { scene } => {
             let s = Scene::load(&scene)?;
-            println!("{}: valid", scene.display());
-            println!("{s:#?}");
+            // a closed pipe (`flapsim check s.toml | head`) is not an error of the scene
+            let _ = writeln!(std::io::stdout(), "{}: valid\n{s:#?}", scene.display());
             Ok(())
         }
         Command::Run {
@@ -136,12 +137,12 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
                 settings.budget_s = b;
             }
             let report = flapsim::bench::run(&settings, &mut |line| eprintln!("{line}"));
-            print!("{}", flapsim::bench::table(&report));
+            let _ = write!(std::io::stdout(), "{}", flapsim::bench::table(&report));
             let json = serde_json::to_string_pretty(&report).map_err(|e| io_failure(e.into()))?;
             std::fs::write(&out, json + "\n")
                 .with_context(|| format!("cannot write {}", out.display()))
                 .map_err(io_failure)?;
-            println!("wrote {}", out.display());
+            let _ = writeln!(std::io::stdout(), "wrote {}", out.display());
             Ok(())
         }
     }
@@ -176,18 +177,26 @@ fn run_command(
     write_csv(&csv_path, &result.rows)
         .with_context(|| format!("cannot write {}", csv_path.display()))
         .map_err(io_failure)?;
+    let mut files = vec!["timeseries.csv".to_string(), "manifest.json".to_string()];
+    if !model.lattices.is_empty() {
+        files.extend(
+            flapsim::output::write_element_csv(&out_dir, &result.rows, &model.lattices)
+                .with_context(|| {
+                    format!(
+                        "cannot write the element pressures in {}",
+                        out_dir.display()
+                    )
+                })
+                .map_err(io_failure)?,
+        );
+    }
     let times = StageTimes {
         load_s,
         build_s,
         run_s,
         write_s: t3.elapsed().as_secs_f64(),
     };
-    let manifest = Manifest::new(
-        &scene,
-        &result,
-        times,
-        vec!["timeseries.csv".into(), "manifest.json".into()],
-    );
+    let manifest = Manifest::new(&scene, &result, times, files);
     let manifest_path = out_dir.join("manifest.json");
     manifest
         .write(&manifest_path)

@@ -163,3 +163,61 @@ impl Manifest {
         f.write_all(b"\n")
     }
 }
+
+/// Writes the vortex method's element pressures (`element_pressure.csv`: time, then one column
+/// per element `w{wing}_c{chordwise}_s{spanwise} [Pa]`, lower minus upper) and the elements
+/// themselves (`elements.csv`: wing, indices, area and the four corners in the wing's frame,
+/// left-wing coordinates mirrored for the right wing), so that pressure ports can be matched.
+pub fn write_element_csv(
+    dir: &Path,
+    rows: &[Row],
+    lattices: &[crate::aero::vortex::Lattice],
+) -> std::io::Result<Vec<String>> {
+    let mut w = csv::Writer::from_path(dir.join("elements.csv"))?;
+    w.write_record([
+        "wing",
+        "chordwise",
+        "spanwise",
+        "area [m^2]",
+        "x0 [m]",
+        "y0 [m]",
+        "x1 [m]",
+        "y1 [m]",
+        "x2 [m]",
+        "y2 [m]",
+        "x3 [m]",
+        "y3 [m]",
+    ])?;
+    let mut header = vec!["t [s]".to_string()];
+    for (wing, l) in lattices.iter().enumerate() {
+        for i in 0..l.nc {
+            for j in 0..l.ns {
+                let e = i * l.ns + j;
+                let mut rec = vec![
+                    wing.to_string(),
+                    i.to_string(),
+                    j.to_string(),
+                    format!("{:.9e}", l.areas[e]),
+                ];
+                for c in &l.element_corners[e] {
+                    rec.push(format!("{:.9e}", c.x));
+                    rec.push(format!("{:.9e}", c.y));
+                }
+                w.write_record(rec)?;
+                header.push(format!("w{wing}_c{i}_s{j} [Pa]"));
+            }
+        }
+    }
+    w.flush()?;
+    let mut p = csv::Writer::from_writer(std::io::BufWriter::new(std::fs::File::create(
+        dir.join("element_pressure.csv"),
+    )?));
+    p.write_record(&header)?;
+    for r in rows {
+        let mut rec = vec![format!("{:.9e}", r.t)];
+        rec.extend(r.element_pressure.iter().map(|x| format!("{x:.6e}")));
+        p.write_record(rec)?;
+    }
+    p.flush()?;
+    Ok(vec!["elements.csv".into(), "element_pressure.csv".into()])
+}

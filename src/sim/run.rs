@@ -38,6 +38,9 @@ pub struct Row {
     /// Generalized forces the muscles supply at `theta_a, beta, eta, theta` (both wings summed
     /// for the shared wing angles), N m.
     pub joint_torque: [f64; 4],
+    /// Vortex method: pressure difference of every element (left wing first), Pa; empty for
+    /// strip models.
+    pub element_pressure: Vec<f64>,
 }
 
 /// Why a run stopped early.
@@ -161,9 +164,13 @@ fn run_tethered(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> 
         let states = mb.body_states(&q, &qd);
         let mut eval = model.evaluate_aero(&states, &qd);
         let frames = model.wing_frames(&states);
+        let mut element_pressure = Vec::new();
         if let Some(v) = vortex.as_mut() {
             match v.solve(&frames, air, scene.dt_s) {
-                Ok(loads) => model.add_vortex_loads(&states, &mut eval, &loads),
+                Ok(loads) => {
+                    model.add_vortex_loads(&states, &mut eval, &loads);
+                    element_pressure = loads.element_pressure.concat();
+                }
                 Err(source) => {
                     let error = Some(SimError::Engine { time: t, source });
                     return RunOutput {
@@ -198,6 +205,7 @@ fn run_tethered(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> 
                 q,
                 qd,
                 aero: summary,
+                element_pressure,
             });
         }
         // shed the trailing-edge circulation and convect the wake to the next step
@@ -416,6 +424,7 @@ fn run_free(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunO
             q: e.q,
             qd: e.qd,
             aero: e.aero,
+            element_pressure: Vec::new(),
         });
         progress(i as f64 / n_steps as f64);
     }

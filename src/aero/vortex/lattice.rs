@@ -22,6 +22,9 @@ pub struct Lattice {
     pub collocation: Vec<DVec3>,
     /// Element areas (of the geometric elements), `nc x ns`.
     pub areas: Vec<f64>,
+    /// Corners of each geometric element (leading-root, leading-tip, trailing-tip,
+    /// trailing-root), body frame, `nc x ns`: where a pressure port falls.
+    pub element_corners: Vec<[DVec3; 4]>,
 }
 
 /// A wing's rigid pose and motion (body frame to world).
@@ -97,6 +100,7 @@ impl Lattice {
         }
         let mut collocation = Vec::with_capacity(nc * ns);
         let mut areas = Vec::with_capacity(nc * ns);
+        let mut element_corners = Vec::with_capacity(nc * ns);
         for i in 0..nc {
             for j in 0..ns {
                 let p = |jj: usize| node(i, jj) + 0.75 * (node(i + 1, jj) - node(i, jj));
@@ -108,6 +112,7 @@ impl Lattice {
                     node(i + 1, j),
                 );
                 areas.push(0.5 * (c - a).cross(d - b).length());
+                element_corners.push([a, b, c, d]);
             }
         }
         Self {
@@ -116,6 +121,7 @@ impl Lattice {
             ring_nodes,
             collocation,
             areas,
+            element_corners,
         }
     }
 

@@ -49,7 +49,8 @@ pub struct VortexLoads {
     pub element_forces: Vec<Vec<DVec3>>,
     /// Where each element's force acts (its quarter-chord line's midpoint), world.
     pub element_points: Vec<Vec<DVec3>>,
-    /// Pressure difference across each element (lower minus upper), Pa.
+    /// Pressure difference across each element, lower (ventral) minus upper (dorsal), Pa:
+    /// positive where the element is pushed towards its dorsal side.
     pub element_pressure: Vec<Vec<f64>>,
     /// Total force on each wing, world, N.
     pub wing_force: Vec<DVec3>,
@@ -452,7 +453,8 @@ impl VortexSolver {
                     // unsteady Bernoulli term: -rho dGamma/dt A n (n the ring's right-hand normal)
                     forces[e] += -s.density * rate[t][e] * l.areas[e] * world[t].normal[e];
                     points.push(0.5 * (ring[l.node_index(i, j)] + ring[l.node_index(i, j + 1)]));
-                    pressure.push(-forces[e].dot(world[t].normal[e]) / l.areas[e]);
+                    // lower (ventral) minus upper (dorsal): along the wing's dorsal normal
+                    pressure.push(forces[e].dot(frames[t].rotation * DVec3::Z) / l.areas[e]);
                 }
             }
             out.wing_force.push(forces.iter().copied().sum());
