@@ -130,6 +130,65 @@ fn plunge(k: f64, h_amp: f64, nc: usize, cycles: usize) -> (num_complex_lite::C,
     (cl_hat.div(h_hat), thrust / steps_per_cycle as f64)
 }
 
+/// Harmonic pitch `alpha = A sin(w t)` about the quarter chord: the complex amplitude of C_L per
+/// unit alpha over the last cycle.
+fn pitch(k: f64, amp: f64, nc: usize, cycles: usize) -> num_complex_lite::C {
+    let (u, c) = (1.0, 1.0);
+    let w = k * u / (0.5 * c);
+    let period = 2.0 * std::f64::consts::PI / w;
+    let steps_per_cycle = (period / (c / (nc as f64 * u))).round() as usize;
+    let dt = period / steps_per_cycle as f64;
+    // the pivot at the quarter chord: the leading edge a quarter chord ahead of the frame origin
+    let planform = Planform::rectangle(SPAN, 1.0, 0.25);
+    let settings = VortexSettings {
+        free_wake: false,
+        wake_core_radius: 0.0,
+        core: CoreModel::Rankine,
+        interaction: true,
+        trailing_legs: false,
+        max_wake_rows: None,
+        density: 1.0,
+    };
+    let mut solver = VortexSolver::new(
+        vec![Lattice::new(&planform, 1, nc, 1.0)],
+        settings,
+        Engine::reference(),
+    );
+    let air = DVec3::new(-u, 0.0, 0.0);
+    let q = 0.5 * u * u * c * SPAN;
+    let (mut cl_hat, mut a_hat) = (
+        num_complex_lite::C::default(),
+        num_complex_lite::C::default(),
+    );
+    let total = cycles * steps_per_cycle;
+    for step in 0..total {
+        let t = step as f64 * dt;
+        let (alpha, rate) = (amp * (w * t).sin(), amp * w * (w * t).cos());
+        let frame = WingFrame {
+            rotation: DMat3::from_quat(DQuat::from_axis_angle(DVec3::NEG_Y, alpha)),
+            origin: DVec3::new(0.0, -0.5 * SPAN, 0.0),
+            omega: DVec3::NEG_Y * rate,
+            velocity: DVec3::ZERO,
+        };
+        let loads = solver.solve(&[frame], air, dt).unwrap();
+        if step >= total - steps_per_cycle {
+            let e = num_complex_lite::C::expi(-w * t);
+            cl_hat = cl_hat + e.scale(loads.wing_force[0].z / q);
+            a_hat = a_hat + e.scale(alpha);
+        }
+        solver.shed(&[frame], air, dt).unwrap();
+    }
+    cl_hat.div(a_hat)
+}
+
+/// Theodorsen for pitch about the quarter chord (a = -1/2):
+/// `C_L / alpha = pi (i k + a k^2) + 2 pi C(k) (1 + i k (1/2 - a))`.
+fn theodorsen_cl_per_alpha(k: f64, ck: num_complex_lite::C) -> num_complex_lite::C {
+    use num_complex_lite::C;
+    let (pi, a) = (std::f64::consts::PI, -0.5);
+    C::new(pi * a * k * k, pi * k) + ck.mul(C::new(1.0, k * (0.5 - a))).scale(2.0 * pi)
+}
+
 /// A minimal complex number for the phasors of these tests.
 mod num_complex_lite {
     #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -459,4 +518,55 @@ fn rectangular_wing_of_aspect_ratio_2_matches_helmbold() {
         "slope {} vs {helmbold}",
         cl / alpha.sin()
     );
+}
+
+#[test]
+#[ignore]
+fn theodorsen_pitch_study() {
+    use num_complex_lite::C;
+    for (k, ck) in [
+        (0.1, C::new(0.83192, -0.17230)),
+        (0.5, C::new(0.59794, -0.15071)),
+        (1.0, C::new(0.53943, -0.10027)),
+    ] {
+        let theory = theodorsen_cl_per_alpha(k, ck);
+        for nc in [8, 16] {
+            let got = pitch(k, 2f64.to_radians(), nc, if k < 0.3 { 3 } else { 8 });
+            eprintln!(
+                "pitch k {k} nc {nc}: |C_L/a| {:.4} vs {:.4} ({:+.2} %), phase {:.2} vs {:.2} deg",
+                got.abs(),
+                theory.abs(),
+                100.0 * (got.abs() / theory.abs() - 1.0),
+                got.arg().to_degrees(),
+                theory.arg().to_degrees()
+            );
+        }
+    }
+}
+
+#[test]
+fn harmonic_pitch_about_the_quarter_chord_matches_theodorsen() {
+    use num_complex_lite::C;
+    // 16 elements, dt = c / (16 U), amplitude 2 deg: +0.10 %, +1.69 %, +3.22 % in amplitude and
+    // 0.35, 1.14, 1.07 deg in phase at k = 0.1, 0.5, 1 (8 elements: +0.18, +3.23, +7.14 %)
+    for (k, ck, cycles) in [
+        (0.1, C::new(0.83192, -0.17230), 3),
+        (0.5, C::new(0.59794, -0.15071), 8),
+        (1.0, C::new(0.53943, -0.10027), 8),
+    ] {
+        let theory = theodorsen_cl_per_alpha(k, ck);
+        let got = pitch(k, 2f64.to_radians(), 16, cycles);
+        assert!(
+            (got.abs() / theory.abs() - 1.0).abs() < 0.05,
+            "k = {k}: |C_L/alpha| {} vs {}",
+            got.abs(),
+            theory.abs()
+        );
+        assert!(
+            (got.arg() - theory.arg()).to_degrees().abs() < 3.0,
+            "k = {k}: phase {} vs {}",
+            got.arg().to_degrees(),
+            theory.arg().to_degrees()
+        );
+    }
 }
