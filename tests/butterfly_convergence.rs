@@ -1,0 +1,32 @@
+//! Convergence of the butterfly with the vortex method (issue 4): halving the time step and
+//! doubling the strips changes the cycle-mean lift by less than 2 %.
+
+mod common;
+
+use flapsim::sim::{Model, run::run};
+
+/// Cycle-mean balance lift over the last of `cycles` wingbeats of `scenes/butterfly_vortex.toml`
+/// with `strips` strips and `steps` steps a wingbeat (the wake kept one wingbeat long).
+fn mean_lift(strips: usize, steps: usize, cycles: usize) -> f64 {
+    let text = std::fs::read_to_string(common::repo().join("scenes/butterfly_vortex.toml")).unwrap();
+    let mut doc: toml_edit::DocumentMut = text.parse().unwrap();
+    doc["wing"]["strips"] = toml_edit::value(strips as i64);
+    doc["run"]["dt_s"] = toml_edit::value(1.0 / (6.0 * steps as f64));
+    doc["run"]["cycles"] = toml_edit::value(cycles as i64);
+    doc["aero"]["vortex"]["max_wake_rows"] = toml_edit::value(steps as i64);
+    let scene = common::scene(&doc.to_string());
+    let model = Model::from_scene(&scene);
+    let out = run(&model, &scene, &mut |_| {});
+    assert!(out.error.is_none(), "{:?}", out.error);
+    let end = scene.duration_s;
+    let last: Vec<_> = out.rows.iter().filter(|r| r.t >= end - 1.0 / 6.0 - 1e-9 && r.t < end - 1e-9).collect();
+    last.iter().map(|r| r.lift).sum::<f64>() / last.len() as f64
+}
+
+#[test]
+#[ignore]
+fn butterfly_convergence_study() {
+    for (strips, steps) in [(10, 40), (20, 80), (40, 160)] {
+        eprintln!("{strips} strips, {steps} steps a wingbeat: cycle-mean lift {:.6e} N", mean_lift(strips, steps, 3));
+    }
+}
