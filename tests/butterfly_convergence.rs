@@ -8,7 +8,8 @@ use flapsim::sim::{Model, run::run};
 /// Cycle-mean balance lift over the last of `cycles` wingbeats of `scenes/butterfly_vortex.toml`
 /// with `strips` strips and `steps` steps a wingbeat (the wake kept one wingbeat long).
 fn mean_lift(strips: usize, steps: usize, cycles: usize) -> f64 {
-    let text = std::fs::read_to_string(common::repo().join("scenes/butterfly_vortex.toml")).unwrap();
+    let text =
+        std::fs::read_to_string(common::repo().join("scenes/butterfly_vortex.toml")).unwrap();
     let mut doc: toml_edit::DocumentMut = text.parse().unwrap();
     doc["wing"]["strips"] = toml_edit::value(strips as i64);
     doc["run"]["dt_s"] = toml_edit::value(1.0 / (6.0 * steps as f64));
@@ -19,7 +20,11 @@ fn mean_lift(strips: usize, steps: usize, cycles: usize) -> f64 {
     let out = run(&model, &scene, &mut |_| {});
     assert!(out.error.is_none(), "{:?}", out.error);
     let end = scene.duration_s;
-    let last: Vec<_> = out.rows.iter().filter(|r| r.t >= end - 1.0 / 6.0 - 1e-9 && r.t < end - 1e-9).collect();
+    let last: Vec<_> = out
+        .rows
+        .iter()
+        .filter(|r| r.t >= end - 1.0 / 6.0 - 1e-9 && r.t < end - 1e-9)
+        .collect();
     last.iter().map(|r| r.lift).sum::<f64>() / last.len() as f64
 }
 
@@ -27,6 +32,9 @@ fn mean_lift(strips: usize, steps: usize, cycles: usize) -> f64 {
 #[ignore]
 fn butterfly_convergence_study() {
     for (strips, steps) in [(10, 40), (20, 80), (40, 160)] {
-        eprintln!("{strips} strips, {steps} steps a wingbeat: cycle-mean lift {:.6e} N", mean_lift(strips, steps, 3));
+        eprintln!(
+            "{strips} strips, {steps} steps a wingbeat: cycle-mean lift {:.6e} N",
+            mean_lift(strips, steps, 3)
+        );
     }
 }

@@ -250,7 +250,11 @@ fn a_diverging_run_exits_1_and_keeps_the_rows_before_the_failure() {
 #[test]
 fn bench_quick_prints_a_table_and_writes_json() {
     let dir = temp_dir("bench");
-    let o = flapsim(&["bench", "--quick", "--out", "b.json"], &dir);
+    let json = dir.join("b.json");
+    let o = flapsim(
+        &["bench", "--quick", "--out", json.to_str().unwrap()],
+        &common::repo(),
+    );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let table = String::from_utf8_lossy(&o.stdout);
     assert!(
@@ -267,4 +271,11 @@ fn bench_quick_prints_a_table_and_writes_json() {
                 && r["pairs_per_s"].as_f64().is_some())
     );
     assert!(!report["step_calls"].as_array().unwrap().is_empty());
+    // the vortex runs are the shipped scenes, found from the repository root
+    let runs = report["vortex_runs"].as_array().unwrap();
+    assert!(
+        runs.iter()
+            .any(|r| r["note"].is_null() && r["steps"].as_u64().unwrap() > 10),
+        "{runs:?}"
+    );
 }

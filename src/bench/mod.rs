@@ -56,6 +56,23 @@ pub struct StepCall {
     pub seconds: f64,
 }
 
+/// One vortex-method run of a shipped scene, its wall time split by stage.
+#[derive(Debug, Clone, Serialize)]
+pub struct VortexRun {
+    /// Scene name.
+    pub case: String,
+    /// Backend description.
+    pub backend: String,
+    /// Steps.
+    pub steps: usize,
+    /// Whole run, s.
+    pub wall_s: f64,
+    /// Per stage, summed over the steps, s.
+    pub stages: crate::aero::vortex::StageTimings,
+    /// Why it did not run, if it did not.
+    pub note: Option<String>,
+}
+
 /// The whole report.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
@@ -73,6 +90,8 @@ pub struct Report {
     pub throughput: Vec<Throughput>,
     /// Time-step calls.
     pub step_calls: Vec<StepCall>,
+    /// Vortex-method runs of shipped scenes.
+    pub vortex_runs: Vec<VortexRun>,
     /// Adapters that could not be opened.
     pub unavailable: Vec<String>,
 }
@@ -230,6 +249,8 @@ pub struct Settings {
     pub min_window_s: f64,
     /// Wake sizes for the time-step calls.
     pub wake_sizes: Vec<usize>,
+    /// Vortex runs: (scene file, backends).
+    pub vortex_cases: Vec<(&'static str, Vec<Backend>)>,
 }
 
 impl Settings {
@@ -240,6 +261,22 @@ impl Settings {
             budget_s: 120.0,
             min_window_s: 0.3,
             wake_sizes: vec![820, 3280, 13120],
+            vortex_cases: vec![
+                (
+                    "scenes/butterfly_vortex.toml",
+                    vec![Backend::Cpu, Backend::Gpu],
+                ),
+                (
+                    "scenes/peer_flap_u1.toml",
+                    vec![
+                        Backend::Cpu,
+                        Backend::Gpu,
+                        Backend::GpuSoftware,
+                        Backend::CpuReference,
+                    ],
+                ),
+                ("scenes/peer_flap_u5.toml", vec![Backend::Cpu, Backend::Gpu]),
+            ],
         }
     }
     /// A seconds-long smoke run (tests, CI).
@@ -249,6 +286,7 @@ impl Settings {
             budget_s: 10.0,
             min_window_s: 0.01,
             wake_sizes: vec![820],
+            vortex_cases: vec![("scenes/peer_flap_u6.toml", vec![Backend::Cpu])],
         }
     }
 }
@@ -390,6 +428,23 @@ pub fn run(settings: &Settings, log: &mut dyn FnMut(&str)) -> Report {
             }
         }
     }
+    let mut vortex_runs = Vec::new();
+    for (path, backends) in &settings.vortex_cases {
+        for backend in backends {
+            let run = vortex_run(path, *backend);
+            match (&run.note, run.wall_s) {
+                (Some(n), _) => log(&format!("vortex {path} on {}: {n}", backend.name())),
+                (None, w) => log(&format!(
+                    "vortex {} {:40} {} steps: {w:.3} s ({:.2} ms a step)",
+                    run.case,
+                    run.backend,
+                    run.steps,
+                    1e3 * w / run.steps.max(1) as f64
+                )),
+            }
+            vortex_runs.push(run);
+        }
+    }
     Report {
         cpu: cpu_model(),
         cores: peak.threads,
@@ -398,8 +453,48 @@ pub fn run(settings: &Settings, log: &mut dyn FnMut(&str)) -> Report {
         particle_flops_per_pair: PARTICLE_FLOPS_PER_PAIR,
         throughput,
         step_calls,
+        vortex_runs,
         unavailable,
     }
+}
+
+/// Runs a shipped vortex scene on one backend (skipped with a note when the scene or the
+/// backend is not available).
+fn vortex_run(path: &str, backend: Backend) -> VortexRun {
+    let mut row = VortexRun {
+        case: path.into(),
+        backend: backend.name().into(),
+        steps: 0,
+        wall_s: 0.0,
+        stages: Default::default(),
+        note: None,
+    };
+    let mut scene = match crate::scene::Scene::load(std::path::Path::new(path)) {
+        Ok(s) => s,
+        Err(e) => {
+            row.note = Some(format!("skipped: {e}"));
+            return row;
+        }
+    };
+    if let Err(e) = Engine::new(backend) {
+        row.note = Some(format!("skipped: {e}"));
+        return row;
+    }
+    scene.backend = backend;
+    row.case = scene.name.clone();
+    let model = crate::sim::Model::from_scene(&scene);
+    let start = Instant::now();
+    let out = crate::sim::run::run(&model, &scene, &mut |_| {});
+    row.wall_s = start.elapsed().as_secs_f64();
+    row.steps = out.steps;
+    if let Some(e) = &out.engine {
+        row.backend = e.description.clone();
+        row.stages = e.stages;
+    }
+    if let Some(e) = out.error {
+        row.note = Some(format!("failed: {e}"));
+    }
+    row
 }
 
 fn cpu_model() -> String {
@@ -451,6 +546,21 @@ pub fn table(r: &Report) -> String {
             "  {:<44} wake {:>6} targets {:>6}: {:.3e} s\n",
             c.backend, c.sources, c.targets, c.seconds
         ));
+    }
+    if !r.vortex_runs.is_empty() {
+        s.push_str("vortex-method runs (s in all; geometry / engine / solve / loads / wake):\n");
+    }
+    for v in &r.vortex_runs {
+        match &v.note {
+            Some(n) => s.push_str(&format!("  {:<22} {:<36} {n}\n", v.case, v.backend)),
+            None => {
+                let t = &v.stages;
+                s.push_str(&format!(
+                    "  {:<22} {:<36} {:>4} steps {:>8.3} s: {:.3} / {:.3} / {:.3} / {:.3} / {:.3}\n",
+                    v.case, v.backend, v.steps, v.wall_s, t.geometry, t.engine, t.solve, t.loads, t.wake
+                ))
+            }
+        }
     }
     for u in &r.unavailable {
         s.push_str(&format!("unavailable: {u}\n"));

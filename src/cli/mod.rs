@@ -49,8 +49,9 @@ pub enum Command {
         /// Never draw a progress bar.
         #[arg(long)]
         quiet: bool,
-        /// Override the scene's induced-velocity backend: auto, gpu, gpu-software or cpu.
-        #[arg(long, value_parser = ["auto", "gpu", "gpu-software", "cpu"])]
+        /// Override the scene's induced-velocity backend: auto, gpu, gpu-software, cpu or
+        /// cpu-reference (the f64 twins).
+        #[arg(long, value_parser = ["auto", "gpu", "gpu-software", "cpu", "cpu-reference"])]
         backend: Option<String>,
     },
     /// Validate a scene and print it resolved (SI units, defaults filled in).

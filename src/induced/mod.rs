@@ -210,6 +210,7 @@ impl Engine {
     pub fn new(backend: Backend) -> Result<Self, EngineError> {
         match backend {
             Backend::Cpu => Ok(Self::fast_cpu()),
+            Backend::CpuReference => Ok(Self::reference()),
             Backend::Gpu => Ok(Self {
                 active: Active::Gpu(Box::new(GpuContext::new(AdapterChoice::Hardware)?)),
                 fallback: false,

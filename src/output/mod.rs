@@ -98,6 +98,8 @@ pub struct Manifest {
     pub adapter: Option<String>,
     /// Engine fallback warnings.
     pub warnings: Vec<String>,
+    /// Vortex method: wall time per stage (geometry, engine, solve, loads, wake), s.
+    pub vortex_stages: Option<crate::aero::vortex::StageTimings>,
     /// Floating-point precision of the physics.
     pub precision: String,
     /// Steps taken.
@@ -134,6 +136,7 @@ impl Manifest {
                 .engine
                 .as_ref()
                 .and_then(|e| e.adapter.as_ref().map(|(n, t)| format!("{n} ({t})"))),
+            vortex_stages: out.engine.as_ref().map(|e| e.stages),
             warnings: out
                 .engine
                 .as_ref()

@@ -37,6 +37,8 @@ pub enum Backend {
     Gpu,
     /// wgpu's software fallback adapter (lavapipe).
     GpuSoftware,
+    /// The f64 reference twins on the CPU (slow; the ground truth).
+    CpuReference,
 }
 
 impl Backend {
@@ -47,6 +49,7 @@ impl Backend {
             Backend::Cpu => "cpu",
             Backend::Gpu => "gpu",
             Backend::GpuSoftware => "gpu-software",
+            Backend::CpuReference => "cpu-reference",
         }
     }
     /// Parses a name.
@@ -56,6 +59,7 @@ impl Backend {
             "cpu" => Backend::Cpu,
             "gpu" => Backend::Gpu,
             "gpu-software" => Backend::GpuSoftware,
+            "cpu-reference" => Backend::CpuReference,
             _ => return None,
         })
     }
@@ -355,7 +359,7 @@ fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Scene, SceneE
         ctx.field(
             "run.backend",
             format!(
-                "got \"{}\", expected \"auto\", \"cpu\", \"gpu\" or \"gpu-software\"",
+                "got \"{}\", expected \"auto\", \"cpu\", \"cpu-reference\", \"gpu\" or \"gpu-software\"",
                 f.run.backend
             ),
         )

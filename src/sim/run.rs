@@ -97,6 +97,8 @@ pub struct EngineInfo {
     pub adapter: Option<(String, String)>,
     /// Fallback warnings.
     pub warnings: Vec<String>,
+    /// Wall time per stage of the vortex method.
+    pub stages: crate::aero::vortex::StageTimings,
 }
 
 /// Directions in which the balance's (or the aerodynamic) force is read: lift is normal to the
@@ -146,6 +148,7 @@ fn run_tethered(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> 
             description: v.engine().describe(),
             adapter: v.engine().adapter(),
             warnings: v.engine().warnings.clone(),
+            stages: v.timings,
         })
     };
     // a tared balance reads zero with the animal at rest in its t = 0 posture, in still air

@@ -7,4 +7,4 @@ pub mod lattice;
 pub mod solver;
 
 pub use lattice::{Lattice, WingFrame};
-pub use solver::{VortexLoads, VortexSettings, VortexSolver};
+pub use solver::{StageTimings, VortexLoads, VortexSettings, VortexSolver};

@@ -10,6 +10,7 @@ use crate::induced::kernels::{self, CoreModel};
 use crate::induced::{Engine, EngineError, SegmentSources, VortexSegment};
 use glam::DVec3;
 use nalgebra::{DMatrix, DVector};
+use std::time::Instant;
 
 /// Settings of the vortex method (the scene's `[aero.vortex]` and effect switches).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,6 +57,23 @@ pub struct VortexLoads {
     pub wing_force: Vec<DVec3>,
 }
 
+/// Wall time spent in each stage of the method, accumulated over the steps, s.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct StageTimings {
+    /// Placing the lattices in the world.
+    pub geometry: f64,
+    /// Induced-velocity engine calls (wake at collocation points and load points, wake nodes).
+    pub engine: f64,
+    /// Influence matrix and its LU solve.
+    pub solve: f64,
+    /// Bound-segment velocities (f64) and forces.
+    pub loads: f64,
+    /// Shedding and convecting the wake (less its engine call).
+    pub wake: f64,
+    /// Steps solved.
+    pub steps: usize,
+}
+
 /// One wing in world coordinates at the current step.
 struct WorldWing {
     ring: Vec<DVec3>,
@@ -76,6 +94,8 @@ pub struct VortexSolver {
     pub gamma: Vec<Vec<f64>>,
     gamma_prev: Option<Vec<Vec<f64>>>,
     steps: usize,
+    /// Wall time per stage so far.
+    pub timings: StageTimings,
     engine: Engine,
 }
 
@@ -128,6 +148,20 @@ fn grid_segments(
     }
 }
 
+/// An engine call, its wall time added to `timings.engine`.
+fn timed_engine(
+    engine: &mut Engine,
+    timings: &mut StageTimings,
+    core: CoreModel,
+    segs: &[VortexSegment],
+    targets: &[DVec3],
+) -> Result<Vec<DVec3>, EngineError> {
+    let start = Instant::now();
+    let u = engine.segment_velocities(&mut SegmentSources::new(segs), targets, core);
+    timings.engine += start.elapsed().as_secs_f64();
+    u
+}
+
 impl VortexSolver {
     /// A solver at rest (no wake, no circulation).
     pub fn new(lattices: Vec<Lattice>, settings: VortexSettings, engine: Engine) -> Self {
@@ -140,6 +174,7 @@ impl VortexSolver {
             gamma,
             gamma_prev: None,
             steps: 0,
+            timings: StageTimings::default(),
             engine,
         }
     }
@@ -221,6 +256,28 @@ impl VortexSolver {
         );
     }
 
+    /// An engine call, timed.
+    fn induced(
+        &mut self,
+        segs: &[VortexSegment],
+        targets: &[DVec3],
+    ) -> Result<Vec<DVec3>, EngineError> {
+        timed_engine(
+            &mut self.engine,
+            &mut self.timings,
+            self.settings.core,
+            segs,
+            targets,
+        )
+    }
+
+    fn placed(&mut self, frames: &[WingFrame]) -> Vec<WorldWing> {
+        let start = Instant::now();
+        let w = self.world(frames);
+        self.timings.geometry += start.elapsed().as_secs_f64();
+        w
+    }
+
     fn sees(&self, target: usize, source: usize) -> bool {
         target == source || self.settings.interaction
     }
@@ -238,7 +295,7 @@ impl VortexSolver {
         dt: f64,
     ) -> Result<VortexLoads, EngineError> {
         let s = self.settings;
-        let world = self.world(frames);
+        let world = self.placed(frames);
         let nw = self.lattices.len();
         // wake-induced velocity at the collocation points
         let mut rhs_parts = Vec::with_capacity(nw);
@@ -249,13 +306,10 @@ impl VortexSolver {
                     self.wake_segments(w, &world[w], s.trailing_legs, &mut segs);
                 }
             }
-            let u = self.engine.segment_velocities(
-                &mut SegmentSources::new(&segs),
-                &world[t].colloc,
-                s.core,
-            )?;
+            let u = self.induced(&segs, &world[t].colloc)?;
             rhs_parts.push(u);
         }
+        let solve_start = Instant::now();
         // influence matrix of unit rings (f64 reference kernel; rebuilt: the wings move)
         let offsets: Vec<usize> = self
             .lattices
@@ -336,7 +390,14 @@ impl VortexSolver {
             })
             .collect();
         self.steps += 1;
-        self.loads(frames, &world, air_velocity, &rate)
+        self.timings.steps += 1;
+        self.timings.solve += solve_start.elapsed().as_secs_f64();
+        let loads_start = Instant::now();
+        let engine_before = self.timings.engine;
+        let loads = self.loads(frames, &world, air_velocity, &rate);
+        self.timings.loads +=
+            loads_start.elapsed().as_secs_f64() - (self.timings.engine - engine_before);
+        loads
     }
 
     #[expect(
@@ -415,8 +476,7 @@ impl VortexSolver {
                 }
             }
             let mut induced =
-                self.engine
-                    .segment_velocities(&mut SegmentSources::new(&wake), &mids, s.core)?;
+                timed_engine(&mut self.engine, &mut self.timings, s.core, &wake, &mids)?;
             for (u, m) in induced.iter_mut().zip(&mids) {
                 *u += bound
                     .iter()
@@ -478,8 +538,10 @@ impl VortexSolver {
         air_velocity: DVec3,
         dt: f64,
     ) -> Result<(), EngineError> {
+        let start = Instant::now();
+        let (geometry_before, engine_before) = (self.timings.geometry, self.timings.engine);
         let s = self.settings;
-        let world = self.world(frames);
+        let world = self.placed(frames);
         let nw = self.lattices.len();
         // node rows to convect: the trailing-edge line and every free row, per wing
         let mut rows: Vec<Vec<Vec<DVec3>>> = Vec::with_capacity(nw);
@@ -499,11 +561,7 @@ impl VortexSolver {
                 self.wake_segments(w, &world[w], true, &mut segs);
             }
             let targets: Vec<DVec3> = rows.iter().flatten().flatten().copied().collect();
-            let u = self.engine.segment_velocities(
-                &mut SegmentSources::new(&segs),
-                &targets,
-                s.core,
-            )?;
+            let u = self.induced(&segs, &targets)?;
             let mut it = u.into_iter();
             rows.iter()
                 .map(|r| {
@@ -540,6 +598,9 @@ impl VortexSolver {
                 wake.free_nodes.truncate(max);
             }
         }
+        let other =
+            (self.timings.geometry - geometry_before) + (self.timings.engine - engine_before);
+        self.timings.wake += start.elapsed().as_secs_f64() - other;
         Ok(())
     }
 
