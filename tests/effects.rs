@@ -217,3 +217,63 @@ fn damming_in_a_butterfly_run_acts_only_while_the_wings_close() {
         "closing {closing}, opening {opening}"
     );
 }
+
+#[test]
+fn peel_turns_the_leading_part_about_a_moving_nodal_line_with_consistent_velocities() {
+    use flapsim::aero::effects::{StrokeContext, peel::Peel};
+    let (period, params) = (0.2, [0.25, 30.0]);
+    let at = |t: f64, p: DVec3| -> Option<(DVec3, DVec3)> {
+        Peel.deformation(
+            &StrokeContext {
+                since_downstroke: t,
+                period,
+            },
+            &params,
+        )
+        .and_then(|d| d(p, 0.01, -0.02))
+    };
+    // outside the window (a quarter of the period): no shape change at all
+    assert!(
+        Peel.deformation(
+            &StrokeContext {
+                since_downstroke: 0.06,
+                period
+            },
+            &params
+        )
+        .is_none()
+    );
+    // half-way: the nodal line at mid-chord (x = -0.005), the plates at 30 degrees
+    let t = 0.025;
+    let (q, _) = at(t, DVec3::new(0.01, 0.03, 0.0)).unwrap();
+    let r = 0.015;
+    assert!(
+        (q - DVec3::new(
+            -0.005 + r * 30f64.to_radians().cos(),
+            0.03,
+            -r * 30f64.to_radians().sin()
+        ))
+        .length()
+            < 1e-15,
+        "{q:?}"
+    );
+    assert!(
+        at(t, DVec3::new(-0.006, 0.03, 0.0)).is_none(),
+        "behind the nodal line nothing moves"
+    );
+    // the velocity is the time derivative of the position, at several points and times
+    for t in [0.004, 0.02, 0.03, 0.045] {
+        for x in [0.009, 0.0, -0.01] {
+            let p = DVec3::new(x, 0.02, 0.0);
+            if let (Some((_, v)), Some((a, _)), Some((b, _))) =
+                (at(t, p), at(t + 1e-7, p), at(t - 1e-7, p))
+            {
+                let fd = (a - b) / 2e-7;
+                assert!(
+                    (fd - v).length() < 1e-6 * v.length().max(1e-3),
+                    "t = {t}, x = {x}: {v:?} vs {fd:?}"
+                );
+            }
+        }
+    }
+}

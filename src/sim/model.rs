@@ -1,8 +1,10 @@
 //! The runnable model built from a scene: the multibody, the wing strips, the prescribed
 //! motions and the aerodynamic model, and one evaluation of all loads at a state.
 
-use crate::aero::effects::{EffectContext, EffectSetting};
-use crate::aero::vortex::{Lattice, VortexLoads, VortexSettings, VortexSolver, WingFrame};
+use crate::aero::effects::{EffectContext, EffectSetting, StrokeContext};
+use crate::aero::vortex::{
+    Deformation, Lattice, VortexLoads, VortexSettings, VortexSolver, WingFrame,
+};
 use crate::aero::{AeroModel, Flow, StripKinematics, added_mass};
 use crate::dynamics::solve::GeneralizedLoads;
 use crate::dynamics::winged::{self, MassProperties, WingedBodies, WingedBodyParams};
@@ -41,6 +43,11 @@ pub struct Model {
     pub vortex: Option<VortexSettings>,
     /// The effects that are on (their load hooks run every evaluation).
     pub effects: Vec<EffectSetting>,
+    /// Wingbeat period, s.
+    pub period: f64,
+    /// Time within the first wingbeat at which the flapping angle is largest (the downstroke
+    /// starts), s.
+    pub downstroke_start: f64,
 }
 
 /// Mass properties of a uniform thin plate over `planform` (wing frame, origin at the root).
@@ -174,7 +181,32 @@ impl Model {
             lattices,
             vortex: scene.vortex,
             effects: scene.effects.iter().filter(|e| e.on).copied().collect(),
+            period: 1.0 / scene.frequency_hz,
+            downstroke_start: {
+                // the flapping angle's maximum over one wingbeat, sampled finely
+                let (period, n) = (1.0 / scene.frequency_hz, 2000);
+                (0..n)
+                    .map(|i| period * i as f64 / n as f64)
+                    .max_by(|a, b| {
+                        scene.motions[4]
+                            .sample(*a)
+                            .value
+                            .total_cmp(&scene.motions[4].sample(*b).value)
+                    })
+                    .unwrap_or(0.0)
+            },
         }
+    }
+
+    /// The wings' shape change at time `t` from the geometry effects that are on.
+    pub fn deformation(&self, t: f64) -> Option<Deformation> {
+        let ctx = StrokeContext {
+            since_downstroke: (t - self.downstroke_start).rem_euclid(self.period),
+            period: self.period,
+        };
+        self.effects
+            .iter()
+            .find_map(|e| e.effect.deformation(&ctx, e.values()))
     }
 
     /// Tree bodies of the aerodynamic wings (left first).

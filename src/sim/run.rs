@@ -169,6 +169,7 @@ fn run_tethered(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> 
         let frames = model.wing_frames(&states);
         let mut element_pressure = Vec::new();
         if let Some(v) = vortex.as_mut() {
+            v.set_deformation(model.deformation(t));
             match v.solve(&frames, air, scene.dt_s) {
                 Ok(loads) => {
                     model.add_vortex_loads(&states, &mut eval, &loads);

@@ -6,14 +6,16 @@
 //! An effect acts through hooks at the points of the step where it belongs:
 //! - [`Effect::configure`]: switches of the model (the vortex method's boundary condition and
 //!   induced velocities, the added mass on the left-hand side);
-//! - [`Effect::loads`]: extra forces on the wing strips at the current state.
+//! - [`Effect::loads`]: extra forces on the wing strips at the current state;
+//! - [`Effect::deformation`]: a change of the wings' shape in their own frames (vortex method).
 
 pub mod added_mass;
 pub mod damming;
+pub mod peel;
 pub mod tip_vortex_downwash;
 pub mod wing_interaction;
 
-use super::vortex::VortexSettings;
+use super::vortex::{Deformation, VortexSettings};
 use super::{Flow, StripKinematics};
 use glam::DVec3;
 
@@ -63,6 +65,15 @@ pub struct StripForce {
     pub force_world: DVec3,
 }
 
+/// Where the wingbeat is, for geometry effects.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrokeContext {
+    /// Time since the latest start of the downstroke (the flapping angle's maximum), s.
+    pub since_downstroke: f64,
+    /// Wingbeat period, s.
+    pub period: f64,
+}
+
 /// One physical effect.
 pub trait Effect: Sync {
     /// Name as written in scenes (`[aero.effects] name = true`).
@@ -81,6 +92,11 @@ pub trait Effect: Sync {
     fn loads(&self, _ctx: &EffectContext, _params: &[f64]) -> Vec<StripForce> {
         Vec::new()
     }
+    /// The wings' shape change now (vortex method); called for effects that are on. Geometry
+    /// effects do not compose yet: the first one that returns a shape change is used.
+    fn deformation(&self, _ctx: &StrokeContext, _params: &[f64]) -> Option<Deformation> {
+        None
+    }
 }
 
 /// Every effect flapsim knows, in the order they are reported.
@@ -90,6 +106,7 @@ pub fn registry() -> &'static [&'static dyn Effect] {
         &tip_vortex_downwash::TipVortexDownwash,
         &added_mass::AddedMass,
         &damming::Damming,
+        &peel::Peel,
     ]
 }
 

@@ -25,7 +25,14 @@ pub struct Lattice {
     /// Corners of each geometric element (leading-root, leading-tip, trailing-tip,
     /// trailing-root), body frame, `nc x ns`: where a pressure port falls.
     pub element_corners: Vec<[DVec3; 4]>,
+    /// Leading- and trailing-edge x at each spanwise node column (`ns + 1`), body frame.
+    pub edges_x: Vec<(f64, f64)>,
 }
+
+/// A change of a wing's shape in its own frame (a geometry effect such as peel): maps a
+/// body-frame point, given the local leading- and trailing-edge x, to its displaced position and
+/// that position's velocity relative to the body frame; `None` leaves the point as it is.
+pub type Deformation = Box<dyn Fn(DVec3, f64, f64) -> Option<(DVec3, DVec3)> + Send + Sync>;
 
 /// A wing's rigid pose and motion (body frame to world).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -122,6 +129,18 @@ impl Lattice {
             collocation,
             areas,
             element_corners,
+            edges_x: le.iter().copied().zip(te.iter().copied()).collect(),
+        }
+    }
+
+    /// The local leading- and trailing-edge x of ring node column `j` or, for a collocation point
+    /// of strip `j`, of the mean of its two columns (`half = true`).
+    pub fn local_edges(&self, j: usize, half: bool) -> (f64, f64) {
+        if half {
+            let (a, b) = (self.edges_x[j], self.edges_x[j + 1]);
+            (0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1))
+        } else {
+            self.edges_x[j]
         }
     }
 

@@ -6,5 +6,5 @@
 pub mod lattice;
 pub mod solver;
 
-pub use lattice::{Lattice, WingFrame};
+pub use lattice::{Deformation, Lattice, WingFrame};
 pub use solver::{StageTimings, VortexLoads, VortexSettings, VortexSolver};

@@ -5,7 +5,7 @@
 //! wake convected with the free stream (prescribed) or with the local velocity (free), and loads
 //! from Kutta-Joukowski on every bound segment plus the unsteady term of Bernoulli's equation.
 
-use super::lattice::{Lattice, WingFrame};
+use super::lattice::{Deformation, Lattice, WingFrame};
 use crate::induced::kernels::{self, CoreModel};
 use crate::induced::{Engine, EngineError, SegmentSources, VortexSegment};
 use glam::DVec3;
@@ -77,6 +77,8 @@ pub struct StageTimings {
 /// One wing in world coordinates at the current step.
 struct WorldWing {
     ring: Vec<DVec3>,
+    /// World velocity of each ring node relative to the rigid wing (shape change).
+    ring_velocity: Vec<DVec3>,
     colloc: Vec<DVec3>,
     normal: Vec<DVec3>,
     colloc_velocity: Vec<DVec3>,
@@ -96,6 +98,8 @@ pub struct VortexSolver {
     steps: usize,
     /// Wall time per stage so far.
     pub timings: StageTimings,
+    /// The current shape change of the wings (geometry effects), if any.
+    deformation: Option<Deformation>,
     engine: Engine,
 }
 
@@ -175,6 +179,7 @@ impl VortexSolver {
             gamma_prev: None,
             steps: 0,
             timings: StageTimings::default(),
+            deformation: None,
             engine,
         }
     }
@@ -184,12 +189,31 @@ impl VortexSolver {
         &self.engine
     }
 
+    /// Sets the wings' shape change for the next solve and shed (`None`: rigid wings).
+    pub fn set_deformation(&mut self, d: Option<Deformation>) {
+        self.deformation = d;
+    }
+
     fn world(&self, frames: &[WingFrame]) -> Vec<WorldWing> {
+        let deform = |p: DVec3, edges: (f64, f64)| -> (DVec3, DVec3) {
+            self.deformation
+                .as_ref()
+                .and_then(|d| d(p, edges.0, edges.1))
+                .unwrap_or((p, DVec3::ZERO))
+        };
         self.lattices
             .iter()
             .zip(frames)
             .map(|(l, f)| {
-                let ring: Vec<DVec3> = l.ring_nodes.iter().map(|p| f.point(*p)).collect();
+                let (mut ring, mut ring_velocity) = (
+                    Vec::with_capacity(l.ring_nodes.len()),
+                    Vec::with_capacity(l.ring_nodes.len()),
+                );
+                for (k, p) in l.ring_nodes.iter().enumerate() {
+                    let (q, v_body) = deform(*p, l.local_edges(k % (l.ns + 1), false));
+                    ring.push(f.point(q));
+                    ring_velocity.push(f.rotation * v_body);
+                }
                 let mut normal = Vec::with_capacity(l.len());
                 for i in 0..l.nc {
                     for j in 0..l.ns {
@@ -200,10 +224,18 @@ impl VortexSolver {
                         normal.push((c - a).cross(d - b).normalize());
                     }
                 }
+                let (mut colloc, mut colloc_velocity) =
+                    (Vec::with_capacity(l.len()), Vec::with_capacity(l.len()));
+                for (k, p) in l.collocation.iter().enumerate() {
+                    let (q, v_body) = deform(*p, l.local_edges(k % l.ns, true));
+                    colloc.push(f.point(q));
+                    colloc_velocity.push(f.point_velocity(q) + f.rotation * v_body);
+                }
                 WorldWing {
-                    colloc: l.collocation.iter().map(|p| f.point(*p)).collect(),
-                    colloc_velocity: l.collocation.iter().map(|p| f.point_velocity(*p)).collect(),
+                    colloc,
+                    colloc_velocity,
                     ring,
+                    ring_velocity,
                     normal,
                 }
             })
@@ -430,6 +462,7 @@ impl VortexSolver {
             struct Piece {
                 a: DVec3,
                 b: DVec3,
+                deform_velocity: DVec3,
                 net: f64,
                 owners: [(usize, f64); 2],
             }
@@ -441,6 +474,9 @@ impl VortexSolver {
                     pieces.push(Piece {
                         a: ring[l.node_index(i, j)],
                         b: ring[l.node_index(i, j + 1)],
+                        deform_velocity: 0.5
+                            * (world[t].ring_velocity[l.node_index(i, j)]
+                                + world[t].ring_velocity[l.node_index(i, j + 1)]),
                         net: g(ii, jj) - g(ii - 1, jj),
                         owners: [(e, 1.0), (e, 0.0)],
                     });
@@ -458,6 +494,9 @@ impl VortexSolver {
                     pieces.push(Piece {
                         a: ring[l.node_index(i, j)],
                         b: ring[l.node_index(i + 1, j)],
+                        deform_velocity: 0.5
+                            * (world[t].ring_velocity[l.node_index(i, j)]
+                                + world[t].ring_velocity[l.node_index(i + 1, j)]),
                         net: g(ii, jj - 1) - g(ii, jj),
                         owners,
                     });
@@ -498,7 +537,8 @@ impl VortexSolver {
                 if p.net == 0.0 {
                     continue;
                 }
-                let v_kin = frames[t].point_velocity(inv_rot * (mids[k] - frames[t].origin));
+                let v_kin = frames[t].point_velocity(inv_rot * (mids[k] - frames[t].origin))
+                    + p.deform_velocity;
                 let v = air - v_kin + induced[k];
                 let f = s.density * p.net * v.cross(p.b - p.a);
                 for (owner, share) in p.owners {
