@@ -34,6 +34,7 @@ fn coast(model: &Model, duration: f64) -> Vec<(Vec<f64>, Vec<f64>)> {
     let ff = FreeFlight {
         model,
         free: (0..7).collect(),
+        held: None,
     };
     let mut y = initial_state();
     let mut h = 1e-4;

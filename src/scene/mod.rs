@@ -311,9 +311,6 @@ fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Scene, SceneE
     for e in &effects {
         e.effect.configure(&mut config, e.on, e.values());
     }
-    if aero == AeroModel::Vortex && f.run.mode == "free" {
-        return Err(ctx.field("run.mode", "free flight with the vortex method is not supported yet (its wake is stepped once per time step, not inside the integrator's stages); use `tethered`, or a strip model for free flight"));
-    }
 
     let mode = match f.run.mode.as_str() {
         "tethered" => RunMode::Tethered,

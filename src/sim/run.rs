@@ -263,6 +263,20 @@ pub struct FreeFlight<'a> {
     pub model: &'a Model,
     /// Coordinates integrated (the others prescribed).
     pub free: Vec<usize>,
+    /// Vortex method: the element loads of the step's start, held over the step (the wake is
+    /// stepped once per time step, so the integrator's stages reuse them; loose coupling).
+    pub held: Option<HeldLoads>,
+}
+
+/// Loads computed once per step and held while the integrator advances.
+#[derive(Debug, Clone, Default)]
+pub struct HeldLoads {
+    /// Wrenches on the tree bodies.
+    pub wrenches: Vec<crate::dynamics::Wrench>,
+    /// The element loads behind them (for the per-wing outputs).
+    pub elements: Vec<crate::sim::model::ElementLoad>,
+    /// Element pressures, for the outputs.
+    pub pressure: Vec<f64>,
 }
 
 /// The solved state at one instant.
@@ -291,7 +305,17 @@ impl FreeFlight<'_> {
             qd[i] = y[k + a];
         }
         let states = m.multibody.body_states(&q, &qd);
-        let eval = m.evaluate_aero(&states, &qd);
+        let mut eval = m.evaluate_aero(&states, &qd);
+        if let Some(h) = &self.held {
+            for (w, extra) in eval.loads.wrenches.iter_mut().zip(&h.wrenches) {
+                w.force_world += extra.force_world;
+                w.moment_origin_world += extra.moment_origin_world;
+            }
+            eval.element_loads.extend_from_slice(&h.elements);
+            eval.loads.aero = m
+                .multibody
+                .generalized_forces(&states, &eval.loads.wrenches);
+        }
         let acc = solve::solve_accelerations(
             &m.multibody,
             &states,
@@ -359,9 +383,32 @@ pub fn advance(
 }
 
 fn run_free(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunOutput {
-    let ff = FreeFlight {
+    let mut ff = FreeFlight {
         model,
         free: BASE.to_vec(),
+        held: None,
+    };
+    let air = model.flow.air_velocity_world;
+    let mut vortex = match model.vortex.is_some().then(|| Engine::new(scene.backend)) {
+        None => None,
+        Some(Ok(engine)) => model.vortex_solver(engine),
+        Some(Err(source)) => {
+            let error = Some(SimError::Engine { time: 0.0, source });
+            return RunOutput {
+                rows: Vec::new(),
+                steps: 0,
+                error,
+                engine: None,
+            };
+        }
+    };
+    let info = |v: &Option<VortexSolver>| {
+        v.as_ref().map(|v| EngineInfo {
+            description: v.engine().describe(),
+            adapter: v.engine().adapter(),
+            warnings: v.engine().warnings.clone(),
+            stages: v.timings,
+        })
     };
     let (q0, qd0, _) = model.prescribed(0.0);
     let mut y: Vec<f64> = BASE
@@ -390,11 +437,56 @@ fn run_free(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunO
                         rows,
                         steps,
                         error: Some(e),
-                        engine: None,
+                        engine: info(&vortex),
                     };
                 }
             }
             t = t1;
+        }
+        // the vortex method at this step's start state: solve, hold the loads, shed
+        if let Some(v) = vortex.as_mut() {
+            let (mut q, mut qd, _) = model.prescribed(t);
+            for (a, &k) in BASE.iter().enumerate() {
+                q[k] = y[a];
+                qd[k] = y[BASE.len() + a];
+            }
+            let states = model.multibody.body_states(&q, &qd);
+            let frames = model.wing_frames(&states);
+            v.set_deformation(model.deformation(t));
+            let solved = v.solve(&frames, air, scene.dt_s).and_then(|loads| {
+                let mut eval = model.evaluate_aero(&states, &qd);
+                let strip_wrenches = eval.loads.wrenches.clone();
+                let before = eval.element_loads.len();
+                model.add_vortex_loads(&states, &mut eval, &loads);
+                let wrenches = eval
+                    .loads
+                    .wrenches
+                    .iter()
+                    .zip(&strip_wrenches)
+                    .map(|(a, b)| crate::dynamics::Wrench {
+                        force_world: a.force_world - b.force_world,
+                        moment_origin_world: a.moment_origin_world - b.moment_origin_world,
+                    })
+                    .collect();
+                ff.held = Some(HeldLoads {
+                    wrenches,
+                    elements: eval.element_loads[before..].to_vec(),
+                    pressure: loads.element_pressure.concat(),
+                });
+                if i < n_steps {
+                    v.shed(&frames, air, scene.dt_s)
+                } else {
+                    Ok(())
+                }
+            });
+            if let Err(source) = solved {
+                return RunOutput {
+                    rows,
+                    steps,
+                    error: Some(SimError::Engine { time: t, source }),
+                    engine: info(&vortex),
+                };
+            }
         }
         if i % scene.output_every != 0 && i != n_steps {
             progress(i as f64 / n_steps as f64);
@@ -428,7 +520,10 @@ fn run_free(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunO
             q: e.q,
             qd: e.qd,
             aero: e.aero,
-            element_pressure: Vec::new(),
+            element_pressure: ff
+                .held
+                .as_ref()
+                .map_or_else(Vec::new, |h| h.pressure.clone()),
         });
         progress(i as f64 / n_steps as f64);
     }
@@ -436,6 +531,6 @@ fn run_free(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunO
         rows,
         steps,
         error: None,
-        engine: None,
+        engine: info(&vortex),
     }
 }
