@@ -125,32 +125,45 @@ fn step_count(scene: &Scene) -> usize {
     (scene.duration_s / scene.dt_s - 1e-9).ceil() as usize
 }
 
+/// The vortex solver of a model that uses the vortex method, on the scene's backend.
+fn start_vortex(model: &Model, scene: &Scene) -> Result<Option<VortexSolver>, SimError> {
+    match model.vortex {
+        None => Ok(None),
+        Some(_) => {
+            let engine = Engine::new(scene.backend)
+                .map_err(|source| SimError::Engine { time: 0.0, source })?;
+            Ok(model.vortex_solver(engine))
+        }
+    }
+}
+
+/// What the run's manifest says about the engine.
+fn engine_info(v: &Option<VortexSolver>) -> Option<EngineInfo> {
+    v.as_ref().map(|v| EngineInfo {
+        description: v.engine().describe(),
+        adapter: v.engine().adapter(),
+        warnings: v.engine().warnings.clone(),
+        stages: v.timings,
+    })
+}
+
 fn run_tethered(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunOutput {
     let mb = &model.multibody;
     let n_steps = step_count(scene);
     let (lift_dir, drag_dir) = lift_drag_axes(model.flow.air_velocity_world);
     let air = model.flow.air_velocity_world;
-    let mut vortex = match model.vortex.is_some().then(|| Engine::new(scene.backend)) {
-        None => None,
-        Some(Ok(engine)) => model.vortex_solver(engine),
-        Some(Err(source)) => {
-            let error = Some(SimError::Engine { time: 0.0, source });
+    let mut vortex = match start_vortex(model, scene) {
+        Ok(v) => v,
+        Err(error) => {
             return RunOutput {
                 rows: Vec::new(),
                 steps: 0,
-                error,
+                error: Some(error),
                 engine: None,
             };
         }
     };
-    let info = |v: &Option<VortexSolver>| {
-        v.as_ref().map(|v| EngineInfo {
-            description: v.engine().describe(),
-            adapter: v.engine().adapter(),
-            warnings: v.engine().warnings.clone(),
-            stages: v.timings,
-        })
-    };
+
     // a tared balance reads zero with the animal at rest in its t = 0 posture, in still air
     let tare = if scene.tare {
         let (q0, _, _) = model.prescribed(0.0);
@@ -181,7 +194,7 @@ fn run_tethered(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> 
                         rows,
                         steps: i,
                         error,
-                        engine: info(&vortex),
+                        engine: engine_info(&vortex),
                     };
                 }
             }
@@ -192,7 +205,7 @@ fn run_tethered(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> 
                 rows,
                 steps: i,
                 error: Some(e),
-                engine: info(&vortex),
+                engine: engine_info(&vortex),
             };
         }
         if i % scene.output_every == 0 || i == n_steps {
@@ -222,7 +235,7 @@ fn run_tethered(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> 
                 rows,
                 steps: i + 1,
                 error,
-                engine: info(&vortex),
+                engine: engine_info(&vortex),
             };
         }
         progress(i as f64 / n_steps as f64);
@@ -231,7 +244,7 @@ fn run_tethered(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> 
         rows,
         steps: n_steps + 1,
         error: None,
-        engine: info(&vortex),
+        engine: engine_info(&vortex),
     }
 }
 
@@ -389,27 +402,18 @@ fn run_free(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunO
         held: None,
     };
     let air = model.flow.air_velocity_world;
-    let mut vortex = match model.vortex.is_some().then(|| Engine::new(scene.backend)) {
-        None => None,
-        Some(Ok(engine)) => model.vortex_solver(engine),
-        Some(Err(source)) => {
-            let error = Some(SimError::Engine { time: 0.0, source });
+    let mut vortex = match start_vortex(model, scene) {
+        Ok(v) => v,
+        Err(error) => {
             return RunOutput {
                 rows: Vec::new(),
                 steps: 0,
-                error,
+                error: Some(error),
                 engine: None,
             };
         }
     };
-    let info = |v: &Option<VortexSolver>| {
-        v.as_ref().map(|v| EngineInfo {
-            description: v.engine().describe(),
-            adapter: v.engine().adapter(),
-            warnings: v.engine().warnings.clone(),
-            stages: v.timings,
-        })
-    };
+
     let (q0, qd0, _) = model.prescribed(0.0);
     let mut y: Vec<f64> = BASE
         .iter()
@@ -437,7 +441,7 @@ fn run_free(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunO
                         rows,
                         steps,
                         error: Some(e),
-                        engine: info(&vortex),
+                        engine: engine_info(&vortex),
                     };
                 }
             }
@@ -484,7 +488,7 @@ fn run_free(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunO
                     rows,
                     steps,
                     error: Some(SimError::Engine { time: t, source }),
-                    engine: info(&vortex),
+                    engine: engine_info(&vortex),
                 };
             }
         }
@@ -531,6 +535,6 @@ fn run_free(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunO
         rows,
         steps,
         error: None,
-        engine: info(&vortex),
+        engine: engine_info(&vortex),
     }
 }
