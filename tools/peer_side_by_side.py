@@ -1,0 +1,82 @@
+#!/usr/bin/env python3
+"""Runs the peer (PteraSoftware) and flapsim on the same "flap" cases side by side, in one run on
+one machine, and prints both wall times and their ratio (issue 4; ../shared/docs/BENCH-CASES.md).
+
+The peer is not part of flapsim: install it into a virtual environment first, e.g.
+    python3 -m venv /tmp/ptera && /tmp/ptera/bin/pip install pterasoftware==5.1.0
+then run this script with that interpreter from the repository root:
+    NUMBA_NUM_THREADS=3 /tmp/ptera/bin/python tools/peer_side_by_side.py u1 u5
+(NUMBA_NUM_THREADS=3 gives the peer both cores here: it caps itself at three quarters of the
+pool.) flapsim is run as `target/release/flapsim` (build it with `cargo build --release`).
+"""
+import math, os, subprocess, sys, tempfile, time
+
+CASES = {  # name: (spanwise, chordwise, cycles, free wake, flap amplitude deg)
+    "u1": (16, 4, 3, True, 15.0),
+    "u2": (16, 4, 3, False, 15.0),
+    "u5": (32, 8, 3, True, 15.0),
+    "u6": (16, 1, 3, True, 15.0),
+    "u8": (16, 4, 3, True, 0.0),
+}
+
+
+def peer(ns, nc, cycles, free, amp):
+    """The case in the peer's API (5.1.0): returns (solver wall s, mean C_L, mean C_D of its
+    own final-cycle summary)."""
+    import pterasoftware as ps
+
+    # a symmetric section: the lattice lies on its camber line, so the wing is a flat plate
+    plate = ps.geometry.airfoil.Airfoil(name="naca0012")
+    root = ps.geometry.wing_cross_section.WingCrossSection(
+        airfoil=plate, num_spanwise_panels=ns, chord=1.0, Lp_Wcsp_Lpp=(0.0, 0.0, 0.0), spanwise_spacing="uniform")
+    tip = ps.geometry.wing_cross_section.WingCrossSection(
+        airfoil=plate, num_spanwise_panels=None, chord=1.0, Lp_Wcsp_Lpp=(0.0, 4.0, 0.0))
+    wing = ps.geometry.wing.Wing(wing_cross_sections=[root, tip], num_chordwise_panels=nc, chordwise_spacing="uniform")
+    airplane = ps.geometry.airplane.Airplane(wings=[wing])
+    mv = ps.movements
+    wing_movement = mv.wing_movement.WingMovement(
+        base_wing=wing,
+        wing_cross_section_movements=[
+            mv.wing_cross_section_movement.WingCrossSectionMovement(base_wing_cross_section=root),
+            mv.wing_cross_section_movement.WingCrossSectionMovement(base_wing_cross_section=tip),
+        ],
+        ampAngles_Gs_to_Wn_ixyz=(amp, 0.0, 0.0),
+        periodAngles_Gs_to_Wn_ixyz=(1.0 if amp > 0 else 0.0, 0.0, 0.0),
+    )
+    airplane_movement = mv.airplane_movement.AirplaneMovement(base_airplane=airplane, wing_movements=[wing_movement])
+    operating_point = ps.operating_point.OperatingPoint(rho=1.225, vCg__E=10.0, alpha=5.0)
+    movement = mv.movement.Movement(
+        airplane_movements=[airplane_movement],
+        operating_point_movement=mv.operating_point_movement.OperatingPointMovement(base_operating_point=operating_point),
+        delta_time=1.0 / (nc * 10.0),
+        num_steps=int(round(cycles * nc * 10)),
+    )
+    problem = ps.problems.UnsteadyProblem(movement=movement)
+    solver = ps.unsteady_ring_vortex_lattice_method.UnsteadyRingVortexLatticeMethodSolver(problem)
+    start = time.perf_counter()
+    solver.run(prescribed_wake=not free, calculate_streamlines=False, show_progress=False)
+    wall = time.perf_counter() - start
+    coeffs = problem.finalMeanForceCoefficients_W[0]
+    # wind axes: x drag (backwards), z lift (up) in the peer's conventions
+    return wall, -coeffs[2], -coeffs[0]
+
+
+def flapsim(case):
+    with tempfile.TemporaryDirectory() as out:
+        start = time.perf_counter()
+        subprocess.run(["target/release/flapsim", "run", f"scenes/peer_flap_{case}.toml", "--out", out, "--quiet", "--backend", "cpu"],
+                       check=True, stderr=subprocess.DEVNULL)
+        return time.perf_counter() - start
+
+
+def main():
+    cases = sys.argv[1:] or ["u1", "u5"]
+    print(f"{'case':5} {'peer solve s':>13} {'peer C_L':>9} {'peer C_D':>9} {'flapsim s':>10} {'ratio':>7}")
+    for case in cases:
+        wall, cl, cd = peer(*CASES[case])
+        ours = flapsim(case)
+        print(f"{case:5} {wall:13.2f} {cl:9.4f} {cd:9.4f} {ours:10.2f} {wall / ours:7.1f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
