@@ -19,6 +19,7 @@ fn solver_2d(nc: usize) -> VortexSolver {
         interaction: true,
         trailing_legs: false,
         max_wake_rows: None,
+        particle_after_rows: None,
         density: 1.0,
     };
     VortexSolver::new(
@@ -147,6 +148,7 @@ fn pitch(k: f64, amp: f64, nc: usize, cycles: usize) -> num_complex_lite::C {
         interaction: true,
         trailing_legs: false,
         max_wake_rows: None,
+        particle_after_rows: None,
         density: 1.0,
     };
     let mut solver = VortexSolver::new(
@@ -357,6 +359,7 @@ fn steady_wing(
         interaction: true,
         trailing_legs: true,
         max_wake_rows: None,
+        particle_after_rows: None,
         density: 1.0,
     };
     let lattice = Lattice::new(planform, ns, nc, 1.0);

@@ -20,6 +20,8 @@ struct Flap {
     free: bool,
     amplitude_deg: f64,
     pair_gap: Option<f64>,
+    /// Rows kept as rings before they become particles.
+    particles: Option<usize>,
 }
 
 fn flap_case_on(engine: Engine, case: Flap) -> (Vec<(f64, f64)>, VortexSolver, Vec<WingFrame>) {
@@ -31,6 +33,7 @@ fn flap_case_on(engine: Engine, case: Flap) -> (Vec<(f64, f64)>, VortexSolver, V
         free,
         amplitude_deg,
         pair_gap,
+        particles,
     } = case;
     let (c, b, u, rho) = (1.0, 4.0, 10.0, 1.225);
     let alpha = 5f64.to_radians();
@@ -49,6 +52,7 @@ fn flap_case_on(engine: Engine, case: Flap) -> (Vec<(f64, f64)>, VortexSolver, V
         interaction: true,
         trailing_legs: true,
         max_wake_rows: None,
+        particle_after_rows: particles,
         density: rho,
     };
     let mut solver = VortexSolver::new(lattices, settings, engine);
@@ -105,6 +109,7 @@ fn kelvin_theorem_holds_and_a_mirrored_pair_gives_mirror_image_loads() {
             free: true,
             amplitude_deg: 15.0,
             pair_gap: Some(0.1),
+            particles: None,
         },
     );
     for w in 0..2 {
@@ -150,6 +155,7 @@ fn regression_issue4_fast_engine_matches_reference_at_32_by_4() {
             free: true,
             amplitude_deg: 15.0,
             pair_gap: None,
+            particles: None,
         },
     );
     let (reference, _, _) = flap_case_on(
@@ -162,6 +168,7 @@ fn regression_issue4_fast_engine_matches_reference_at_32_by_4() {
             free: true,
             amplitude_deg: 15.0,
             pair_gap: None,
+            particles: None,
         },
     );
     for (k, (f, r)) in fast.iter().zip(&reference).enumerate() {
@@ -193,6 +200,7 @@ fn time_step_study_u6_u1() {
                     free: true,
                     amplitude_deg: 15.0,
                     pair_gap: None,
+                    particles: None,
                 },
             );
             let per_cycle = (10.0 * nc as f64 * div) as usize;
@@ -205,4 +213,38 @@ fn time_step_study_u6_u1() {
             eprintln!("16 x {nc}, dt / {div}: C_L {cl:.4}, C_D {cd:.4}");
         }
     }
+}
+
+/// Old wake rows as vortex particles (issue 4): the far wake's influence kept, Kelvin's theorem
+/// still balanced by the remaining rings, the loads within 1 % of the all-ring wake.
+#[test]
+fn old_wake_rows_as_particles_keep_the_loads() {
+    let case = |particles| Flap {
+        dt_divisor: 1.0,
+        ns: 16,
+        nc: 4,
+        cycles: 2,
+        free: true,
+        amplitude_deg: 15.0,
+        pair_gap: None,
+        particles,
+    };
+    let (rings, _, _) = flap_case_on(Engine::fast_cpu(), case(None));
+    let (mixed, solver, frames) = flap_case_on(Engine::fast_cpu(), case(Some(20)));
+    assert_eq!(solver.wakes[0].gamma.len(), 20);
+    assert!(solver.wakes[0].particle_rows.len() > 50);
+    let (sum, scale) = solver.circulation_balance(&frames, 0);
+    assert!(sum.abs() < 1e-12 * scale);
+    let mean = |c: &[(f64, f64)]| {
+        let last = &c[c.len() - 40..];
+        (
+            last.iter().map(|x| x.0).sum::<f64>() / 40.0,
+            last.iter().map(|x| x.1).sum::<f64>() / 40.0,
+        )
+    };
+    let ((cl_r, cd_r), (cl_m, cd_m)) = (mean(&rings), mean(&mixed));
+    eprintln!(
+        "rings: C_L {cl_r:.5} C_D {cd_r:.5}; particles after 20 rows: C_L {cl_m:.5} C_D {cd_m:.5}"
+    );
+    assert!((cl_m / cl_r - 1.0).abs() < 0.01 && (cd_m / cd_r - 1.0).abs() < 0.01);
 }

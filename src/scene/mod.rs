@@ -581,6 +581,7 @@ fn build_vortex(
         wake_core_radius_m: 1e-3,
         core_model: "rankine".into(),
         max_wake_rows: None,
+        particle_after_rows: None,
     });
     let free_wake = match v.wake.as_str() {
         "free" => true,
@@ -602,6 +603,16 @@ fn build_vortex(
                 format!("got \"{other}\", expected \"rankine\", \"lamb_oseen\" or \"vatistas\""),
             ));
         }
+    };
+    let particle_after_rows = match v.particle_after_rows {
+        Some(m) if m < 1 => {
+            return Err(ctx.field(
+                "aero.vortex.particle_after_rows",
+                format!("got {m}, expected an integer >= 1"),
+            ));
+        }
+        Some(m) => Some(m as usize),
+        None => None,
     };
     let max_wake_rows = match v.max_wake_rows {
         Some(m) if m < 1 => {
@@ -628,6 +639,7 @@ fn build_vortex(
         interaction: true,
         trailing_legs: true,
         max_wake_rows,
+        particle_after_rows,
         density,
     }))
 }

@@ -247,6 +247,8 @@ pub struct VortexFile {
     pub core_model: String,
     /// Keep at most this many wake rows (the oldest are dropped).
     pub max_wake_rows: Option<i64>,
+    /// Turn ring rows older than this many steps into vortex particles.
+    pub particle_after_rows: Option<i64>,
 }
 
 fn free() -> String {

@@ -7,7 +7,9 @@
 
 use super::lattice::{Deformation, Lattice, WingFrame};
 use crate::induced::kernels::{self, CoreModel};
-use crate::induced::{Engine, EngineError, SegmentSources, VortexSegment};
+use crate::induced::{
+    Engine, EngineError, ParticleSources, SegmentSources, VortexParticle, VortexSegment,
+};
 use glam::DVec3;
 use nalgebra::{DMatrix, DVector};
 use std::time::Instant;
@@ -26,8 +28,10 @@ pub struct VortexSettings {
     /// The chordwise legs of rings and wake (the trailing tip vortices) induce velocity: 3-D strips.
     /// Off: only spanwise vorticity acts, i.e. 2-D strips without tip-vortex downwash.
     pub trailing_legs: bool,
-    /// Oldest wake rows beyond this count are dropped.
+    /// Oldest wake rows beyond this count are dropped (ring and particle rows together).
     pub max_wake_rows: Option<usize>,
+    /// Ring rows older than this many steps become vortex particles (none when `None`).
+    pub particle_after_rows: Option<usize>,
     /// Air density, kg/m^3.
     pub density: f64,
 }
@@ -41,6 +45,45 @@ pub struct WakeSheet {
     pub free_nodes: Vec<Vec<DVec3>>,
     /// Ring strengths, `ns` per row, newest first.
     pub gamma: Vec<Vec<f64>>,
+    /// Older rows turned into vortex particles, one group per former row, newest first.
+    pub particle_rows: Vec<Vec<VortexParticle>>,
+}
+
+/// A ring row of a wake as vortex particles: every segment `a -> b` of circulation `g` becomes a
+/// particle of strength `g (b - a)` at its midpoint (its far field to first order in the segment
+/// length over the distance), smoothing radius the larger of the segment length and `core`. The
+/// rows' rings are closed, so a row converts on its own; shared segments merge their strengths.
+/// The particles are convected like wake nodes and not stretched (their strength is kept).
+fn row_to_particles(
+    front: &[DVec3],
+    back: &[DVec3],
+    gamma: &[f64],
+    legs: bool,
+    core: f64,
+) -> Vec<VortexParticle> {
+    let mut out = Vec::new();
+    let mut push = |a: DVec3, b: DVec3, g: f64| {
+        if g != 0.0 {
+            out.push(VortexParticle {
+                position: 0.5 * (a + b),
+                strength: g * (b - a),
+                smoothing_radius: (b - a).length().max(core),
+            });
+        }
+    };
+    let n = gamma.len();
+    for j in 0..n {
+        push(front[j], front[j + 1], gamma[j]);
+        push(back[j + 1], back[j], gamma[j]);
+    }
+    if legs {
+        for j in 0..=n {
+            let left = if j > 0 { gamma[j - 1] } else { 0.0 };
+            let right = if j < n { gamma[j] } else { 0.0 };
+            push(front[j], back[j], left - right);
+        }
+    }
+    out
 }
 
 /// Loads of one step.
@@ -149,6 +192,29 @@ fn grid_segments(
                 }
             }
         }
+    }
+}
+
+/// A particle engine call, its wall time added to `timings.engine` (no sources cost nothing).
+fn timed_particles(
+    engine: &mut Engine,
+    timings: &mut StageTimings,
+    particles: &[VortexParticle],
+    targets: &[DVec3],
+) -> Result<Vec<DVec3>, EngineError> {
+    if particles.is_empty() {
+        return Ok(vec![DVec3::ZERO; targets.len()]);
+    }
+    let start = Instant::now();
+    let u = engine.particle_velocities(&mut ParticleSources::new(particles), targets);
+    timings.engine += start.elapsed().as_secs_f64();
+    u
+}
+
+/// Adds `b` to `a` element by element.
+fn add_into(a: &mut [DVec3], b: Vec<DVec3>) {
+    for (x, y) in a.iter_mut().zip(b) {
+        *x += y;
     }
 }
 
@@ -310,6 +376,14 @@ impl VortexSolver {
         w
     }
 
+    /// Wake particles of the wings `target` sees (all wings for `None`).
+    fn particles_seen(&self, target: Option<usize>) -> Vec<VortexParticle> {
+        (0..self.wakes.len())
+            .filter(|&w| target.is_none_or(|t| self.sees(t, w)))
+            .flat_map(|w| self.wakes[w].particle_rows.iter().flatten().copied())
+            .collect()
+    }
+
     fn sees(&self, target: usize, source: usize) -> bool {
         target == source || self.settings.interaction
     }
@@ -338,7 +412,17 @@ impl VortexSolver {
                     self.wake_segments(w, &world[w], s.trailing_legs, &mut segs);
                 }
             }
-            let u = self.induced(&segs, &world[t].colloc)?;
+            let mut u = self.induced(&segs, &world[t].colloc)?;
+            let particles = self.particles_seen(Some(t));
+            add_into(
+                &mut u,
+                timed_particles(
+                    &mut self.engine,
+                    &mut self.timings,
+                    &particles,
+                    &world[t].colloc,
+                )?,
+            );
             rhs_parts.push(u);
         }
         let solve_start = Instant::now();
@@ -516,6 +600,11 @@ impl VortexSolver {
             }
             let mut induced =
                 timed_engine(&mut self.engine, &mut self.timings, s.core, &wake, &mids)?;
+            let particles = self.particles_seen(Some(t));
+            add_into(
+                &mut induced,
+                timed_particles(&mut self.engine, &mut self.timings, &particles, &mids)?,
+            );
             for (u, m) in induced.iter_mut().zip(&mids) {
                 *u += bound
                     .iter()
@@ -600,8 +689,24 @@ impl VortexSolver {
                 self.bound_segments(w, &world[w], true, &mut segs);
                 self.wake_segments(w, &world[w], true, &mut segs);
             }
-            let targets: Vec<DVec3> = rows.iter().flatten().flatten().copied().collect();
-            let u = self.induced(&segs, &targets)?;
+            let particles = self.particles_seen(None);
+            // targets: every node row of every wing, then every particle
+            let mut targets: Vec<DVec3> = rows.iter().flatten().flatten().copied().collect();
+            let n_nodes = targets.len();
+            targets.extend(particles.iter().map(|p| p.position));
+            let mut u = self.induced(&segs, &targets)?;
+            add_into(
+                &mut u,
+                timed_particles(&mut self.engine, &mut self.timings, &particles, &targets)?,
+            );
+            let particle_velocity = u.split_off(n_nodes);
+            let mut k = 0;
+            for wake in self.wakes.iter_mut() {
+                for p in wake.particle_rows.iter_mut().flatten() {
+                    p.position += dt * (air_velocity + particle_velocity[k]);
+                    k += 1;
+                }
+            }
             let mut it = u.into_iter();
             rows.iter()
                 .map(|r| {
@@ -612,6 +717,13 @@ impl VortexSolver {
                 })
                 .collect()
         } else {
+            for p in self
+                .wakes
+                .iter_mut()
+                .flat_map(|w| w.particle_rows.iter_mut().flatten())
+            {
+                p.position += dt * air_velocity;
+            }
             rows.iter()
                 .map(|r| vec![air_velocity; r.iter().map(|x| x.len()).sum()])
                 .collect()
@@ -633,9 +745,25 @@ impl VortexSolver {
                 .map(|j| self.gamma[w][(l.nc - 1) * l.ns + j])
                 .collect();
             wake.gamma.insert(0, te_gamma);
+            // the oldest ring rows become particles: row r spans node rows r and r + 1, where
+            // node row 0 is the trailing edge (free_nodes[r - 1] for r > 0)
+            if let Some(n) = s.particle_after_rows {
+                while wake.gamma.len() > n.max(1) {
+                    let r = wake.gamma.len() - 1;
+                    let back = wake.free_nodes.pop().expect("a node row per ring row");
+                    let front = wake.free_nodes[r - 1].clone();
+                    let g = wake.gamma.pop().expect("checked");
+                    wake.particle_rows.insert(
+                        0,
+                        row_to_particles(&front, &back, &g, s.trailing_legs, s.wake_core_radius),
+                    );
+                }
+            }
             if let Some(max) = s.max_wake_rows {
                 wake.gamma.truncate(max);
                 wake.free_nodes.truncate(max);
+                wake.particle_rows
+                    .truncate(max.saturating_sub(wake.gamma.len()));
             }
         }
         let other =
