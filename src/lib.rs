@@ -10,6 +10,7 @@ pub mod dynamics;
 pub mod geometry;
 pub mod induced;
 pub mod kinematics;
+pub mod measure;
 pub mod output;
 pub mod scene;
 pub mod sim;

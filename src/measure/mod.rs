@@ -1,0 +1,209 @@
+//! Measurements: CSV files whose header names each column with its unit in brackets
+//! (`t [s]`, `beta [deg]`, `lift [N]`, `p_port3 [Pa]`), read into SI with every problem reported
+//! by file, row and column; and their processing ([`process`]: cycles, phase averages, Fourier
+//! fits) and filtering ([`filter`]: the zero-phase Butterworth low-pass of a balance).
+//!
+//! Column names: `t` (required), any of the generalized coordinates `x, z, theta_t, theta_a,
+//! beta, eta, theta`, the balance channels `lift, drag, moment`, and pressure ports `p_<name>`.
+//! Units: [`units::KNOWN`]. Kinematics and forces may come in different files at different
+//! rates (each file has its own `t`).
+
+pub mod filter;
+pub mod process;
+pub mod units;
+
+use std::path::{Path, PathBuf};
+
+/// A measurement file that cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}{}{}: {message}", file.display(), row.map_or(String::new(), |r| format!(": row {r}")), column.as_ref().map_or(String::new(), |c| format!(", column `{c}`")))]
+pub struct MeasureError {
+    /// The file.
+    pub file: PathBuf,
+    /// 1-based line of the file (the header is line 1), where known.
+    pub row: Option<usize>,
+    /// Column header, where known.
+    pub column: Option<String>,
+    /// What is wrong and what was expected.
+    pub message: String,
+}
+
+/// One column in SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Channel {
+    /// Name (`beta`, `lift`, `p_port3`).
+    pub name: String,
+    /// Unit as written.
+    pub unit: String,
+    /// Values, SI.
+    pub values: Vec<f64>,
+}
+
+/// One measurement file: its time base and channels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// The file.
+    pub path: PathBuf,
+    /// Time, s, strictly increasing.
+    pub t: Vec<f64>,
+    /// The other columns.
+    pub channels: Vec<Channel>,
+}
+
+impl Series {
+    /// A channel by name.
+    pub fn channel(&self, name: &str) -> Option<&Channel> {
+        self.channels.iter().find(|c| c.name == name)
+    }
+}
+
+/// Splits `name [unit]`.
+fn split_header(h: &str) -> Option<(String, String)> {
+    let h = h.trim();
+    let open = h.find('[')?;
+    let close = h.rfind(']')?;
+    (close > open && close == h.len() - 1).then(|| {
+        (
+            h[..open].trim().to_string(),
+            h[open + 1..close].trim().to_string(),
+        )
+    })
+}
+
+/// Reads and checks one measurement CSV.
+pub fn read_csv(path: &Path) -> Result<Series, MeasureError> {
+    let err = |row: Option<usize>, column: Option<&str>, message: String| MeasureError {
+        file: path.to_path_buf(),
+        row,
+        column: column.map(str::to_string),
+        message,
+    };
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| err(None, None, format!("cannot read the file: {e}")))?;
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .from_reader(text.as_bytes());
+    let headers = reader
+        .headers()
+        .map_err(|e| err(Some(1), None, format!("cannot read the header: {e}")))?
+        .clone();
+    let mut columns = Vec::with_capacity(headers.len());
+    for h in headers.iter() {
+        let (name, unit) = split_header(h).ok_or_else(|| {
+            err(
+                Some(1),
+                Some(h),
+                "expected a header `name [unit]`, e.g. `lift [N]`".into(),
+            )
+        })?;
+        let (quantity, scale) = units::unit(&unit).ok_or_else(|| {
+            err(
+                Some(1),
+                Some(h),
+                format!("unknown unit `{unit}`; known units: {}", units::KNOWN),
+            )
+        })?;
+        let expected = units::expected_quantity(&name).ok_or_else(|| {
+            err(Some(1), Some(h), format!("unknown channel `{name}`; expected t, x, z, theta_t, theta_a, beta, eta, theta, lift, drag, moment or p_<port>"))
+        })?;
+        if expected != quantity {
+            return Err(err(
+                Some(1),
+                Some(h),
+                format!("`{name}` is a {expected:?}, but `{unit}` measures {quantity:?}"),
+            ));
+        }
+        if columns
+            .iter()
+            .any(|(n, _, _, _): &(String, String, f64, Vec<f64>)| *n == name)
+        {
+            return Err(err(
+                Some(1),
+                Some(h),
+                format!("channel `{name}` appears twice"),
+            ));
+        }
+        columns.push((name, unit, scale, Vec::new()));
+    }
+    let t_col = columns.iter().position(|c| c.0 == "t").ok_or_else(|| {
+        err(
+            Some(1),
+            None,
+            "no time column: expected `t [s]` (or `t [ms]`)".into(),
+        )
+    })?;
+    for (i, record) in reader.records().enumerate() {
+        let line = i + 2;
+        let record =
+            record.map_err(|e| err(Some(line), None, format!("cannot read the row: {e}")))?;
+        if record.len() != columns.len() {
+            return Err(err(
+                Some(line),
+                None,
+                format!(
+                    "{} cells, expected {} (one per header column)",
+                    record.len(),
+                    columns.len()
+                ),
+            ));
+        }
+        for (cell, (name, _, scale, values)) in record.iter().zip(columns.iter_mut()) {
+            let cell = cell.trim();
+            if cell.is_empty() {
+                return Err(err(
+                    Some(line),
+                    Some(name),
+                    "empty cell; expected a number".into(),
+                ));
+            }
+            let v: f64 = cell
+                .parse()
+                .map_err(|_| err(Some(line), Some(name), format!("`{cell}` is not a number")))?;
+            if !v.is_finite() {
+                return Err(err(
+                    Some(line),
+                    Some(name),
+                    format!("`{cell}` is not a finite number"),
+                ));
+            }
+            values.push(v * *scale);
+        }
+        let t = &columns[t_col].3;
+        if t.len() >= 2 && t[t.len() - 1] <= t[t.len() - 2] {
+            let what = if t[t.len() - 1] == t[t.len() - 2] {
+                "repeats"
+            } else {
+                "goes back in"
+            };
+            return Err(err(
+                Some(line),
+                Some("t"),
+                format!(
+                    "time {what} time ({} s after {} s); expected strictly increasing times",
+                    t[t.len() - 1],
+                    t[t.len() - 2]
+                ),
+            ));
+        }
+    }
+    if columns[t_col].3.len() < 3 {
+        return Err(err(
+            None,
+            None,
+            format!("{} rows; expected at least 3", columns[t_col].3.len()),
+        ));
+    }
+    let t = columns[t_col].3.clone();
+    let channels = columns
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| *i != t_col)
+        .map(|(_, (name, unit, _, values))| Channel { name, unit, values })
+        .collect();
+    Ok(Series {
+        path: path.to_path_buf(),
+        t,
+        channels,
+    })
+}

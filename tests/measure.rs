@@ -1,0 +1,181 @@
+//! Measurement files and their processing (issue 5, first layer): units into SI, every bad input
+//! named by file, row and column; the zero-phase filter; wingbeat detection, phase averages and
+//! Fourier fits on synthetic data with known answers.
+
+use flapsim::measure::filter::filtfilt_lowpass;
+use flapsim::measure::process::{Cycles, fourier_fit, phase_average};
+use flapsim::measure::read_csv;
+use std::path::PathBuf;
+
+fn write(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("flapsim-measure-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn columns_are_read_in_si_whatever_their_units() {
+    let p = write(
+        "ok.csv",
+        "t [ms],beta [deg],lift [mN],moment [mN m],p_port3 [inAq]\n0,90,1.5,2,1\n10,45,3,4,0.5\n20,0,4.5,6,0\n",
+    );
+    let s = read_csv(&p).unwrap();
+    assert_eq!(s.t, vec![0.0, 0.01, 0.02]);
+    let beta = &s.channel("beta").unwrap().values;
+    assert!((beta[0] - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+    assert!((s.channel("lift").unwrap().values[1] - 3e-3).abs() < 1e-18);
+    assert!((s.channel("moment").unwrap().values[2] - 6e-3).abs() < 1e-18);
+    assert!((s.channel("p_port3").unwrap().values[0] - 248.84).abs() < 1e-12);
+}
+
+#[test]
+fn every_bad_input_names_file_row_and_column() {
+    let cases: [(&str, &str, &str); 10] = [
+        ("nounit.csv", "t [s],lift\n0,1\n1,2\n2,3\n", "column `lift`"),
+        (
+            "badunit.csv",
+            "t [s],lift [furlong]\n0,1\n1,2\n2,3\n",
+            "unknown unit `furlong`",
+        ),
+        (
+            "wrongkind.csv",
+            "t [s],lift [deg]\n0,1\n1,2\n2,3\n",
+            "`lift` is a Force",
+        ),
+        (
+            "unknownname.csv",
+            "t [s],thrust [N]\n0,1\n1,2\n2,3\n",
+            "unknown channel `thrust`",
+        ),
+        ("notime.csv", "lift [N]\n1\n2\n3\n", "no time column"),
+        (
+            "backwards.csv",
+            "t [s],lift [N]\n0,1\n2,2\n1,3\n",
+            "row 4, column `t`: time goes back",
+        ),
+        (
+            "duplicate.csv",
+            "t [s],lift [N]\n0,1\n1,2\n1,3\n",
+            "row 4, column `t`: time repeats",
+        ),
+        (
+            "nan.csv",
+            "t [s],lift [N]\n0,1\n1,NaN\n2,3\n",
+            "row 3, column `lift`",
+        ),
+        (
+            "empty.csv",
+            "t [s],lift [N]\n0,1\n1,\n2,3\n",
+            "row 3, column `lift`: empty cell",
+        ),
+        (
+            "short.csv",
+            "t [s],lift [N]\n0,1\n1,2\n",
+            "2 rows; expected at least 3",
+        ),
+    ];
+    for (name, text, expect) in cases {
+        let err = read_csv(&write(name, text)).unwrap_err().to_string();
+        assert!(err.contains(name), "{name}: no file in `{err}`");
+        assert!(
+            err.contains(expect),
+            "{name}: expected `{expect}` in `{err}`"
+        );
+    }
+}
+
+#[test]
+fn butterworth_filtfilt_is_zero_phase_with_half_power_squared_at_the_cutoff() {
+    let rate = 1000.0;
+    let t: Vec<f64> = (0..4000).map(|i| i as f64 / rate).collect();
+    let sine = |f: f64| {
+        t.iter()
+            .map(|&x| (2.0 * std::f64::consts::PI * f * x).sin())
+            .collect::<Vec<_>>()
+    };
+    // well below the cut-off: unchanged, no lag (compare in the middle, away from the ends)
+    let x = sine(5.0);
+    let y = filtfilt_lowpass(&x, rate, 30.0, 1);
+    let mid = 1000..3000;
+    let err = mid.clone().map(|i| (y[i] - x[i]).abs()).fold(0.0, f64::max);
+    assert!(err < 2e-3, "5 Hz passes with error {err}");
+    // at the cut-off: forward-backward squares the second-order response, |H|^2 = 1/2
+    let y = filtfilt_lowpass(&sine(30.0), rate, 30.0, 1);
+    let amp = mid.clone().map(|i| y[i].abs()).fold(0.0, f64::max);
+    assert!((amp - 0.5).abs() < 0.01, "amplitude at the cut-off {amp}");
+    // five times the cut-off: attenuated by (1/25)^2 ~ 1.6e-3
+    let y = filtfilt_lowpass(&sine(150.0), rate, 30.0, 1);
+    let amp = mid.map(|i| y[i].abs()).fold(0.0, f64::max);
+    assert!(amp < 3e-3, "150 Hz left at {amp}");
+}
+
+#[test]
+fn wingbeats_phase_averages_and_fourier_fits_recover_a_known_signal() {
+    // a video-rate flapping angle: 6 Hz, 125 frames/s, 2 s, with deterministic "marker noise"
+    let rate = 125.0;
+    let t: Vec<f64> = (0..250).map(|i| i as f64 / rate).collect();
+    let w = 2.0 * std::f64::consts::PI * 6.0;
+    let noise = |i: usize| 0.01 * ((i as f64 * 12.9898).sin() * 43758.5453).fract();
+    let beta: Vec<f64> = t
+        .iter()
+        .enumerate()
+        .map(|(i, &x)| 0.35 + 0.96 * (w * x).cos() + 0.08 * (2.0 * w * x).sin() + noise(i))
+        .collect();
+    let cycles = Cycles::detect(&t, &beta).unwrap();
+    assert!(
+        (cycles.period - 1.0 / 6.0).abs() < 0.004 / 6.0,
+        "period {}",
+        cycles.period
+    );
+    assert!(cycles.count() >= 10);
+    let fit = fourier_fit(&t, &beta, 1.0 / cycles.period, 8);
+    let flapsim::kinematics::Motion::Fourier { mean, cos, sin, .. } = fit else {
+        panic!()
+    };
+    // noise within +-0.01 (zero mean: `fract` keeps the sign) over 250 samples: the coefficients
+    // are good to a few 1e-3
+    assert!((mean - 0.35).abs() < 3e-3, "mean {mean}");
+    assert!(
+        (cos[0] - 0.96).abs() < 5e-3 && sin[0].abs() < 2e-2,
+        "first harmonic {} {}",
+        cos[0],
+        sin[0]
+    );
+    assert!((sin[1] - 0.08).abs() < 2e-2, "second harmonic {}", sin[1]);
+    let avg = phase_average(&cycles, &t, &beta, 10);
+    assert!(
+        avg.iter()
+            .all(|(m, s, n)| m.is_finite() && *s < 0.3 && *n > 0)
+    );
+    // too short: half a wingbeat
+    assert!(Cycles::detect(&t[..10], &beta[..10]).is_err());
+}
+
+#[test]
+fn the_balance_model_has_unit_static_gain_and_its_resonance_where_it_should() {
+    use flapsim::measure::filter::balance;
+    let rate = 2000.0;
+    let n = 8000;
+    let amplitude = |f: f64| {
+        let x: Vec<f64> = (0..n)
+            .map(|i| (2.0 * std::f64::consts::PI * f * i as f64 / rate).sin())
+            .collect();
+        let y = balance(&x, rate, 52.3, 0.05);
+        y[n / 2..].iter().fold(0.0f64, |m, v| m.max(v.abs()))
+    };
+    let step = balance(&vec![1.0; 4000], rate, 52.3, 0.05);
+    assert!(
+        (step[3999] - 1.0).abs() < 1e-6,
+        "static gain {}",
+        step[3999]
+    );
+    // 1 / (2 zeta) = 10 at the resonance; about 1 well below it (6 Hz: 1.013)
+    assert!(
+        (amplitude(52.3) / 10.0 - 1.0).abs() < 0.02,
+        "{}",
+        amplitude(52.3)
+    );
+    assert!((amplitude(6.0) - 1.0).abs() < 0.02, "{}", amplitude(6.0));
+}
