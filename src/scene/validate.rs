@@ -1,0 +1,638 @@
+//! Validation of a deserialised scene file into a [`Scene`] in SI units: every number checked
+//! against its range, every error located in the source.
+
+use super::*;
+use crate::aero::{QuasiSteady, SimpleMethod, TranslationalFit};
+use crate::kinematics::CubicSpline;
+use error::ErrorContext;
+use schema::{FourierFile, MotionFile, SceneFile, SplineFile};
+
+/// Names of the generalized coordinates in scene order; the first two are lengths.
+const COORDS: [&str; 7] = ["x", "z", "theta_t", "theta_a", "beta", "eta", "theta"];
+
+/// Checks a number is finite and within `[lo, hi]` (`lo_open`: strictly above `lo`).
+fn check(
+    ctx: &ErrorContext,
+    field: &str,
+    v: f64,
+    lo: f64,
+    hi: f64,
+    lo_open: bool,
+) -> Result<f64, SceneError> {
+    let lo_ok = if lo_open { v > lo } else { v >= lo };
+    if !v.is_finite() || !lo_ok || v > hi {
+        let range = match (lo_open, hi.is_finite()) {
+            (true, true) => format!("in ({lo}, {hi}]"),
+            (false, true) => format!("in [{lo}, {hi}]"),
+            (true, false) => format!("greater than {lo}"),
+            (false, false) => format!("at least {lo}"),
+        };
+        return Err(ctx.field(field, format!("got {v}, expected a finite number {range}")));
+    }
+    Ok(v)
+}
+
+fn positive(ctx: &ErrorContext, field: &str, v: f64) -> Result<f64, SceneError> {
+    check(ctx, field, v, 0.0, f64::INFINITY, true)
+}
+
+fn finite3(ctx: &ErrorContext, field: &str, v: [f64; 3]) -> Result<DVec3, SceneError> {
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(ctx.field(field, format!("got {v:?}, expected three finite numbers")));
+    }
+    Ok(DVec3::from_array(v))
+}
+
+fn finite_all(ctx: &ErrorContext, field: &str, v: &[f64]) -> Result<(), SceneError> {
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(i) => Err(ctx.field(
+            field,
+            format!("entry {i} is {}, expected a finite number", v[i]),
+        )),
+        None => Ok(()),
+    }
+}
+
+pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Scene, SceneError> {
+    let thorax = EllipsoidBody {
+        mass_kg: positive(ctx, "body.thorax.mass_kg", f.body.thorax.mass_kg)?,
+        length_m: positive(ctx, "body.thorax.length_m", f.body.thorax.length_m)?,
+        width_m: positive(ctx, "body.thorax.width_m", f.body.thorax.width_m)?,
+    };
+    let thorax_com = finite3(ctx, "body.thorax.com_offset_m", f.body.thorax.com_offset_m)?;
+    let (abdomen, abdomen_hinge) = match &f.body.abdomen {
+        Some(a) => (
+            EllipsoidBody {
+                mass_kg: positive(ctx, "body.abdomen.mass_kg", a.mass_kg)?,
+                length_m: positive(ctx, "body.abdomen.length_m", a.length_m)?,
+                width_m: positive(ctx, "body.abdomen.width_m", a.width_m)?,
+            },
+            match a.hinge_m {
+                Some(h) => finite3(ctx, "body.abdomen.hinge_m", h)?,
+                None => DVec3::new(-0.5 * thorax.length_m, 0.0, 0.0),
+            },
+        ),
+        None => (
+            EllipsoidBody {
+                mass_kg: 0.0,
+                length_m: 0.0,
+                width_m: 0.0,
+            },
+            DVec3::new(-0.5 * thorax.length_m, 0.0, 0.0),
+        ),
+    };
+    let wing = build_wing(ctx, &f, &thorax)?;
+    let frequency_hz = positive(ctx, "kinematics.frequency_hz", f.kinematics.frequency_hz)?;
+    let k = &f.kinematics;
+    let motion_files = [
+        &k.x, &k.z, &k.theta_t, &k.theta_a, &k.beta, &k.eta, &k.theta,
+    ];
+    let mut motions = Vec::with_capacity(7);
+    for (i, m) in motion_files.iter().enumerate() {
+        let field = format!("kinematics.{}", COORDS[i]);
+        let default = MotionFile::default();
+        motions.push(build_motion(
+            ctx,
+            &field,
+            m.as_ref().unwrap_or(&default),
+            i < 2,
+            frequency_hz,
+        )?);
+    }
+
+    let speed = check(
+        ctx,
+        "flow.speed_m_s",
+        f.flow.speed_m_s,
+        0.0,
+        f64::INFINITY,
+        false,
+    )?;
+    let dir = finite3(ctx, "flow.direction", f.flow.direction)?;
+    if dir.length() == 0.0 || dir.y != 0.0 {
+        return Err(ctx.field(
+            "flow.direction",
+            format!("got {:?}, expected a non-zero vector in the XZ plane (y = 0): the body moves in the vertical plane", f.flow.direction),
+        ));
+    }
+    let density = positive(ctx, "flow.density_kg_m3", f.flow.density_kg_m3)?;
+    let gravity = finite3(ctx, "flow.gravity_m_s2", f.flow.gravity_m_s2)?;
+    if gravity.y != 0.0 {
+        return Err(ctx.field(
+            "flow.gravity_m_s2",
+            "expected gravity in the XZ plane (y = 0)",
+        ));
+    }
+
+    let aero = build_aero(ctx, &f)?;
+    let effects = build_effects(ctx, &f)?;
+    let mut config = crate::aero::effects::ModelConfig {
+        added_mass: false,
+        vortex: build_vortex(ctx, &f, density)?,
+    };
+    for e in &effects {
+        e.effect.configure(&mut config, e.on, e.values());
+    }
+
+    let mode = match f.run.mode.as_str() {
+        "tethered" => RunMode::Tethered,
+        "free" => RunMode::Free,
+        other => {
+            return Err(ctx.field(
+                "run.mode",
+                format!("got \"{other}\", expected \"tethered\" or \"free\""),
+            ));
+        }
+    };
+    let duration_s = match (f.run.cycles, f.run.duration_s) {
+        (Some(c), None) => positive(ctx, "run.cycles", c)? / frequency_hz,
+        (None, Some(d)) => positive(ctx, "run.duration_s", d)?,
+        _ => {
+            return Err(ctx.field(
+                "run",
+                "give exactly one of `cycles` (wingbeats) and `duration_s` (s)",
+            ));
+        }
+    };
+    let dt_s = positive(ctx, "run.dt_s", f.run.dt_s)?;
+    if dt_s > duration_s {
+        return Err(ctx.field(
+            "run.dt_s",
+            format!("got {dt_s} s, expected a time step no larger than the run ({duration_s} s)"),
+        ));
+    }
+    let integrator = match f.run.integrator.as_str() {
+        "rk4" => Integrator::Rk4,
+        "adaptive" => Integrator::Adaptive {
+            rtol: check(ctx, "run.rtol", f.run.rtol, 0.0, 1.0, true)?,
+            atol: check(ctx, "run.atol", f.run.atol, 0.0, f64::INFINITY, true)?,
+        },
+        other => {
+            return Err(ctx.field(
+                "run.integrator",
+                format!("got \"{other}\", expected \"rk4\" or \"adaptive\""),
+            ));
+        }
+    };
+    let backend = Backend::parse(&f.run.backend).ok_or_else(|| {
+        ctx.field(
+            "run.backend",
+            format!(
+                "got \"{}\", expected \"auto\", \"cpu\", \"cpu-reference\", \"gpu\" or \"gpu-software\"",
+                f.run.backend
+            ),
+        )
+    })?;
+    if f.run.output_every < 1 {
+        return Err(ctx.field(
+            "run.output_every",
+            format!("got {}, expected an integer >= 1", f.run.output_every),
+        ));
+    }
+    let init = f.run.initial.clone().unwrap_or_default();
+    let deg = |v: Option<f64>| v.map(f64::to_radians);
+    let initial = [
+        init.x_m,
+        init.z_m,
+        deg(init.theta_t_deg),
+        init.x_dot_m_s,
+        init.z_dot_m_s,
+        deg(init.theta_t_dot_deg_s),
+    ];
+    for (v, name) in initial.iter().zip([
+        "x_m",
+        "z_m",
+        "theta_t_deg",
+        "x_dot_m_s",
+        "z_dot_m_s",
+        "theta_t_dot_deg_s",
+    ]) {
+        if let Some(x) = v {
+            check(
+                ctx,
+                &format!("run.initial.{name}"),
+                *x,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                false,
+            )?;
+        }
+    }
+
+    Ok(Scene {
+        path: ctx.file.to_path_buf(),
+        hash,
+        name: f.name.clone().unwrap_or_else(|| {
+            ctx.file
+                .file_stem()
+                .map_or("scene".into(), |s| s.to_string_lossy().into_owned())
+        }),
+        thorax,
+        thorax_com,
+        abdomen,
+        abdomen_hinge,
+        wing,
+        frequency_hz,
+        motions,
+        air_velocity: dir.normalize() * speed,
+        density,
+        gravity,
+        aero,
+        added_mass: config.added_mass,
+        vortex: config.vortex,
+        effects,
+        mode,
+        duration_s,
+        dt_s,
+        integrator,
+        backend,
+        output_every: f.run.output_every as usize,
+        tare: f.run.tare,
+        initial,
+    })
+}
+
+fn build_wing(
+    ctx: &ErrorContext,
+    f: &SceneFile,
+    thorax: &EllipsoidBody,
+) -> Result<WingSpec, SceneError> {
+    let w = &f.wing;
+    let mass_kg = positive(ctx, "wing.mass_kg", w.mass_kg)?;
+    let root_thorax = match w.root_m {
+        Some(r) => finite3(ctx, "wing.root_m", r)?,
+        None => DVec3::new(0.0, 0.5 * thorax.width_m, 0.0),
+    };
+    if w.strips < 1 || w.strips > 10_000 {
+        return Err(ctx.field(
+            "wing.strips",
+            format!("got {}, expected an integer in [1, 10000]", w.strips),
+        ));
+    }
+    if w.chordwise < 1 || w.chordwise > 1_000 {
+        return Err(ctx.field(
+            "wing.chordwise",
+            format!("got {}, expected an integer in [1, 1000]", w.chordwise),
+        ));
+    }
+    let p = &w.planform;
+    let fraction = check(
+        ctx,
+        "wing.planform.axis_chord_fraction",
+        p.axis_chord_fraction.unwrap_or(0.25),
+        0.0,
+        1.0,
+        false,
+    )?;
+    let need = |v: Option<f64>, name: &str| -> Result<f64, SceneError> {
+        match v {
+            Some(x) => positive(ctx, &format!("wing.planform.{name}"), x),
+            None => Err(ctx.field(
+                "wing.planform",
+                format!("shape \"{}\" needs `{name}`", p.shape),
+            )),
+        }
+    };
+    let planform = match p.shape.as_str() {
+        "rectangle" => Planform::rectangle(
+            need(p.span_m, "span_m")?,
+            need(p.chord_m, "chord_m")?,
+            fraction * need(p.chord_m, "chord_m")?,
+        ),
+        "elliptic" => Planform::elliptic(
+            need(p.span_m, "span_m")?,
+            need(p.chord_m, "chord_m")?,
+            fraction,
+            64,
+        ),
+        "outline" => {
+            let pts = p.points_m.clone().unwrap_or_default();
+            let raw = Planform { outline: pts };
+            raw.validate().map_err(|d| ctx.field("wing.planform.points_m", format!("{d}; expected a simple (non-crossing) outline of at least 3 points at y >= 0")))?;
+            let sy = match p.span_m {
+                Some(s) => positive(ctx, "wing.planform.span_m", s)? / raw.span(),
+                None => 1.0,
+            };
+            let spanned = raw.scaled(1.0, sy);
+            let sx = match p.area_m2 {
+                Some(a) => positive(ctx, "wing.planform.area_m2", a)? / spanned.moments().area,
+                None => 1.0,
+            };
+            spanned.scaled(sx, 1.0)
+        }
+        other => {
+            return Err(ctx.field(
+                "wing.planform.shape",
+                format!("got \"{other}\", expected \"outline\", \"rectangle\" or \"elliptic\""),
+            ));
+        }
+    };
+    planform
+        .validate()
+        .map_err(|d| ctx.field("wing.planform", format!("{d}")))?;
+    Ok(WingSpec {
+        mass_kg,
+        root_thorax,
+        planform,
+        strips: w.strips as usize,
+        chordwise: w.chordwise as usize,
+        mirror: w.mirror,
+    })
+}
+
+fn build_aero(ctx: &ErrorContext, f: &SceneFile) -> Result<AeroModel, SceneError> {
+    let a = &f.aero;
+    let qs = |fit| -> Result<AeroModel, SceneError> {
+        let c_rot = match a.c_rot {
+            Some(c) => Some(check(
+                ctx,
+                "aero.c_rot",
+                c,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                false,
+            )?),
+            None => None,
+        };
+        Ok(AeroModel::QuasiSteady(QuasiSteady {
+            fit,
+            rotational: a.rotational,
+            c_rot,
+        }))
+    };
+    match a.model.as_str() {
+        "none" => Ok(AeroModel::None),
+        "simple" => Ok(AeroModel::Simple(SimpleMethod {
+            c_n: check(ctx, "aero.c_n", a.c_n.unwrap_or(2.0), 0.0, 10.0, false)?,
+            k: check(ctx, "aero.k", a.k.unwrap_or(0.0), -10.0, 10.0, false)?,
+        })),
+        "wang2004" => qs(TranslationalFit::Wang2004),
+        "dickinson1999" => qs(TranslationalFit::Dickinson1999),
+        "vortex" => Ok(AeroModel::Vortex),
+        other => Err(ctx.field(
+            "aero.model",
+            format!(
+                "got \"{other}\", expected \"simple\", \"wang2004\", \"dickinson1999\", \"vortex\" or \"none\""
+            ),
+        )),
+    }
+}
+
+fn build_vortex(
+    ctx: &ErrorContext,
+    f: &SceneFile,
+    density: f64,
+) -> Result<Option<crate::aero::vortex::VortexSettings>, SceneError> {
+    use crate::induced::CoreModel;
+    if f.aero.model != "vortex" {
+        for (present, name) in [(f.aero.vortex.is_some(), "aero.vortex")] {
+            if present {
+                return Err(ctx.field(
+                    name,
+                    format!(
+                        "this table belongs to model = \"vortex\"; the scene's model is \"{}\"",
+                        f.aero.model
+                    ),
+                ));
+            }
+        }
+        return Ok(None);
+    }
+    let v = f.aero.vortex.clone().unwrap_or(schema::VortexFile {
+        wake: "free".into(),
+        wake_core_radius_m: 1e-3,
+        core_model: "rankine".into(),
+        max_wake_rows: None,
+        particle_after_rows: None,
+    });
+    let free_wake = match v.wake.as_str() {
+        "free" => true,
+        "prescribed" => false,
+        other => {
+            return Err(ctx.field(
+                "aero.vortex.wake",
+                format!("got \"{other}\", expected \"free\" or \"prescribed\""),
+            ));
+        }
+    };
+    let core = match v.core_model.as_str() {
+        "rankine" => CoreModel::Rankine,
+        "lamb_oseen" => CoreModel::LambOseen,
+        "vatistas" => CoreModel::Vatistas2,
+        other => {
+            return Err(ctx.field(
+                "aero.vortex.core_model",
+                format!("got \"{other}\", expected \"rankine\", \"lamb_oseen\" or \"vatistas\""),
+            ));
+        }
+    };
+    let particle_after_rows = match v.particle_after_rows {
+        Some(m) if m < 1 => {
+            return Err(ctx.field(
+                "aero.vortex.particle_after_rows",
+                format!("got {m}, expected an integer >= 1"),
+            ));
+        }
+        Some(m) => Some(m as usize),
+        None => None,
+    };
+    let max_wake_rows = match v.max_wake_rows {
+        Some(m) if m < 1 => {
+            return Err(ctx.field(
+                "aero.vortex.max_wake_rows",
+                format!("got {m}, expected an integer >= 1"),
+            ));
+        }
+        Some(m) => Some(m as usize),
+        None => None,
+    };
+    Ok(Some(crate::aero::vortex::VortexSettings {
+        free_wake,
+        wake_core_radius: check(
+            ctx,
+            "aero.vortex.wake_core_radius_m",
+            v.wake_core_radius_m,
+            0.0,
+            f64::INFINITY,
+            false,
+        )?,
+        core,
+        // set by the wing_interaction and tip_vortex_downwash effects
+        interaction: true,
+        trailing_legs: true,
+        max_wake_rows,
+        particle_after_rows,
+        density,
+    }))
+}
+
+fn build_effects(
+    ctx: &ErrorContext,
+    f: &SceneFile,
+) -> Result<Vec<crate::aero::effects::EffectSetting>, SceneError> {
+    use crate::aero::effects::{EffectSetting, find, registry};
+    let mut settings: Vec<EffectSetting> = registry()
+        .iter()
+        .map(|e| EffectSetting::default_for(*e))
+        .collect();
+    let Some(table) = &f.aero.effects else {
+        return Ok(settings);
+    };
+    let known = || {
+        registry()
+            .iter()
+            .map(|e| e.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    for (name, value) in table {
+        let field = format!("aero.effects.{name}");
+        let effect = find(name).ok_or_else(|| {
+            ctx.field(
+                &field,
+                format!("unknown effect `{name}`; known effects: {}", known()),
+            )
+        })?;
+        let slot = settings
+            .iter_mut()
+            .find(|s| s.effect.name() == name)
+            .expect("registered");
+        match value {
+            toml::Value::Boolean(on) => slot.on = *on,
+            toml::Value::Table(t) => {
+                slot.on = true;
+                for (key, v) in t {
+                    let pfield = format!("{field}.{key}");
+                    if key == "on" {
+                        slot.on = v
+                            .as_bool()
+                            .ok_or_else(|| ctx.field(&pfield, "expected true or false"))?;
+                        continue;
+                    }
+                    let specs = effect.parameters();
+                    let Some(i) = specs.iter().position(|p| p.name == key) else {
+                        let names: Vec<_> = specs.iter().map(|p| p.name).collect();
+                        return Err(ctx.field(
+                            &pfield,
+                            format!(
+                                "`{name}` has no parameter `{key}`; its parameters: on{}{}",
+                                if names.is_empty() { "" } else { ", " },
+                                names.join(", ")
+                            ),
+                        ));
+                    };
+                    let x = v
+                        .as_float()
+                        .or_else(|| v.as_integer().map(|i| i as f64))
+                        .ok_or_else(|| {
+                            ctx.field(&pfield, format!("expected a number in {}", specs[i].unit))
+                        })?;
+                    slot.params[i] = check(ctx, &pfield, x, specs[i].min, specs[i].max, false)?;
+                }
+            }
+            _ => {
+                return Err(ctx.field(
+                    &field,
+                    "expected true, false or a table `{ on = true, parameter = value }`",
+                ));
+            }
+        }
+    }
+    Ok(settings)
+}
+
+fn build_motion(
+    ctx: &ErrorContext,
+    field: &str,
+    m: &MotionFile,
+    is_length: bool,
+    frequency_hz: f64,
+) -> Result<Motion, SceneError> {
+    let (unit, other) = if is_length {
+        ("m", "deg")
+    } else {
+        ("deg", "m")
+    };
+    let scale = if is_length {
+        1.0
+    } else {
+        std::f64::consts::PI / 180.0
+    };
+    let wrong = [
+        m.constant_deg.is_some() && is_length,
+        m.fourier_deg.is_some() && is_length,
+        m.spline_deg.is_some() && is_length,
+        m.constant_m.is_some() && !is_length,
+        m.fourier_m.is_some() && !is_length,
+        m.spline_m.is_some() && !is_length,
+    ];
+    if wrong.iter().any(|w| *w) {
+        return Err(ctx.field(field, format!("this coordinate is measured in {unit}; use `constant_{unit}`, `fourier_{unit}` or `spline_{unit}`, not `_{other}`")));
+    }
+    let constant = m.constant_deg.or(m.constant_m);
+    let fourier = m.fourier_deg.as_ref().or(m.fourier_m.as_ref());
+    let spline = m.spline_deg.as_ref().or(m.spline_m.as_ref());
+    let given = constant.is_some() as u8 + fourier.is_some() as u8 + spline.is_some() as u8;
+    if given > 1 {
+        return Err(ctx.field(field, "give exactly one of constant, fourier and spline"));
+    }
+    if let Some(c) = constant {
+        let name = format!("{field}.constant_{unit}");
+        return Ok(Motion::Constant(
+            check(ctx, &name, c, f64::NEG_INFINITY, f64::INFINITY, false)? * scale,
+        ));
+    }
+    if let Some(FourierFile { mean, cos, sin }) = fourier {
+        let name = format!("{field}.fourier_{unit}");
+        finite_all(ctx, &name, &[*mean])?;
+        finite_all(ctx, &name, cos)?;
+        finite_all(ctx, &name, sin)?;
+        return Ok(Motion::Fourier {
+            mean: mean * scale,
+            cos: cos.iter().map(|c| c * scale).collect(),
+            sin: sin.iter().map(|c| c * scale).collect(),
+            omega: 2.0 * std::f64::consts::PI * frequency_hz,
+        });
+    }
+    if let Some(SplineFile {
+        t_s,
+        value,
+        periodic,
+    }) = spline
+    {
+        let name = format!("{field}.spline_{unit}");
+        finite_all(ctx, &name, t_s)?;
+        finite_all(ctx, &name, value)?;
+        if t_s.len() != value.len() || t_s.len() < 3 {
+            return Err(ctx.field(
+                &name,
+                format!(
+                    "got {} times and {} values, expected equal counts of at least 3",
+                    t_s.len(),
+                    value.len()
+                ),
+            ));
+        }
+        if let Some(i) = t_s.windows(2).position(|w| w[1] <= w[0]) {
+            return Err(ctx.field(
+                &name,
+                format!(
+                    "t_s must increase strictly; entry {} is not after entry {i}",
+                    i + 1
+                ),
+            ));
+        }
+        let period = periodic.then_some(1.0 / frequency_hz);
+        if let Some(p) = period
+            && t_s[t_s.len() - 1] - t_s[0] >= p
+        {
+            return Err(ctx.field(&name, format!("periodic samples must lie within one wingbeat ({p} s) without repeating the first")));
+        }
+        return Ok(Motion::Spline(CubicSpline::new(
+            t_s.clone(),
+            value.iter().map(|v| v * scale).collect(),
+            period,
+        )));
+    }
+    Ok(Motion::Constant(0.0))
+}
