@@ -59,6 +59,18 @@ pub enum Command {
         /// Scene file.
         scene: PathBuf,
     },
+    /// Compare a scene with a measurement: drive it with the measured kinematics, pass its
+    /// balance channels through the measured instrument, report the errors by channel and by
+    /// phase of the stroke (table on stdout; compare.csv and summary.json in DIR).
+    Compare {
+        /// Scene file.
+        scene: PathBuf,
+        /// Measurement sidecar TOML (docs/MEASUREMENTS.md).
+        measurement: PathBuf,
+        /// Report directory (default: out/compare-<scene name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Benchmark the induced-velocity engine on every backend; print a table and write JSON.
     Bench {
         /// JSON output file.
@@ -124,6 +136,39 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
             quiet,
             backend,
         } => run_command(scene.as_deref(), out, quiet, backend.as_deref()),
+        Command::Compare {
+            scene,
+            measurement,
+            out,
+        } => {
+            let sc = Scene::load(&scene)?;
+            let m = flapsim::measure::spec::load(&measurement).map_err(|e| Failure {
+                code: EXIT_BAD_INPUT,
+                error: e.into(),
+            })?;
+            let (c, _) = flapsim::compare::compare(&sc, &m).map_err(|e| Failure {
+                code: EXIT_BAD_INPUT,
+                error: e.into(),
+            })?;
+            let dir =
+                out.unwrap_or_else(|| PathBuf::from("out").join(format!("compare-{}", sc.name)));
+            flapsim::compare::write_report(&dir, &c)
+                .with_context(|| format!("cannot write the report in {}", dir.display()))
+                .map_err(io_failure)?;
+            let _ = write!(
+                std::io::stdout(),
+                "{}wrote {}\n",
+                flapsim::compare::table(&c),
+                dir.display()
+            );
+            match c.run_error {
+                Some(e) => Err(Failure {
+                    code: EXIT_RUN_FAILED,
+                    error: anyhow::anyhow!("the model stopped early: {e}"),
+                }),
+                None => Ok(()),
+            }
+        }
         Command::Bench {
             out,
             quick,

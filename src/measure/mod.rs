@@ -10,6 +10,7 @@
 
 pub mod filter;
 pub mod process;
+pub mod spec;
 pub mod units;
 
 use std::path::{Path, PathBuf};

@@ -1,0 +1,326 @@
+//! Comparison of a model with a measurement: the model driven by the measured kinematics
+//! (Fourier fits, tethered inverse dynamics), its balance channels passed through the
+//! measurement's instrument (balance resonance, then the rig's zero-phase filter), and the
+//! residual reported per channel (RMS, normalised RMS, correlation, mean) and over the stroke's
+//! phase, with the worst phase windows named in a biologist's words.
+//!
+//! This is the first part of issue 5 (`flapsim compare`); the plots, the HTML report and the
+//! diagnosis are not built yet.
+
+use crate::measure::filter::{balance, filtfilt_lowpass};
+use crate::measure::process::{Cycles, ProcessError, fourier_fit, phase_average};
+use crate::measure::spec::Measurement;
+use crate::scene::{RunMode, Scene};
+use crate::sim::{Model, Row, RunOutput, run::run};
+use serde::Serialize;
+
+/// Phase bins of the profiles.
+pub const BINS: usize = 20;
+
+/// Why a comparison could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CompareError {
+    /// The kinematics hold no usable wingbeat.
+    #[error("{file}: {source}")]
+    Cycles {
+        /// The kinematics file.
+        file: String,
+        /// Why.
+        source: ProcessError,
+    },
+    /// The measurement has no balance channel the model gives.
+    #[error("{0}: no lift, drag or moment column to compare")]
+    NoChannel(String),
+}
+
+/// One phase bin of a channel.
+#[derive(Debug, Clone, Serialize)]
+pub struct PhaseBin {
+    /// Bin centre, fraction of the wingbeat from the flapping angle's upward mean crossing.
+    pub phase: f64,
+    /// Where in the stroke this is.
+    pub window: &'static str,
+    /// Measured mean over the wingbeats.
+    pub measured: f64,
+    /// Measured cycle-to-cycle standard deviation.
+    pub spread: f64,
+    /// Model mean (through the instrument).
+    pub model: f64,
+    /// Model minus measurement.
+    pub residual: f64,
+}
+
+/// The comparison of one channel.
+#[derive(Debug, Clone, Serialize)]
+pub struct ChannelReport {
+    /// `lift`, `drag` or `moment`.
+    pub channel: String,
+    /// RMS of the residual (SI).
+    pub rms_error: f64,
+    /// RMS error over the measured RMS.
+    pub normalized_rms_error: f64,
+    /// Pearson correlation of model and measurement.
+    pub correlation: f64,
+    /// Mean of the residual.
+    pub mean_error: f64,
+    /// RMS of the measurement.
+    pub measured_rms: f64,
+    /// The three phase bins with the largest residual, worst first, with their window names.
+    pub worst: Vec<(f64, &'static str, f64)>,
+    /// The residual over the stroke.
+    pub profile: Vec<PhaseBin>,
+}
+
+/// A whole comparison.
+#[derive(Debug, Clone, Serialize)]
+pub struct Comparison {
+    /// Wingbeat period found in the kinematics, s.
+    pub period: f64,
+    /// Complete wingbeats compared (the first, where the model starts from rest, is left out).
+    pub cycles: usize,
+    /// Per channel.
+    pub channels: Vec<ChannelReport>,
+    /// The model run's error, if it stopped early.
+    pub run_error: Option<String>,
+}
+
+/// Names a phase of the stroke from the flapping angle's phase average: near its maximum the
+/// wings close (dorsal stroke reversal), just after it they peel apart, near its minimum the
+/// ventral stroke reversal; elsewhere down- or upstroke by the angle's trend.
+fn window_names(beta_bins: &[f64]) -> Vec<&'static str> {
+    let n = beta_bins.len();
+    let (imax, imin) = (0..n).fold((0, 0), |(a, b), i| {
+        (
+            if beta_bins[i] > beta_bins[a] { i } else { a },
+            if beta_bins[i] < beta_bins[b] { i } else { b },
+        )
+    });
+    let cyc = |i: usize, j: usize| {
+        let d = (i as isize - j as isize).rem_euclid(n as isize) as usize;
+        d.min(n - d)
+    };
+    (0..n)
+        .map(|i| {
+            let after_top = (i as isize - imax as isize).rem_euclid(n as isize) as usize;
+            if cyc(i, imax) == 0 {
+                "stroke reversal at the top (wings closing / clap)"
+            } else if after_top <= n * 15 / 100 && after_top > 0 {
+                "start of the downstroke (peel)"
+            } else if cyc(i, imin) <= n / 20 {
+                "stroke reversal at the bottom"
+            } else if beta_bins[(i + 1) % n] < beta_bins[(i + n - 1) % n] {
+                "downstroke"
+            } else {
+                "upstroke"
+            }
+        })
+        .collect()
+}
+
+/// The model's value of a balance channel at time `t` (linear between rows).
+fn model_at(rows: &[Row], t: f64, channel: &str) -> f64 {
+    let get = |r: &Row| match channel {
+        "lift" => r.lift,
+        "drag" => r.drag,
+        _ => r.moment,
+    };
+    let i = rows.partition_point(|r| r.t <= t);
+    if i == 0 {
+        return get(&rows[0]);
+    }
+    if i >= rows.len() {
+        return get(&rows[rows.len() - 1]);
+    }
+    let (a, b) = (&rows[i - 1], &rows[i]);
+    get(a) + (get(b) - get(a)) * (t - a.t) / (b.t - a.t)
+}
+
+/// Runs the scene on the measured kinematics and compares its balance channels.
+pub fn compare(scene: &Scene, m: &Measurement) -> Result<(Comparison, RunOutput), CompareError> {
+    let kin = &m.kinematics;
+    let beta = kin.channel("beta").expect("checked when loading");
+    let cycles = Cycles::detect(&kin.t, &beta.values).map_err(|source| CompareError::Cycles {
+        file: kin.path.display().to_string(),
+        source,
+    })?;
+    let frequency = 1.0 / cycles.period;
+    let mut s = scene.clone();
+    s.mode = RunMode::Tethered;
+    s.frequency_hz = frequency;
+    for (i, name) in ["x", "z", "theta_t", "theta_a", "beta", "eta", "theta"]
+        .iter()
+        .enumerate()
+    {
+        if let Some(c) = kin.channel(name) {
+            s.motions[i] = fourier_fit(&kin.t, &c.values, frequency, m.fourier_order);
+        }
+    }
+    let f = &m.forces;
+    s.duration_s = f.t[f.t.len() - 1].max(s.dt_s);
+    let model = Model::from_scene(&s);
+    let out = run(&model, &s, &mut |_| {});
+    let channels: Vec<&str> = ["lift", "drag", "moment"]
+        .into_iter()
+        .filter(|c| f.channel(c).is_some())
+        .collect();
+    if channels.is_empty() {
+        return Err(CompareError::NoChannel(f.path.display().to_string()));
+    }
+    let rate = (f.t.len() - 1) as f64 / (f.t[f.t.len() - 1] - f.t[0]);
+    // the wingbeats compared: complete ones after the first (the model starts from rest)
+    let skip = if cycles.count() >= 2 {
+        cycles.starts[1]
+    } else {
+        cycles.starts[0]
+    };
+    let end = cycles.starts[cycles.starts.len() - 1];
+    let compared = Cycles {
+        starts: cycles
+            .starts
+            .iter()
+            .copied()
+            .filter(|&c| c >= skip - 1e-12)
+            .collect(),
+        period: cycles.period,
+    };
+    let beta_profile: Vec<f64> = phase_average(&compared, &kin.t, &beta.values, BINS)
+        .into_iter()
+        .map(|b| b.0)
+        .collect();
+    let names = window_names(&beta_profile);
+    let mut reports = Vec::new();
+    for ch in channels {
+        let measured = &f.channel(ch).expect("filtered above").values;
+        let mut modeled: Vec<f64> = f.t.iter().map(|&t| model_at(&out.rows, t, ch)).collect();
+        if let Some(fn_hz) = m.instrument.balance_hz {
+            modeled = balance(&modeled, rate, fn_hz, m.instrument.balance_damping);
+        }
+        if let Some(fc) = m.instrument.lowpass_hz {
+            modeled = filtfilt_lowpass(&modeled, rate, fc, 1);
+        }
+        let idx: Vec<usize> = (0..f.t.len())
+            .filter(|&i| f.t[i] >= skip && f.t[i] < end)
+            .collect();
+        let (mm, dd): (Vec<f64>, Vec<f64>) = idx.iter().map(|&i| (modeled[i], measured[i])).unzip();
+        let n = idx.len().max(1) as f64;
+        let res: Vec<f64> = mm.iter().zip(&dd).map(|(a, b)| a - b).collect();
+        let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / n).sqrt();
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / n;
+        let (m_mean, d_mean) = (mean(&mm), mean(&dd));
+        let cov: f64 = mm
+            .iter()
+            .zip(&dd)
+            .map(|(a, b)| (a - m_mean) * (b - d_mean))
+            .sum();
+        let var = |v: &[f64], c: f64| v.iter().map(|x| (x - c).powi(2)).sum::<f64>();
+        let t_sel: Vec<f64> = idx.iter().map(|&i| f.t[i]).collect();
+        let meas_bins = phase_average(&compared, &t_sel, &dd, BINS);
+        let model_bins = phase_average(&compared, &t_sel, &mm, BINS);
+        let profile: Vec<PhaseBin> = (0..BINS)
+            .map(|b| PhaseBin {
+                phase: (b as f64 + 0.5) / BINS as f64,
+                window: names[b],
+                measured: meas_bins[b].0,
+                spread: meas_bins[b].1,
+                model: model_bins[b].0,
+                residual: model_bins[b].0 - meas_bins[b].0,
+            })
+            .collect();
+        let mut order: Vec<usize> = (0..BINS)
+            .filter(|&b| profile[b].residual.is_finite())
+            .collect();
+        order.sort_by(|&a, &b| {
+            profile[b]
+                .residual
+                .abs()
+                .total_cmp(&profile[a].residual.abs())
+        });
+        let measured_rms = rms(&dd);
+        reports.push(ChannelReport {
+            channel: ch.to_string(),
+            rms_error: rms(&res),
+            normalized_rms_error: rms(&res) / measured_rms.max(f64::MIN_POSITIVE),
+            correlation: cov
+                / (var(&mm, m_mean) * var(&dd, d_mean))
+                    .sqrt()
+                    .max(f64::MIN_POSITIVE),
+            mean_error: mean(&res),
+            measured_rms,
+            worst: order
+                .iter()
+                .take(3)
+                .map(|&b| (profile[b].phase, profile[b].window, profile[b].residual))
+                .collect(),
+            profile,
+        });
+    }
+    let run_error = out.error.as_ref().map(|e| e.to_string());
+    Ok((
+        Comparison {
+            period: cycles.period,
+            cycles: compared.count(),
+            channels: reports,
+            run_error,
+        },
+        out,
+    ))
+}
+
+/// Writes `compare.csv` (per channel and phase bin: measured mean and spread, model, residual)
+/// and `summary.json` into `dir`.
+pub fn write_report(dir: &std::path::Path, c: &Comparison) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let mut w = csv::Writer::from_path(dir.join("compare.csv"))?;
+    w.write_record([
+        "channel",
+        "phase",
+        "window",
+        "measured [SI]",
+        "spread [SI]",
+        "model [SI]",
+        "residual [SI]",
+    ])?;
+    for ch in &c.channels {
+        for b in &ch.profile {
+            w.write_record([
+                ch.channel.clone(),
+                format!("{:.4}", b.phase),
+                b.window.to_string(),
+                format!("{:.6e}", b.measured),
+                format!("{:.6e}", b.spread),
+                format!("{:.6e}", b.model),
+                format!("{:.6e}", b.residual),
+            ])?;
+        }
+    }
+    w.flush()?;
+    std::fs::write(
+        dir.join("summary.json"),
+        serde_json::to_string_pretty(c).map_err(std::io::Error::other)? + "\n",
+    )
+}
+
+/// The comparison as a table.
+pub fn table(c: &Comparison) -> String {
+    let mut s = format!(
+        "period {:.4} s, {} wingbeats compared\n",
+        c.period, c.cycles
+    );
+    s.push_str(&format!(
+        "{:<8} {:>12} {:>10} {:>8} {:>12}  worst window\n",
+        "channel", "RMS error", "norm. RMS", "corr.", "mean error"
+    ));
+    for ch in &c.channels {
+        let worst = ch.worst.first().map_or(String::new(), |w| {
+            format!("{} (phase {:.2}, residual {:.3e})", w.1, w.0, w.2)
+        });
+        s.push_str(&format!(
+            "{:<8} {:>12.4e} {:>10.3} {:>8.3} {:>12.4e}  {worst}\n",
+            ch.channel, ch.rms_error, ch.normalized_rms_error, ch.correlation, ch.mean_error
+        ));
+    }
+    if let Some(e) = &c.run_error {
+        s.push_str(&format!("the model stopped early: {e}\n"));
+    }
+    s
+}

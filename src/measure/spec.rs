@@ -1,0 +1,145 @@
+//! The measurement's sidecar TOML: which files hold what, and what the rig was.
+//!
+//! ```toml
+//! [files]
+//! kinematics = "kinematics.csv"   # t and any of the coordinates (beta required)
+//! forces = "forces.csv"           # t and any of lift, drag, moment, p_<port>
+//! [instrument]
+//! lowpass_hz = 30.0               # the rig's zero-phase low-pass (applied to the model too)
+//! balance_hz = 52.3               # balance resonance (applied to the model; absent: none)
+//! balance_damping = 0.05
+//! [fit]
+//! fourier_order = 8               # of the kinematics
+//! ```
+
+use super::{MeasureError, Series, read_csv};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SpecFile {
+    files: FilesFile,
+    #[serde(default)]
+    instrument: InstrumentFile,
+    #[serde(default)]
+    fit: FitFile,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FilesFile {
+    kinematics: String,
+    forces: String,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InstrumentFile {
+    lowpass_hz: Option<f64>,
+    balance_hz: Option<f64>,
+    balance_damping: Option<f64>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FitFile {
+    fourier_order: Option<i64>,
+}
+
+/// The instrument the forces went through.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Instrument {
+    /// Zero-phase low-pass cut-off, Hz (`None`: unfiltered).
+    pub lowpass_hz: Option<f64>,
+    /// Balance resonance, Hz (`None`: an ideal balance).
+    pub balance_hz: Option<f64>,
+    /// Balance damping ratio.
+    pub balance_damping: f64,
+}
+
+/// A loaded measurement.
+#[derive(Debug, Clone)]
+pub struct Measurement {
+    /// The sidecar.
+    pub path: PathBuf,
+    /// Kinematics.
+    pub kinematics: Series,
+    /// Forces (and pressures).
+    pub forces: Series,
+    /// The instrument.
+    pub instrument: Instrument,
+    /// Fourier order of the kinematics fit.
+    pub fourier_order: usize,
+}
+
+/// Reads the sidecar and the files it names (relative to the sidecar's folder).
+pub fn load(path: &Path) -> Result<Measurement, MeasureError> {
+    let err = |message: String| MeasureError {
+        file: path.to_path_buf(),
+        row: None,
+        column: None,
+        message,
+    };
+    let text =
+        std::fs::read_to_string(path).map_err(|e| err(format!("cannot read the file: {e}")))?;
+    let spec: SpecFile = toml::from_str(&text).map_err(|e| {
+        let row = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+        MeasureError {
+            file: path.to_path_buf(),
+            row,
+            column: None,
+            message: e.message().trim().to_string(),
+        }
+    })?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let kinematics = read_csv(&dir.join(&spec.files.kinematics))?;
+    let forces = read_csv(&dir.join(&spec.files.forces))?;
+    if kinematics.channel("beta").is_none() {
+        return Err(MeasureError {
+            file: kinematics.path.clone(),
+            row: Some(1),
+            column: None,
+            message: "no `beta` column: the flapping angle is needed to find the wingbeats".into(),
+        });
+    }
+    let (k0, k1) = (kinematics.t[0], kinematics.t[kinematics.t.len() - 1]);
+    let (f0, f1) = (forces.t[0], forces.t[forces.t.len() - 1]);
+    if f1 <= k0 || k1 <= f0 {
+        return Err(err(format!(
+            "the kinematics ({k0} to {k1} s) and the forces ({f0} to {f1} s) do not overlap in time"
+        )));
+    }
+    let positive = |v: Option<f64>, name: &str| -> Result<Option<f64>, MeasureError> {
+        match v {
+            Some(x) if !(x.is_finite() && x > 0.0) => Err(err(format!(
+                "instrument.{name} = {x}; expected a positive number"
+            ))),
+            other => Ok(other),
+        }
+    };
+    let instrument = Instrument {
+        lowpass_hz: positive(spec.instrument.lowpass_hz, "lowpass_hz")?,
+        balance_hz: positive(spec.instrument.balance_hz, "balance_hz")?,
+        balance_damping: positive(spec.instrument.balance_damping, "balance_damping")?
+            .unwrap_or(0.05),
+    };
+    let fourier_order = match spec.fit.fourier_order {
+        None => 8,
+        Some(n) if (1..=50).contains(&n) => n as usize,
+        Some(n) => {
+            return Err(err(format!(
+                "fit.fourier_order = {n}; expected an integer in [1, 50]"
+            )));
+        }
+    };
+    Ok(Measurement {
+        path: path.to_path_buf(),
+        kinematics,
+        forces,
+        instrument,
+        fourier_order,
+    })
+}

@@ -1,0 +1,139 @@
+//! The comparison (issue 5, first part) on data made from the model itself through a realistic
+//! instrument: the same model compares closely, a model with a changed coefficient does not, and
+//! the residual is located in the stroke. Bad measurement files end with exit code 2.
+
+mod common;
+
+use flapsim::measure::filter::{balance, filtfilt_lowpass};
+use flapsim::sim::{Model, run::run};
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+/// Writes a measurement of the shipped butterfly (simple method) run for `wingbeats`: kinematics
+/// at 125 frames/s, balance channels at 1 kHz through a 52.3 Hz balance and a 30 Hz filter.
+fn synthesize(dir: &Path, wingbeats: f64) -> PathBuf {
+    let text = common::edited(&[("run.cycles", Some(&wingbeats.to_string()))]);
+    let scene = common::scene(&text);
+    let model = Model::from_scene(&scene);
+    let out = run(&model, &scene, &mut |_| {});
+    std::fs::create_dir_all(dir).unwrap();
+    let mut kin = String::from("t [s],beta [deg],eta [deg],theta [deg]\n");
+    let frames = (wingbeats / 6.0 * 125.0) as usize;
+    for i in 0..=frames {
+        let t = i as f64 / 125.0;
+        let (q, _, _) = model.prescribed(t);
+        writeln!(
+            kin,
+            "{t},{},{},{}",
+            q[4].to_degrees(),
+            q[5].to_degrees(),
+            q[6].to_degrees()
+        )
+        .unwrap();
+    }
+    std::fs::write(dir.join("kinematics.csv"), kin).unwrap();
+    let rate = 1.0 / scene.dt_s;
+    let through = |v: Vec<f64>| filtfilt_lowpass(&balance(&v, rate, 52.3, 0.05), rate, 30.0, 1);
+    let (l, d, m) = (
+        through(out.rows.iter().map(|r| r.lift).collect()),
+        through(out.rows.iter().map(|r| r.drag).collect()),
+        through(out.rows.iter().map(|r| r.moment).collect()),
+    );
+    let mut forces = String::from("t [s],lift [mN],drag [mN],moment [mN m]\n");
+    for (k, r) in out.rows.iter().enumerate() {
+        writeln!(
+            forces,
+            "{},{},{},{}",
+            r.t,
+            1e3 * l[k],
+            1e3 * d[k],
+            1e3 * m[k]
+        )
+        .unwrap();
+    }
+    std::fs::write(dir.join("forces.csv"), forces).unwrap();
+    let spec = dir.join("measurement.toml");
+    std::fs::write(&spec, "[files]\nkinematics = \"kinematics.csv\"\nforces = \"forces.csv\"\n\n[instrument]\nlowpass_hz = 30.0\nbalance_hz = 52.3\nbalance_damping = 0.05\n").unwrap();
+    spec
+}
+
+fn temp(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("flapsim-compare-{}-{name}", std::process::id()))
+}
+
+#[test]
+fn the_model_matches_its_own_measurement_and_not_a_changed_one() {
+    let spec = synthesize(&temp("self"), 4.0);
+    let m = flapsim::measure::spec::load(&spec).unwrap();
+    let same = common::scene(&common::butterfly_text());
+    let (c, _) = flapsim::compare::compare(&same, &m).unwrap();
+    assert!((c.period - 1.0 / 6.0).abs() < 1e-3, "period {}", c.period);
+    assert!(c.cycles >= 2);
+    for ch in &c.channels {
+        // the same model and instrument: what is left is the Fourier refit of the kinematics and
+        // the filter's edges
+        assert!(
+            ch.normalized_rms_error < 0.02 && ch.correlation > 0.999,
+            "{}: {} {}",
+            ch.channel,
+            ch.normalized_rms_error,
+            ch.correlation
+        );
+    }
+    // the same data against a model with half the normal-force coefficient
+    let changed = common::scene(&common::edited(&[("aero.c_n", Some("1.0"))]));
+    let (c2, _) = flapsim::compare::compare(&changed, &m).unwrap();
+    let lift = c2.channels.iter().find(|ch| ch.channel == "lift").unwrap();
+    assert!(
+        lift.normalized_rms_error > 0.2,
+        "{}",
+        lift.normalized_rms_error
+    );
+    assert_eq!(lift.worst.len(), 3);
+    assert!(!lift.worst[0].1.is_empty());
+    let dir = temp("report");
+    flapsim::compare::write_report(&dir, &c2).unwrap();
+    let csv = std::fs::read_to_string(dir.join("compare.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 3 * flapsim::compare::BINS);
+    assert!(
+        std::fs::read_to_string(dir.join("summary.json"))
+            .unwrap()
+            .contains("normalized_rms_error")
+    );
+}
+
+#[test]
+fn compare_on_the_command_line_reports_and_rejects_bad_files() {
+    let dir = temp("cli");
+    let spec = synthesize(&dir, 3.0);
+    let bin = env!("CARGO_BIN_EXE_flapsim");
+    let scene = common::repo().join("scenes/butterfly_senda.toml");
+    let o = std::process::Command::new(bin)
+        .args([
+            "compare",
+            scene.to_str().unwrap(),
+            spec.to_str().unwrap(),
+            "--out",
+        ])
+        .arg(dir.join("r"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("norm. RMS"));
+    // a kinematics file without beta
+    std::fs::write(
+        dir.join("kinematics.csv"),
+        "t [s],eta [deg]\n0,1\n0.1,2\n0.2,3\n",
+    )
+    .unwrap();
+    let o = std::process::Command::new(bin)
+        .args(["compare", scene.to_str().unwrap(), spec.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("kinematics.csv") && err.contains("beta"),
+        "{err}"
+    );
+}
