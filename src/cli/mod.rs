@@ -155,9 +155,9 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
             flapsim::compare::write_report(&dir, &c)
                 .with_context(|| format!("cannot write the report in {}", dir.display()))
                 .map_err(io_failure)?;
-            let _ = write!(
+            let _ = writeln!(
                 std::io::stdout(),
-                "{}wrote {}\n",
+                "{}wrote {}",
                 flapsim::compare::table(&c),
                 dir.display()
             );
