@@ -7,6 +7,7 @@
 pub mod aero;
 pub mod bench;
 pub mod compare;
+pub mod diagnose;
 pub mod dynamics;
 pub mod geometry;
 pub mod induced;

@@ -71,6 +71,39 @@ pub enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Rank the effects the scene leaves off by how much of its residual against the
+    /// measurement each explains (signature on the measured kinematics, amplitude fitted).
+    Diagnose {
+        /// Scene file.
+        scene: PathBuf,
+        /// Measurement sidecar TOML.
+        measurement: PathBuf,
+        /// Report directory (default: out/diagnose-<scene name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Write a synthetic measurement of a scene (its effects as the hidden truth) through a
+    /// rig: video-rate kinematics with marker noise, a balance with its resonance and filter,
+    /// force noise.
+    Synth {
+        /// Scene file.
+        scene: PathBuf,
+        /// Output directory (kinematics.csv, forces.csv, measurement.toml).
+        #[arg(long)]
+        out: PathBuf,
+        /// Wingbeats recorded.
+        #[arg(long, default_value_t = 4.0)]
+        wingbeats: f64,
+        /// Marker noise on the angles, deg (uniform half-width).
+        #[arg(long, default_value_t = 0.2)]
+        angle_noise_deg: f64,
+        /// Force noise, N (uniform half-width).
+        #[arg(long, default_value_t = 2e-6)]
+        force_noise_n: f64,
+        /// Noise seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
     /// Benchmark the induced-velocity engine on every backend; print a table and write JSON.
     Bench {
         /// JSON output file.
@@ -168,6 +201,61 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
                 }),
                 None => Ok(()),
             }
+        }
+        Command::Diagnose {
+            scene,
+            measurement,
+            out,
+        } => {
+            let sc = Scene::load(&scene)?;
+            let m = flapsim::measure::spec::load(&measurement).map_err(|e| Failure {
+                code: EXIT_BAD_INPUT,
+                error: e.into(),
+            })?;
+            let d = flapsim::diagnose::diagnose(&sc, &m).map_err(|e| Failure {
+                code: EXIT_BAD_INPUT,
+                error: e.into(),
+            })?;
+            let dir =
+                out.unwrap_or_else(|| PathBuf::from("out").join(format!("diagnose-{}", sc.name)));
+            std::fs::create_dir_all(&dir)
+                .and_then(|_| {
+                    std::fs::write(
+                        dir.join("diagnosis.json"),
+                        serde_json::to_string_pretty(&d).unwrap_or_default() + "\n",
+                    )
+                })
+                .with_context(|| format!("cannot write the report in {}", dir.display()))
+                .map_err(io_failure)?;
+            let _ = writeln!(
+                std::io::stdout(),
+                "{}wrote {}",
+                flapsim::diagnose::table(&d),
+                dir.join("diagnosis.json").display()
+            );
+            Ok(())
+        }
+        Command::Synth {
+            scene,
+            out,
+            wingbeats,
+            angle_noise_deg,
+            force_noise_n,
+            seed,
+        } => {
+            let sc = Scene::load(&scene)?;
+            let rig = flapsim::compare::synth::Rig {
+                wingbeats,
+                angle_noise: angle_noise_deg.to_radians(),
+                force_noise: force_noise_n,
+                seed,
+                ..Default::default()
+            };
+            let path = flapsim::compare::synth::synthesize(&sc, &rig, &out)
+                .with_context(|| format!("cannot write the measurement in {}", out.display()))
+                .map_err(io_failure)?;
+            let _ = writeln!(std::io::stdout(), "wrote {}", path.display());
+            Ok(())
         }
         Command::Bench {
             out,

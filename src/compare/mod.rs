@@ -14,6 +14,8 @@ use crate::scene::{RunMode, Scene};
 use crate::sim::{Model, Row, RunOutput, run::run};
 use serde::Serialize;
 
+pub mod synth;
+
 /// Phase bins of the profiles.
 pub const BINS: usize = 20;
 
@@ -135,8 +137,24 @@ fn model_at(rows: &[Row], t: f64, channel: &str) -> f64 {
     get(a) + (get(b) - get(a)) * (t - a.t) / (b.t - a.t)
 }
 
-/// Runs the scene on the measured kinematics and compares its balance channels.
-pub fn compare(scene: &Scene, m: &Measurement) -> Result<(Comparison, RunOutput), CompareError> {
+/// A scene set up on a measurement: its kinematics replaced by the measured ones, and the
+/// samples of the force file that are compared.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    /// The scene on the measured kinematics (tethered, running to the end of the force file).
+    pub scene: Scene,
+    /// The wingbeats compared (complete ones after the first).
+    pub cycles: Cycles,
+    /// Force-file sample rate, Hz.
+    pub rate: f64,
+    /// Indices of the compared force samples.
+    pub samples: Vec<usize>,
+    /// The balance channels compared.
+    pub channels: Vec<&'static str>,
+}
+
+/// Sets a scene up on a measurement.
+pub fn prepare(scene: &Scene, m: &Measurement) -> Result<Prepared, CompareError> {
     let kin = &m.kinematics;
     let beta = kin.channel("beta").expect("checked when loading");
     let cycles = Cycles::detect(&kin.t, &beta.values).map_err(|source| CompareError::Cycles {
@@ -157,9 +175,7 @@ pub fn compare(scene: &Scene, m: &Measurement) -> Result<(Comparison, RunOutput)
     }
     let f = &m.forces;
     s.duration_s = f.t[f.t.len() - 1].max(s.dt_s);
-    let model = Model::from_scene(&s);
-    let out = run(&model, &s, &mut |_| {});
-    let channels: Vec<&str> = ["lift", "drag", "moment"]
+    let channels: Vec<&'static str> = ["lift", "drag", "moment"]
         .into_iter()
         .filter(|c| f.channel(c).is_some())
         .collect();
@@ -183,39 +199,81 @@ pub fn compare(scene: &Scene, m: &Measurement) -> Result<(Comparison, RunOutput)
             .collect(),
         period: cycles.period,
     };
-    let beta_profile: Vec<f64> = phase_average(&compared, &kin.t, &beta.values, BINS)
+    let samples = (0..f.t.len())
+        .filter(|&i| f.t[i] >= skip && f.t[i] < end)
+        .collect();
+    Ok(Prepared {
+        scene: s,
+        cycles: compared,
+        rate,
+        samples,
+        channels,
+    })
+}
+
+/// Runs a (prepared) scene and returns each compared channel at the compared samples, through
+/// the measurement's instrument, and the run.
+pub fn instrumented(p: &Prepared, scene: &Scene, m: &Measurement) -> (Vec<Vec<f64>>, RunOutput) {
+    let model = Model::from_scene(scene);
+    let out = run(&model, scene, &mut |_| {});
+    let f = &m.forces;
+    let channels = p
+        .channels
+        .iter()
+        .map(|ch| {
+            let mut v: Vec<f64> = f.t.iter().map(|&t| model_at(&out.rows, t, ch)).collect();
+            if let Some(fn_hz) = m.instrument.balance_hz {
+                v = balance(&v, p.rate, fn_hz, m.instrument.balance_damping);
+            }
+            if let Some(fc) = m.instrument.lowpass_hz {
+                v = filtfilt_lowpass(&v, p.rate, fc, 1);
+            }
+            p.samples.iter().map(|&i| v[i]).collect()
+        })
+        .collect();
+    (channels, out)
+}
+
+/// The measured channels at the compared samples.
+pub fn measured(p: &Prepared, m: &Measurement) -> Vec<Vec<f64>> {
+    p.channels
+        .iter()
+        .map(|ch| {
+            let v = &m.forces.channel(ch).expect("prepared").values;
+            p.samples.iter().map(|&i| v[i]).collect()
+        })
+        .collect()
+}
+
+/// Runs the scene on the measured kinematics and compares its balance channels.
+pub fn compare(scene: &Scene, m: &Measurement) -> Result<(Comparison, RunOutput), CompareError> {
+    let p = prepare(scene, m)?;
+    let (model_channels, out) = instrumented(&p, &p.scene, m);
+    let measured_channels = measured(&p, m);
+    let kin = &m.kinematics;
+    let beta = kin.channel("beta").expect("checked when loading");
+    let beta_profile: Vec<f64> = phase_average(&p.cycles, &kin.t, &beta.values, BINS)
         .into_iter()
         .map(|b| b.0)
         .collect();
     let names = window_names(&beta_profile);
+    let t_sel: Vec<f64> = p.samples.iter().map(|&i| m.forces.t[i]).collect();
     let mut reports = Vec::new();
-    for ch in channels {
-        let measured = &f.channel(ch).expect("filtered above").values;
-        let mut modeled: Vec<f64> = f.t.iter().map(|&t| model_at(&out.rows, t, ch)).collect();
-        if let Some(fn_hz) = m.instrument.balance_hz {
-            modeled = balance(&modeled, rate, fn_hz, m.instrument.balance_damping);
-        }
-        if let Some(fc) = m.instrument.lowpass_hz {
-            modeled = filtfilt_lowpass(&modeled, rate, fc, 1);
-        }
-        let idx: Vec<usize> = (0..f.t.len())
-            .filter(|&i| f.t[i] >= skip && f.t[i] < end)
-            .collect();
-        let (mm, dd): (Vec<f64>, Vec<f64>) = idx.iter().map(|&i| (modeled[i], measured[i])).unzip();
-        let n = idx.len().max(1) as f64;
-        let res: Vec<f64> = mm.iter().zip(&dd).map(|(a, b)| a - b).collect();
+    for (k, ch) in p.channels.iter().enumerate() {
+        let (mm, dd) = (&model_channels[k], &measured_channels[k]);
+        let n = mm.len().max(1) as f64;
+        let res: Vec<f64> = mm.iter().zip(dd).map(|(a, b)| a - b).collect();
         let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / n).sqrt();
         let mean = |v: &[f64]| v.iter().sum::<f64>() / n;
-        let (m_mean, d_mean) = (mean(&mm), mean(&dd));
+        let (m_mean, d_mean) = (mean(mm), mean(dd));
         let cov: f64 = mm
             .iter()
-            .zip(&dd)
+            .zip(dd)
             .map(|(a, b)| (a - m_mean) * (b - d_mean))
             .sum();
         let var = |v: &[f64], c: f64| v.iter().map(|x| (x - c).powi(2)).sum::<f64>();
-        let t_sel: Vec<f64> = idx.iter().map(|&i| f.t[i]).collect();
-        let meas_bins = phase_average(&compared, &t_sel, &dd, BINS);
-        let model_bins = phase_average(&compared, &t_sel, &mm, BINS);
+        let meas_bins = phase_average(&p.cycles, &t_sel, dd, BINS);
+        let model_bins = phase_average(&p.cycles, &t_sel, mm, BINS);
         let profile: Vec<PhaseBin> = (0..BINS)
             .map(|b| PhaseBin {
                 phase: (b as f64 + 0.5) / BINS as f64,
@@ -235,13 +293,13 @@ pub fn compare(scene: &Scene, m: &Measurement) -> Result<(Comparison, RunOutput)
                 .abs()
                 .total_cmp(&profile[a].residual.abs())
         });
-        let measured_rms = rms(&dd);
+        let measured_rms = rms(dd);
         reports.push(ChannelReport {
             channel: ch.to_string(),
             rms_error: rms(&res),
             normalized_rms_error: rms(&res) / measured_rms.max(f64::MIN_POSITIVE),
             correlation: cov
-                / (var(&mm, m_mean) * var(&dd, d_mean))
+                / (var(mm, m_mean) * var(dd, d_mean))
                     .sqrt()
                     .max(f64::MIN_POSITIVE),
             mean_error: mean(&res),
@@ -257,8 +315,8 @@ pub fn compare(scene: &Scene, m: &Measurement) -> Result<(Comparison, RunOutput)
     let run_error = out.error.as_ref().map(|e| e.to_string());
     Ok((
         Comparison {
-            period: cycles.period,
-            cycles: compared.count(),
+            period: p.cycles.period,
+            cycles: p.cycles.count(),
             channels: reports,
             run_error,
         },

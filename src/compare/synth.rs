@@ -1,0 +1,127 @@
+//! Synthetic measurements: the model, with whatever effects its scene turns on, written as a
+//! measurement a rig would record: kinematics at a video rate with marker noise, balance channels
+//! at the run's step through the balance resonance and the rig's filter, with force noise; seeded.
+//! Used by the tests of the comparison and the diagnosis (data with a hidden effect), and by users.
+
+use crate::measure::filter::{balance, filtfilt_lowpass};
+use crate::scene::{RunMode, Scene};
+use crate::sim::{Model, run::run};
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+/// What the synthetic rig adds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rig {
+    /// Wingbeats recorded.
+    pub wingbeats: f64,
+    /// Video frame rate of the kinematics, Hz.
+    pub video_hz: f64,
+    /// Marker noise on every angle, rad (uniform, this half-width).
+    pub angle_noise: f64,
+    /// Force noise, N (uniform, this half-width; moments get it times 1 cm).
+    pub force_noise: f64,
+    /// Balance resonance, Hz, and damping ratio.
+    pub balance: Option<(f64, f64)>,
+    /// The rig's zero-phase low-pass, Hz.
+    pub lowpass_hz: Option<f64>,
+    /// Seed of the noise.
+    pub seed: u64,
+}
+
+impl Default for Rig {
+    /// Seed 000's rig: 125 frames/s, a 52.3 Hz balance read through a 30 Hz filter.
+    fn default() -> Self {
+        Self {
+            wingbeats: 4.0,
+            video_hz: 125.0,
+            angle_noise: 0.2f64.to_radians(),
+            force_noise: 2e-6,
+            balance: Some((52.3, 0.05)),
+            lowpass_hz: Some(30.0),
+            seed: 1,
+        }
+    }
+}
+
+/// SplitMix64 in [-1, 1).
+struct Noise(u64);
+impl Noise {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
+
+/// Writes `kinematics.csv`, `forces.csv` and `measurement.toml` into `dir` from `scene` (run
+/// tethered for `rig.wingbeats`); returns the sidecar's path.
+pub fn synthesize(scene: &Scene, rig: &Rig, dir: &Path) -> std::io::Result<PathBuf> {
+    let mut s = scene.clone();
+    s.mode = RunMode::Tethered;
+    s.duration_s = rig.wingbeats / s.frequency_hz;
+    let model = Model::from_scene(&s);
+    let out = run(&model, &s, &mut |_| {});
+    if let Some(e) = out.error {
+        return Err(std::io::Error::other(format!("the model stopped: {e}")));
+    }
+    std::fs::create_dir_all(dir)?;
+    let mut noise = Noise(rig.seed);
+    let mut kin =
+        String::from("t [s],theta_t [deg],theta_a [deg],beta [deg],eta [deg],theta [deg]\n");
+    let frames = (s.duration_s * rig.video_hz).floor() as usize;
+    for i in 0..=frames {
+        let t = i as f64 / rig.video_hz;
+        let (q, _, _) = model.prescribed(t);
+        let _ = write!(kin, "{t}");
+        for v in &q[2..] {
+            let _ = write!(
+                kin,
+                ",{}",
+                (v + rig.angle_noise * noise.next()).to_degrees()
+            );
+        }
+        kin.push('\n');
+    }
+    std::fs::write(dir.join("kinematics.csv"), kin)?;
+    let rate = 1.0 / s.dt_s;
+    let through = |v: Vec<f64>| {
+        let v = match rig.balance {
+            Some((f, z)) => balance(&v, rate, f, z),
+            None => v,
+        };
+        match rig.lowpass_hz {
+            Some(fc) => filtfilt_lowpass(&v, rate, fc, 1),
+            None => v,
+        }
+    };
+    let lift = through(out.rows.iter().map(|r| r.lift).collect());
+    let drag = through(out.rows.iter().map(|r| r.drag).collect());
+    let moment = through(out.rows.iter().map(|r| r.moment).collect());
+    let mut f = String::from("t [s],lift [N],drag [N],moment [N m]\n");
+    for (k, r) in out.rows.iter().enumerate() {
+        let n = rig.force_noise;
+        let _ = writeln!(
+            f,
+            "{},{},{},{}",
+            r.t,
+            lift[k] + n * noise.next(),
+            drag[k] + n * noise.next(),
+            moment[k] + 0.01 * n * noise.next()
+        );
+    }
+    std::fs::write(dir.join("forces.csv"), f)?;
+    let mut spec = String::from(
+        "[files]\nkinematics = \"kinematics.csv\"\nforces = \"forces.csv\"\n\n[instrument]\n",
+    );
+    if let Some(fc) = rig.lowpass_hz {
+        let _ = writeln!(spec, "lowpass_hz = {fc}");
+    }
+    if let Some((fb, z)) = rig.balance {
+        let _ = writeln!(spec, "balance_hz = {fb}\nbalance_damping = {z}");
+    }
+    let path = dir.join("measurement.toml");
+    std::fs::write(&path, spec)?;
+    Ok(path)
+}

@@ -1,0 +1,289 @@
+//! Diagnosis: which effect the model lacks. For every effect in the library that the scene
+//! leaves off, the model is re-run on the same measured kinematics with the effect on (at its
+//! default parameters), the difference through the instrument is the effect's signature, and
+//! its amplitude is fitted to the residual by linear least squares (all channels together, each
+//! weighted by its measured RMS). Candidates are ranked by the share of the residual they
+//! explain; one is significant when it removes more than a quarter of the residual and more than
+//! the measurement's own cycle-to-cycle spread could account for. When none is, the diagnosis
+//! says so, with where in the stroke the residual is and its harmonics.
+//!
+//! First part of issue 5's diagnosis: the amplitude is fitted, the physical parameters not yet
+//! (each effect runs at its declared defaults).
+
+use crate::aero::effects::{ModelConfig, registry};
+use crate::compare::{CompareError, instrumented, measured, prepare};
+use crate::measure::process::phase_average;
+use crate::measure::spec::Measurement;
+use crate::scene::Scene;
+use serde::Serialize;
+
+/// One candidate effect.
+#[derive(Debug, Clone, Serialize)]
+pub struct Candidate {
+    /// The effect.
+    pub effect: String,
+    /// Fitted amplitude (1 = the effect as modelled at its defaults).
+    pub amplitude: f64,
+    /// Share of the weighted residual power it explains, overall.
+    pub explained: f64,
+    /// Share per channel.
+    pub explained_by_channel: Vec<(String, f64)>,
+    /// Whether it passes the significance test.
+    pub significant: bool,
+    /// Why it was not assessed, when it was not (no effect on this model).
+    pub note: Option<String>,
+}
+
+/// The whole diagnosis.
+#[derive(Debug, Clone, Serialize)]
+pub struct Diagnosis {
+    /// Normalised RMS error of each channel before any candidate.
+    pub baseline: Vec<(String, f64)>,
+    /// The measurement's cycle-to-cycle spread over its RMS, per channel, divided by the square
+    /// root of the number of wingbeats (the noise floor of a mean residual).
+    pub noise_floor: Vec<(String, f64)>,
+    /// Candidates, best first.
+    pub candidates: Vec<Candidate>,
+    /// Plain words: the best significant candidate, or the negative result.
+    pub verdict: String,
+    /// Harmonics (1..5) of the phase-averaged residual of the channel with the largest error,
+    /// as magnitudes over the measured RMS.
+    pub residual_harmonics: Vec<f64>,
+}
+
+/// The scene with one effect switched on (its defaults), its switches applied.
+fn with_effect(scene: &Scene, name: &str) -> Scene {
+    let mut s = scene.clone();
+    let mut config = ModelConfig {
+        added_mass: s.added_mass,
+        vortex: s.vortex,
+    };
+    for e in s.effects.iter_mut() {
+        if e.effect.name() == name {
+            e.on = true;
+            e.effect.configure(&mut config, true, e.values());
+        }
+    }
+    s.added_mass = config.added_mass;
+    s.vortex = config.vortex;
+    s
+}
+
+/// Diagnoses the residual of `scene` against `m`.
+pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareError> {
+    let p = prepare(scene, m)?;
+    let (base, _) = instrumented(&p, &p.scene, m);
+    let meas = measured(&p, m);
+    let norm = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
+    let weights: Vec<f64> = meas
+        .iter()
+        .map(|d| 1.0 / norm(d).max(f64::MIN_POSITIVE))
+        .collect();
+    let residual: Vec<Vec<f64>> = base
+        .iter()
+        .zip(&meas)
+        .map(|(b, d)| b.iter().zip(d).map(|(x, y)| x - y).collect())
+        .collect();
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let r_power: f64 = residual
+        .iter()
+        .zip(&weights)
+        .map(|(r, w)| w * w * dot(r, r))
+        .sum();
+    // noise floor: phase-binned spread of the measurement
+    let t_sel: Vec<f64> = p.samples.iter().map(|&i| m.forces.t[i]).collect();
+    let cycles = p.cycles.count().max(1) as f64;
+    let noise_floor: Vec<(String, f64)> = p
+        .channels
+        .iter()
+        .zip(&meas)
+        .map(|(ch, d)| {
+            let bins = phase_average(&p.cycles, &t_sel, d, crate::compare::BINS);
+            let spread = (bins
+                .iter()
+                .filter(|b| b.2 > 0)
+                .map(|b| b.1 * b.1)
+                .sum::<f64>()
+                / bins.len() as f64)
+                .sqrt();
+            (
+                ch.to_string(),
+                spread / norm(d).max(f64::MIN_POSITIVE) / cycles.sqrt(),
+            )
+        })
+        .collect();
+    let baseline: Vec<(String, f64)> = p
+        .channels
+        .iter()
+        .zip(&residual)
+        .zip(&weights)
+        .map(|((ch, r), w)| (ch.to_string(), norm(r) * w))
+        .collect();
+    let floor = noise_floor.iter().map(|n| n.1).fold(0.0, f64::max);
+    let mut candidates = Vec::new();
+    for effect in registry() {
+        let off = scene
+            .effects
+            .iter()
+            .any(|e| e.effect.name() == effect.name() && !e.on);
+        if !off {
+            continue;
+        }
+        let on = with_effect(&p.scene, effect.name());
+        let (with, _) = instrumented(&p, &on, m);
+        let signature: Vec<Vec<f64>> = with
+            .iter()
+            .zip(&base)
+            .map(|(a, b)| a.iter().zip(b).map(|(x, y)| x - y).collect())
+            .collect();
+        let s_power: f64 = signature
+            .iter()
+            .zip(&weights)
+            .map(|(s, w)| w * w * dot(s, s))
+            .sum();
+        if s_power <= 1e-20 * r_power.max(f64::MIN_POSITIVE) {
+            candidates.push(Candidate {
+                effect: effect.name().into(),
+                amplitude: 0.0,
+                explained: 0.0,
+                explained_by_channel: Vec::new(),
+                significant: false,
+                note: Some("no effect on this model (its hook does not act here)".into()),
+            });
+            continue;
+        }
+        let sr: f64 = signature
+            .iter()
+            .zip(&residual)
+            .zip(&weights)
+            .map(|((s, r), w)| w * w * dot(s, r))
+            .sum();
+        let a = -sr / s_power;
+        let left: Vec<Vec<f64>> = residual
+            .iter()
+            .zip(&signature)
+            .map(|(r, s)| r.iter().zip(s).map(|(x, y)| x + a * y).collect())
+            .collect();
+        let l_power: f64 = left
+            .iter()
+            .zip(&weights)
+            .map(|(l, w)| w * w * dot(l, l))
+            .sum();
+        let explained = 1.0 - l_power / r_power.max(f64::MIN_POSITIVE);
+        let by_channel = p
+            .channels
+            .iter()
+            .zip(residual.iter().zip(&left))
+            .map(|(ch, (r, l))| {
+                (
+                    ch.to_string(),
+                    1.0 - dot(l, l) / dot(r, r).max(f64::MIN_POSITIVE),
+                )
+            })
+            .collect();
+        // significant: a quarter of the residual, and a drop in normalised RMS above twice the noise floor
+        let drop = (r_power.sqrt() - l_power.sqrt())
+            / (p.channels.len() as f64 * p.samples.len() as f64).sqrt();
+        let significant = explained > 0.25 && drop > 2.0 * floor;
+        candidates.push(Candidate {
+            effect: effect.name().into(),
+            amplitude: a,
+            explained,
+            explained_by_channel: by_channel,
+            significant,
+            note: None,
+        });
+    }
+    candidates.sort_by(|a, b| b.explained.total_cmp(&a.explained));
+    // harmonics of the worst channel's phase-averaged residual
+    let worst = (0..residual.len())
+        .max_by(|&i, &j| {
+            (norm(&residual[i]) * weights[i]).total_cmp(&(norm(&residual[j]) * weights[j]))
+        })
+        .unwrap_or(0);
+    let bins = phase_average(&p.cycles, &t_sel, &residual[worst], crate::compare::BINS);
+    let values: Vec<f64> = bins
+        .iter()
+        .map(|b| if b.0.is_finite() { b.0 } else { 0.0 })
+        .collect();
+    let nb = values.len() as f64;
+    let residual_harmonics = (1..=5)
+        .map(|k| {
+            let (c, s) = values
+                .iter()
+                .enumerate()
+                .fold((0.0, 0.0), |(c, s), (i, v)| {
+                    let ph = 2.0 * std::f64::consts::PI * k as f64 * (i as f64 + 0.5) / nb;
+                    (c + v * ph.cos(), s + v * ph.sin())
+                });
+            2.0 * (c * c + s * s).sqrt() / nb * weights[worst]
+        })
+        .collect::<Vec<_>>();
+    let verdict = match candidates.iter().find(|c| c.significant) {
+        Some(c) => format!(
+            "{} explains {:.0} % of the residual (amplitude {:.2} of the effect as modelled)",
+            c.effect,
+            100.0 * c.explained,
+            c.amplitude
+        ),
+        None => {
+            let k = residual_harmonics
+                .iter()
+                .enumerate()
+                .max_by(|a, b| a.1.total_cmp(b.1))
+                .map_or(1, |(i, _)| i + 1);
+            format!(
+                "no candidate explains the residual: the largest is in `{}` (normalised RMS {:.3}), mostly at harmonic {k} of the wingbeat; the candidates tried: {}",
+                p.channels[worst],
+                baseline[worst].1,
+                candidates
+                    .iter()
+                    .map(|c| format!("{} ({:.0} %)", c.effect, 100.0 * c.explained))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        }
+    };
+    Ok(Diagnosis {
+        baseline,
+        noise_floor,
+        candidates,
+        verdict,
+        residual_harmonics,
+    })
+}
+
+/// The diagnosis as a table.
+pub fn table(d: &Diagnosis) -> String {
+    let mut s = String::from("baseline normalised RMS error: ");
+    s.push_str(
+        &d.baseline
+            .iter()
+            .map(|(c, v)| format!("{c} {v:.3}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+    );
+    s.push_str(&format!(
+        "\n{:<22} {:>10} {:>10} {:>12}  by channel\n",
+        "effect", "amplitude", "explained", "significant"
+    ));
+    for c in &d.candidates {
+        match &c.note {
+            Some(n) => s.push_str(&format!("{:<22} {n}\n", c.effect)),
+            None => s.push_str(&format!(
+                "{:<22} {:>10.3} {:>9.1}% {:>12}  {}\n",
+                c.effect,
+                c.amplitude,
+                100.0 * c.explained,
+                if c.significant { "yes" } else { "no" },
+                c.explained_by_channel
+                    .iter()
+                    .map(|(ch, v)| format!("{ch} {:.0}%", 100.0 * v))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )),
+        }
+    }
+    s.push_str(&format!("verdict: {}\n", d.verdict));
+    s
+}
