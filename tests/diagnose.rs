@@ -62,10 +62,16 @@ fn a_hidden_damming_is_found_with_its_amplitude() {
     eprintln!("{}", flapsim::diagnose::table(&d));
     let best = &d.candidates[0];
     assert_eq!(best.effect, "damming", "{}", d.verdict);
-    // the data were made at coefficient 3, the signature at the default 1: the force is linear in it
+    assert!(best.significant && best.explained > 0.9, "{}", d.verdict);
+    // the force scales as C (f^2 - (1 - f)^2) (the gap limit does not bind on this butterfly):
+    // only that product is identifiable from the force (the data: C = 3, f = 0.75, i.e. 1.5);
+    // the fitted amplitude multiplies C
+    let param = |n: &str| best.parameters.iter().find(|p| p.0 == n).unwrap().1;
+    let (f, c) = (param("rear_fraction"), param("coefficient"));
+    let product = best.amplitude * c * (f * f - (1.0 - f) * (1.0 - f));
     assert!(
-        best.significant && (best.amplitude - 3.0).abs() < 0.3,
-        "amplitude {}",
+        (product / 1.5 - 1.0).abs() < 0.1,
+        "C (f^2 - (1-f)^2) = {product} (amplitude {}, f {f})",
         best.amplitude
     );
 }
@@ -111,4 +117,115 @@ fn synth_and_diagnose_on_the_command_line() {
         "{text}"
     );
     assert!(d.join("r/diagnosis.json").exists());
+}
+
+#[test]
+fn a_strong_balance_resonance_is_not_mistaken_for_physics() {
+    // a lightly damped balance (zeta = 0.02: a resonance of 25x) and no hidden effect; the
+    // comparison applies the same instrument model to the model's output
+    let truth = butterfly(&[("damming", "false")]);
+    let rig = Rig {
+        balance: Some((52.3, 0.02)),
+        ..Rig::default()
+    };
+    let spec = synthesize(&truth, &rig, &dir("resonance")).unwrap();
+    let m = flapsim::measure::spec::load(&spec).unwrap();
+    let d = diagnose(&truth, &m).unwrap();
+    eprintln!("{}", flapsim::diagnose::table(&d));
+    assert!(d.candidates.iter().all(|c| !c.significant), "{}", d.verdict);
+}
+
+#[test]
+fn two_hidden_effects_are_both_found() {
+    let truth = butterfly(&[("added_mass", "true"), ("damming", "{ coefficient = 2.0 }")]);
+    let spec = synthesize(&truth, &Rig::default(), &dir("two")).unwrap();
+    let m = flapsim::measure::spec::load(&spec).unwrap();
+    let model = butterfly(&[("added_mass", "false"), ("damming", "false")]);
+    let d = diagnose(&model, &m).unwrap();
+    eprintln!("{}", flapsim::diagnose::table(&d));
+    let top: Vec<&str> = d
+        .candidates
+        .iter()
+        .take(3)
+        .filter(|c| c.significant || c.explained > 0.0)
+        .map(|c| c.effect.as_str())
+        .collect();
+    assert!(
+        top.contains(&"added_mass") && top.contains(&"damming"),
+        "{top:?}: {}",
+        d.verdict
+    );
+}
+
+/// A cheap vortex butterfly (8 strips, 40 steps a wingbeat, prescribed wake of one wingbeat).
+fn vortex_butterfly(effects: &[(&str, &str)]) -> flapsim::scene::Scene {
+    let text =
+        std::fs::read_to_string(common::repo().join("scenes/butterfly_vortex.toml")).unwrap();
+    let mut doc: toml_edit::DocumentMut = text.parse().unwrap();
+    doc["wing"]["strips"] = toml_edit::value(8);
+    doc["run"]["dt_s"] = toml_edit::value(1.0 / 240.0);
+    doc["aero"]["vortex"]["max_wake_rows"] = toml_edit::value(40);
+    doc["aero"]["vortex"]["wake"] = toml_edit::value("prescribed");
+    for (name, value) in effects {
+        let parsed: toml_edit::DocumentMut = format!("v = {value}").parse().unwrap();
+        doc["aero"]["effects"][name] = parsed["v"].clone();
+    }
+    common::scene(&doc.to_string())
+}
+
+#[test]
+fn hidden_vortex_effects_are_found_each_in_its_turn() {
+    // for each effect of the vortex method: the data with it on (peel at seeded, non-default
+    // parameters), the model with it off; it must rank first and explain at least 3/4 of the
+    // residual (i.e. cut the normalised error at least in half)
+    let mut seed = 12345u64;
+    let mut uniform = move |lo: f64, hi: f64| {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    let peel = format!(
+        "{{ duration = {:.3}, max_angle_deg = {:.1} }}",
+        uniform(0.1, 0.25),
+        uniform(20.0, 45.0)
+    );
+    // tip_vortex_downwash is not among them: with the trailing legs off (2-D strips) this flapping
+    // butterfly's vortex solution diverges (forces of 1e67 N; docs/VORTEX.md), so a model without
+    // it is no model to diagnose
+    let cases = [("wing_interaction", "true".to_string()), ("peel", peel)];
+    for (name, truth_value) in &cases {
+        let truth = vortex_butterfly(&[(name, truth_value)]);
+        let model = vortex_butterfly(&[(name, "false")]);
+        // the seed's rig: the hidden effect ranks first and is significant; these effects are a
+        // few per cent of the signal, as large as the rig's noise, so a quiet rig (a tenth of the
+        // noise) is used for the "error halved" criterion (three quarters of the residual power)
+        let default_rig = Rig {
+            wingbeats: 3.0,
+            ..Rig::default()
+        };
+        let quiet_rig = Rig {
+            angle_noise: 0.02f64.to_radians(),
+            force_noise: 2e-7,
+            ..default_rig
+        };
+        for (rig, label) in [(default_rig, "default"), (quiet_rig, "quiet")] {
+            let spec = synthesize(&truth, &rig, &dir(&format!("vortex-{name}-{label}"))).unwrap();
+            let m = flapsim::measure::spec::load(&spec).unwrap();
+            let d = diagnose(&model, &m).unwrap();
+            eprintln!(
+                "hidden {name} = {truth_value}, {label} rig\n{}",
+                flapsim::diagnose::table(&d)
+            );
+            assert_eq!(d.candidates[0].effect, *name, "{}", d.verdict);
+            assert!(
+                d.candidates[0].significant,
+                "{name}, {label}: {}",
+                d.verdict
+            );
+            if label == "quiet" {
+                assert!(d.candidates[0].explained > 0.75, "{name}: {}", d.verdict);
+            }
+        }
+    }
 }

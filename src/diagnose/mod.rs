@@ -7,14 +7,17 @@
 //! the measurement's own cycle-to-cycle spread could account for. When none is, the diagnosis
 //! says so, with where in the stroke the residual is and its harmonics.
 //!
-//! First part of issue 5's diagnosis: the amplitude is fitted, the physical parameters not yet
-//! (each effect runs at its declared defaults).
+//! Physical parameters (all but an amplitude-like `coefficient`) are fitted by a grid over their
+//! declared bounds, evaluated in parallel, then a pattern search from the best point (each
+//! parameter stepped up and down, the step halved when nothing improves): a derivative-free
+//! search rather than the Gauss-Newton the design names.
 
 use crate::aero::effects::{ModelConfig, registry};
 use crate::compare::{CompareError, instrumented, measured, prepare};
 use crate::measure::process::phase_average;
 use crate::measure::spec::Measurement;
 use crate::scene::Scene;
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// One candidate effect.
@@ -28,6 +31,8 @@ pub struct Candidate {
     pub explained: f64,
     /// Share per channel.
     pub explained_by_channel: Vec<(String, f64)>,
+    /// The effect's physical parameters at the best fit (name, value).
+    pub parameters: Vec<(String, f64)>,
     /// Whether it passes the significance test.
     pub significant: bool,
     /// Why it was not assessed, when it was not (no effect on this model).
@@ -39,8 +44,9 @@ pub struct Candidate {
 pub struct Diagnosis {
     /// Normalised RMS error of each channel before any candidate.
     pub baseline: Vec<(String, f64)>,
-    /// The measurement's cycle-to-cycle spread over its RMS, per channel, divided by the square
-    /// root of the number of wingbeats (the noise floor of a mean residual).
+    /// The measurement's cycle-to-cycle variation (from samples a period apart) over its RMS,
+    /// per channel, divided by the square root of the number of wingbeats (the noise floor of a
+    /// mean residual).
     pub noise_floor: Vec<(String, f64)>,
     /// Candidates, best first.
     pub candidates: Vec<Candidate>,
@@ -51,8 +57,35 @@ pub struct Diagnosis {
     pub residual_harmonics: Vec<f64>,
 }
 
-/// The scene with one effect switched on (its defaults), its switches applied.
-fn with_effect(scene: &Scene, name: &str) -> Scene {
+/// One fitted signature.
+struct Fitted {
+    params: Vec<f64>,
+    amplitude: f64,
+    explained: f64,
+    by_channel: Vec<(String, f64)>,
+    acts: bool,
+}
+
+/// `n` points per axis, evenly inside each `[lo, hi]` (cell centres), all combinations.
+fn grid_points(lo: &[f64], hi: &[f64], n: usize) -> Vec<Vec<f64>> {
+    let mut out = vec![Vec::new()];
+    for (a, b) in lo.iter().zip(hi) {
+        out = out
+            .into_iter()
+            .flat_map(|p| {
+                (0..n).map(move |k| {
+                    let mut q = p.clone();
+                    q.push(a + (b - a) * (k as f64 + 0.5) / n as f64);
+                    q
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// The scene with one effect switched on at `params`, its switches applied.
+fn with_effect(scene: &Scene, name: &str, params: &[f64]) -> Scene {
     let mut s = scene.clone();
     let mut config = ModelConfig {
         added_mass: s.added_mass,
@@ -61,6 +94,7 @@ fn with_effect(scene: &Scene, name: &str) -> Scene {
     for e in s.effects.iter_mut() {
         if e.effect.name() == name {
             e.on = true;
+            e.params[..params.len()].copy_from_slice(params);
             e.effect.configure(&mut config, true, e.values());
         }
     }
@@ -90,25 +124,32 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
         .zip(&weights)
         .map(|(r, w)| w * w * dot(r, r))
         .sum();
-    // noise floor: phase-binned spread of the measurement
+    // noise floor: the measurement's cycle-to-cycle variation, from the difference of each
+    // sample and the one a period earlier (the signal cancels, noise and variation remain:
+    // var(d) = 2 var(noise)), over its RMS, shrunk by the number of wingbeats averaged
     let t_sel: Vec<f64> = p.samples.iter().map(|&i| m.forces.t[i]).collect();
     let cycles = p.cycles.count().max(1) as f64;
+    let ft = &m.forces.t;
     let noise_floor: Vec<(String, f64)> = p
         .channels
         .iter()
         .zip(&meas)
         .map(|(ch, d)| {
-            let bins = phase_average(&p.cycles, &t_sel, d, crate::compare::BINS);
-            let spread = (bins
+            let all = &m.forces.channel(ch).expect("prepared").values;
+            let earlier = |t: f64| {
+                let i = ft.partition_point(|&x| x <= t).clamp(1, ft.len() - 1);
+                all[i - 1] + (all[i] - all[i - 1]) * (t - ft[i - 1]) / (ft[i] - ft[i - 1])
+            };
+            let diffs: Vec<f64> = t_sel
                 .iter()
-                .filter(|b| b.2 > 0)
-                .map(|b| b.1 * b.1)
-                .sum::<f64>()
-                / bins.len() as f64)
-                .sqrt();
+                .zip(d)
+                .filter(|(t, _)| **t - p.cycles.period >= ft[0])
+                .map(|(t, y)| y - earlier(t - p.cycles.period))
+                .collect();
+            let var = diffs.iter().map(|x| x * x).sum::<f64>() / diffs.len().max(1) as f64 / 2.0;
             (
                 ch.to_string(),
-                spread / norm(d).max(f64::MIN_POSITIVE) / cycles.sqrt(),
+                var.sqrt() / norm(d).max(f64::MIN_POSITIVE) / cycles.sqrt(),
             )
         })
         .collect();
@@ -120,16 +161,9 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
         .map(|((ch, r), w)| (ch.to_string(), norm(r) * w))
         .collect();
     let floor = noise_floor.iter().map(|n| n.1).fold(0.0, f64::max);
-    let mut candidates = Vec::new();
-    for effect in registry() {
-        let off = scene
-            .effects
-            .iter()
-            .any(|e| e.effect.name() == effect.name() && !e.on);
-        if !off {
-            continue;
-        }
-        let on = with_effect(&p.scene, effect.name());
+    // one signature: the model with the effect on at `params`, its amplitude fitted
+    let fit = |name: &str, params: &[f64]| -> Fitted {
+        let on = with_effect(&p.scene, name, params);
         let (with, _) = instrumented(&p, &on, m);
         let signature: Vec<Vec<f64>> = with
             .iter()
@@ -142,15 +176,13 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
             .map(|(s, w)| w * w * dot(s, s))
             .sum();
         if s_power <= 1e-20 * r_power.max(f64::MIN_POSITIVE) {
-            candidates.push(Candidate {
-                effect: effect.name().into(),
+            return Fitted {
+                params: params.to_vec(),
                 amplitude: 0.0,
                 explained: 0.0,
-                explained_by_channel: Vec::new(),
-                significant: false,
-                note: Some("no effect on this model (its hook does not act here)".into()),
-            });
-            continue;
+                by_channel: Vec::new(),
+                acts: false,
+            };
         }
         let sr: f64 = signature
             .iter()
@@ -158,7 +190,8 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
             .zip(&weights)
             .map(|((s, r), w)| w * w * dot(s, r))
             .sum();
-        let a = -sr / s_power;
+        // a negative amplitude is the opposite of the mechanism, not the mechanism: held at zero
+        let a = (-sr / s_power).max(0.0);
         let left: Vec<Vec<f64>> = residual
             .iter()
             .zip(&signature)
@@ -169,7 +202,6 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
             .zip(&weights)
             .map(|(l, w)| w * w * dot(l, l))
             .sum();
-        let explained = 1.0 - l_power / r_power.max(f64::MIN_POSITIVE);
         let by_channel = p
             .channels
             .iter()
@@ -181,15 +213,116 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
                 )
             })
             .collect();
+        Fitted {
+            params: params.to_vec(),
+            amplitude: a,
+            explained: 1.0 - l_power / r_power.max(f64::MIN_POSITIVE),
+            by_channel,
+            acts: true,
+        }
+    };
+    let mut candidates = Vec::new();
+    for effect in registry() {
+        let Some(setting) = scene
+            .effects
+            .iter()
+            .find(|e| e.effect.name() == effect.name() && !e.on)
+        else {
+            continue;
+        };
+        let defaults = setting.values().to_vec();
+        let mut best = fit(effect.name(), &defaults);
+        if !best.acts {
+            candidates.push(Candidate {
+                effect: effect.name().into(),
+                amplitude: 0.0,
+                explained: 0.0,
+                explained_by_channel: Vec::new(),
+                parameters: Vec::new(),
+                significant: false,
+                note: Some("no effect on this model (its hook does not act here)".into()),
+            });
+            continue;
+        }
+        // the physical parameters (an amplitude-like `coefficient` is the fitted amplitude):
+        // a grid over their bounds evaluated in parallel, then a finer grid around the best
+        let specs = effect.parameters();
+        let free: Vec<usize> = (0..specs.len())
+            .filter(|&i| specs[i].name != "coefficient")
+            .collect();
+        if !free.is_empty() {
+            let lo: Vec<f64> = free.iter().map(|&i| specs[i].min).collect();
+            let hi: Vec<f64> = free.iter().map(|&i| specs[i].max).collect();
+            // a coarse grid over the bounds (in parallel) ...
+            let grid = grid_points(&lo, &hi, 4);
+            let results: Vec<Fitted> = grid
+                .par_iter()
+                .map(|g| {
+                    let mut params = defaults.clone();
+                    for (k, &i) in free.iter().enumerate() {
+                        params[i] = g[k];
+                    }
+                    fit(effect.name(), &params)
+                })
+                .collect();
+            if let Some(r) = results
+                .into_iter()
+                .filter(|r| r.acts)
+                .max_by(|a, b| a.explained.total_cmp(&b.explained))
+                && r.explained > best.explained
+            {
+                best = r;
+            }
+            // ... then a pattern search from the best point: each parameter up and down by a
+            // step (both tried in parallel), the step halved when nothing improves
+            let mut step: Vec<f64> = free
+                .iter()
+                .map(|&i| (specs[i].max - specs[i].min) / 8.0)
+                .collect();
+            for _ in 0..6 {
+                let mut improved = false;
+                for (k, &i) in free.iter().enumerate() {
+                    let trials: Vec<Vec<f64>> = [-1.0, 1.0]
+                        .iter()
+                        .map(|sgn| {
+                            let mut q = best.params.clone();
+                            q[i] = (q[i] + sgn * step[k]).clamp(specs[i].min, specs[i].max);
+                            q
+                        })
+                        .collect();
+                    let tried: Vec<Fitted> =
+                        trials.par_iter().map(|q| fit(effect.name(), q)).collect();
+                    if let Some(r) = tried
+                        .into_iter()
+                        .filter(|r| r.acts)
+                        .max_by(|a, b| a.explained.total_cmp(&b.explained))
+                        && r.explained > best.explained
+                    {
+                        best = r;
+                        improved = true;
+                    }
+                }
+                if !improved {
+                    for s in step.iter_mut() {
+                        *s *= 0.5;
+                    }
+                }
+            }
+        }
         // significant: a quarter of the residual, and a drop in normalised RMS above twice the noise floor
-        let drop = (r_power.sqrt() - l_power.sqrt())
+        let drop = r_power.sqrt() * (1.0 - (1.0 - best.explained).max(0.0).sqrt())
             / (p.channels.len() as f64 * p.samples.len() as f64).sqrt();
-        let significant = explained > 0.25 && drop > 2.0 * floor;
+        let significant = best.explained > 0.25 && drop > 2.0 * floor;
         candidates.push(Candidate {
             effect: effect.name().into(),
-            amplitude: a,
-            explained,
-            explained_by_channel: by_channel,
+            amplitude: best.amplitude,
+            explained: best.explained,
+            explained_by_channel: best.by_channel,
+            parameters: specs
+                .iter()
+                .zip(&best.params)
+                .map(|(s, v)| (s.name.to_string(), *v))
+                .collect(),
             significant,
             note: None,
         });
