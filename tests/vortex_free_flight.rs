@@ -47,3 +47,35 @@ fn free_flight_with_the_vortex_method_starts_from_the_tethered_loads() {
     );
     assert!(last.q.iter().chain(&last.qd).all(|v| v.is_finite()));
 }
+
+/// Regression (issue 4): with the trailing legs off (2-D strips) the flapping butterfly's vortex
+/// solution blows up; the run must stop with a typed error and keep the rows before it, instead
+/// of writing forces of 1e67 N.
+#[test]
+fn a_diverging_vortex_solution_stops_the_run_with_a_typed_error() {
+    let text =
+        std::fs::read_to_string(common::repo().join("scenes/butterfly_vortex.toml")).unwrap();
+    let mut doc: toml_edit::DocumentMut = text.parse().unwrap();
+    doc["wing"]["strips"] = toml_edit::value(8);
+    doc["run"]["dt_s"] = toml_edit::value(1.0 / 240.0);
+    doc["aero"]["vortex"]["max_wake_rows"] = toml_edit::value(40);
+    doc["aero"]["vortex"]["wake"] = toml_edit::value("prescribed");
+    doc["aero"]["effects"]["tip_vortex_downwash"] = toml_edit::value(false);
+    let scene = common::scene(&doc.to_string());
+    let out = run(&Model::from_scene(&scene), &scene, &mut |_| {});
+    match out.error {
+        Some(flapsim::sim::SimError::Diverged {
+            time,
+            largest,
+            bound,
+        }) => {
+            assert!(largest > bound && time > 0.0);
+            assert!(!out.rows.is_empty(), "rows before the divergence are kept");
+            assert!(
+                out.rows.iter().all(|r| r.lift.abs() < 1.0),
+                "no absurd forces were recorded"
+            );
+        }
+        other => panic!("expected a divergence, got {other:?}"),
+    }
+}

@@ -65,6 +65,18 @@ pub enum SimError {
     /// The adaptive integrator failed.
     #[error("integrator failed: {0}")]
     Integrator(String),
+    /// The vortex method's ring strengths blew up.
+    #[error(
+        "at t = {time:.6} s the vortex solution diverged: |Gamma| = {largest:.3e} m^2/s above {bound:.3e}"
+    )]
+    Diverged {
+        /// Time, s.
+        time: f64,
+        /// The largest ring strength.
+        largest: f64,
+        /// The bound it passed.
+        bound: f64,
+    },
     /// The induced-velocity engine failed (and could not fall back).
     #[error("at t = {time:.6} s the induced-velocity engine failed: {source}")]
     Engine {
@@ -185,6 +197,19 @@ fn run_tethered(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> 
             v.set_deformation(model.deformation(t));
             match v.solve(&frames, air, scene.dt_s) {
                 Ok(loads) => {
+                    if let Some((largest, bound)) = v.divergence(&frames, air) {
+                        let error = Some(SimError::Diverged {
+                            time: t,
+                            largest,
+                            bound,
+                        });
+                        return RunOutput {
+                            rows,
+                            steps: i,
+                            error,
+                            engine: engine_info(&vortex),
+                        };
+                    }
                     model.add_vortex_loads(&states, &mut eval, &loads);
                     element_pressure = loads.element_pressure.concat();
                 }
@@ -483,6 +508,21 @@ fn run_free(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunO
                     Ok(())
                 }
             });
+            if solved.is_ok()
+                && let Some((largest, bound)) = v.divergence(&frames, air)
+            {
+                let error = Some(SimError::Diverged {
+                    time: t,
+                    largest,
+                    bound,
+                });
+                return RunOutput {
+                    rows,
+                    steps,
+                    error,
+                    engine: engine_info(&vortex),
+                };
+            }
             if let Err(source) = solved {
                 return RunOutput {
                     rows,

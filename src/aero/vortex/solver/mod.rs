@@ -534,6 +534,32 @@ impl VortexSolver {
         )
     }
 
+    /// A divergence check of the solved strengths: the largest `|Gamma|` against
+    /// `100 pi c V`, `c` the largest chord and `V` the largest speed of the air relative to a
+    /// collocation point (an attached plate carries at most about `pi c V`, thin-aerofoil
+    /// theory at 90 degrees); `Some((largest, bound))` when it is exceeded or not finite.
+    pub fn divergence(&self, frames: &[WingFrame], air_velocity: DVec3) -> Option<(f64, f64)> {
+        let mut chord: f64 = 0.0;
+        let mut speed: f64 = air_velocity.length();
+        for (l, f) in self.lattices.iter().zip(frames) {
+            for (le, te) in &l.edges_x {
+                chord = chord.max(le - te);
+            }
+            for p in &l.collocation {
+                speed = speed.max((air_velocity - f.point_velocity(*p)).length());
+            }
+        }
+        let largest = self.gamma.iter().flatten().fold(0.0f64, |m, g| {
+            if g.is_finite() {
+                m.max(g.abs())
+            } else {
+                f64::INFINITY
+            }
+        });
+        let bound = 100.0 * std::f64::consts::PI * chord * speed;
+        (largest > bound).then_some((largest, bound))
+    }
+
     /// Number of wake rings of all wings.
     pub fn wake_rings(&self) -> usize {
         self.wakes
