@@ -14,5 +14,6 @@ pub mod induced;
 pub mod kinematics;
 pub mod measure;
 pub mod output;
+pub mod render;
 pub mod scene;
 pub mod sim;

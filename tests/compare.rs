@@ -100,6 +100,18 @@ fn the_model_matches_its_own_measurement_and_not_a_changed_one() {
             .unwrap()
             .contains("normalized_rms_error")
     );
+    let svg = std::fs::read_to_string(dir.join("lift.svg")).unwrap();
+    assert!(
+        svg.starts_with("<svg")
+            && svg.trim_end().ends_with("</svg>")
+            && svg.matches("<polyline").count() == 3
+    );
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(
+        html.contains("<table>")
+            && html.matches("<svg").count() == 3
+            && html.trim_end().ends_with("</html>")
+    );
 }
 
 #[test]

@@ -4,8 +4,7 @@
 //! residual reported per channel (RMS, normalised RMS, correlation, mean) and over the stroke's
 //! phase, with the worst phase windows named in a biologist's words.
 //!
-//! This is the first part of issue 5 (`flapsim compare`); the plots, the HTML report and the
-//! diagnosis are not built yet.
+//! Part of issue 5 (`flapsim compare`); the diagnosis is in `crate::diagnose`.
 
 use crate::measure::filter::{balance, filtfilt_lowpass};
 use crate::measure::process::{Cycles, ProcessError, fourier_fit, phase_average};
@@ -324,8 +323,10 @@ pub fn compare(scene: &Scene, m: &Measurement) -> Result<(Comparison, RunOutput)
     ))
 }
 
-/// Writes `compare.csv` (per channel and phase bin: measured mean and spread, model, residual)
-/// and `summary.json` into `dir`.
+/// Writes `compare.csv` (per channel and phase bin: measured mean and spread, model, residual),
+/// `summary.json`, one SVG plot per channel (measured mean with its spread band, model,
+/// residual, the worst windows shaded) and a self-contained `report.html` with the tables and
+/// the plots, into `dir`.
 pub fn write_report(dir: &std::path::Path, c: &Comparison) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     let mut w = csv::Writer::from_path(dir.join("compare.csv"))?;
@@ -355,7 +356,67 @@ pub fn write_report(dir: &std::path::Path, c: &Comparison) -> std::io::Result<()
     std::fs::write(
         dir.join("summary.json"),
         serde_json::to_string_pretty(c).map_err(std::io::Error::other)? + "\n",
-    )
+    )?;
+    // one plot per channel, and one page with the tables and the plots
+    let mut html = String::from(
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>flapsim comparison</title><style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}</style></head><body>\n",
+    );
+    html.push_str(&format!("<h1>Model against measurement</h1><p>period {:.4} s, {} wingbeats compared</p>\n<table><tr><th>channel</th><th>RMS error</th><th>normalised RMS</th><th>correlation</th><th>mean error</th><th>worst windows</th></tr>\n", c.period, c.cycles));
+    for ch in &c.channels {
+        let worst: Vec<String> = ch
+            .worst
+            .iter()
+            .map(|w| format!("{} (phase {:.2})", w.1, w.0))
+            .collect();
+        html.push_str(&format!("<tr><td>{}</td><td>{:.4e}</td><td>{:.3}</td><td>{:.3}</td><td>{:.4e}</td><td style=\"text-align:left\">{}</td></tr>\n", ch.channel, ch.rms_error, ch.normalized_rms_error, ch.correlation, ch.mean_error, worst.join("; ")));
+    }
+    html.push_str("</table>\n");
+    for ch in &c.channels {
+        let half = 0.5 / BINS as f64;
+        let plot = crate::render::plot::Plot {
+            title: format!(
+                "{}: model against measurement over the wingbeat",
+                ch.channel
+            ),
+            x_label: "phase (from the flapping angle's upward mean crossing)".into(),
+            y_label: format!("{} (SI)", ch.channel),
+            lines: vec![
+                crate::render::plot::Line {
+                    label: "measured (mean; band: +- cycle-to-cycle spread)",
+                    colour: "#1f77b4",
+                    points: ch.profile.iter().map(|b| (b.phase, b.measured)).collect(),
+                    dashed: false,
+                },
+                crate::render::plot::Line {
+                    label: "model (through the instrument)",
+                    colour: "#d62728",
+                    points: ch.profile.iter().map(|b| (b.phase, b.model)).collect(),
+                    dashed: false,
+                },
+                crate::render::plot::Line {
+                    label: "residual (model - measured)",
+                    colour: "#555",
+                    points: ch.profile.iter().map(|b| (b.phase, b.residual)).collect(),
+                    dashed: true,
+                },
+            ],
+            band: ch
+                .profile
+                .iter()
+                .map(|b| (b.phase, b.measured - b.spread, b.measured + b.spread))
+                .collect(),
+            shaded: ch
+                .worst
+                .iter()
+                .map(|w| (w.0 - half, w.0 + half, w.1.to_string()))
+                .collect(),
+        };
+        let svg = plot.svg(720.0, 360.0);
+        std::fs::write(dir.join(format!("{}.svg", ch.channel)), &svg)?;
+        html.push_str(&format!("<h2>{}</h2>\n{svg}", ch.channel));
+    }
+    html.push_str("<p>Shaded: the three phase windows with the largest residual. Files: compare.csv, summary.json.</p></body></html>\n");
+    std::fs::write(dir.join("report.html"), html)
 }
 
 /// The comparison as a table.

@@ -1,0 +1,198 @@
+//! A small SVG line plot: series over the stroke phase, an optional band (mean +- spread), and
+//! shaded phase windows. Written by hand (no plotting dependency): axes, ticks, a legend.
+
+use std::fmt::Write;
+
+/// One line.
+#[derive(Debug, Clone)]
+pub struct Line<'a> {
+    /// Legend label.
+    pub label: &'a str,
+    /// CSS colour.
+    pub colour: &'a str,
+    /// (x, y) points.
+    pub points: Vec<(f64, f64)>,
+    /// Dashed.
+    pub dashed: bool,
+}
+
+/// A plot.
+#[derive(Debug, Clone, Default)]
+pub struct Plot<'a> {
+    /// Title.
+    pub title: String,
+    /// x-axis label.
+    pub x_label: String,
+    /// y-axis label.
+    pub y_label: String,
+    /// Lines.
+    pub lines: Vec<Line<'a>>,
+    /// A band: (x, low, high), drawn under the lines.
+    pub band: Vec<(f64, f64, f64)>,
+    /// Shaded x intervals with a label.
+    pub shaded: Vec<(f64, f64, String)>,
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+impl Plot<'_> {
+    /// The plot as an SVG document, `w` x `h` pixels.
+    pub fn svg(&self, w: f64, h: f64) -> String {
+        let (l, r, t, b) = (70.0, 20.0, 30.0, 45.0);
+        let xs = self
+            .lines
+            .iter()
+            .flat_map(|li| li.points.iter().map(|p| p.0))
+            .chain(self.band.iter().map(|p| p.0));
+        let ys = self
+            .lines
+            .iter()
+            .flat_map(|li| li.points.iter().map(|p| p.1))
+            .chain(self.band.iter().flat_map(|p| [p.1, p.2]));
+        let (x0, x1) = xs
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+        let (mut y0, mut y1) = ys
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+        if y1.partial_cmp(&y0) != Some(std::cmp::Ordering::Greater) {
+            y0 -= 1.0;
+            y1 += 1.0;
+        }
+        let pad = 0.05 * (y1 - y0);
+        let (y0, y1) = (y0 - pad, y1 + pad);
+        let (x0, x1) = if x1 > x0 { (x0, x1) } else { (0.0, 1.0) };
+        let px = |x: f64| l + (x - x0) / (x1 - x0) * (w - l - r);
+        let py = |y: f64| t + (y1 - y) / (y1 - y0) * (h - t - b);
+        let mut s = format!(
+            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\" font-size=\"11\">\n"
+        );
+        let _ = writeln!(s, "<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>");
+        for (a, c, label) in &self.shaded {
+            let _ = writeln!(
+                s,
+                "<rect x=\"{:.1}\" y=\"{t}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"#f4c7a1\" opacity=\"0.5\"><title>{}</title></rect>",
+                px(*a),
+                px(*c) - px(*a),
+                h - t - b,
+                esc(label)
+            );
+        }
+        if !self.band.is_empty() {
+            let mut d = String::new();
+            for (i, (x, lo, _)) in self.band.iter().enumerate() {
+                let _ = write!(
+                    d,
+                    "{}{:.1},{:.1} ",
+                    if i == 0 { "M" } else { "L" },
+                    px(*x),
+                    py(*lo)
+                );
+            }
+            for (x, _, hi) in self.band.iter().rev() {
+                let _ = write!(d, "L{:.1},{:.1} ", px(*x), py(*hi));
+            }
+            let _ = writeln!(s, "<path d=\"{d}Z\" fill=\"#9ecae1\" opacity=\"0.5\"/>");
+        }
+        // axes and ticks
+        let _ = writeln!(
+            s,
+            "<rect x=\"{l}\" y=\"{t}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"none\" stroke=\"black\"/>",
+            w - l - r,
+            h - t - b
+        );
+        for k in 0..=5 {
+            let x = x0 + (x1 - x0) * k as f64 / 5.0;
+            let y = y0 + (y1 - y0) * k as f64 / 5.0;
+            let _ = writeln!(
+                s,
+                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{x:.2}</text>",
+                px(x),
+                h - b + 15.0
+            );
+            let _ = writeln!(
+                s,
+                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{y:.3e}</text>",
+                l - 5.0,
+                py(y) + 4.0
+            );
+            let _ = writeln!(
+                s,
+                "<line x1=\"{l}\" x2=\"{:.1}\" y1=\"{:.1}\" y2=\"{:.1}\" stroke=\"#ddd\"/>",
+                w - r,
+                py(y),
+                py(y)
+            );
+        }
+        if y0 < 0.0 && y1 > 0.0 {
+            let _ = writeln!(
+                s,
+                "<line x1=\"{l}\" x2=\"{:.1}\" y1=\"{:.1}\" y2=\"{:.1}\" stroke=\"#888\"/>",
+                w - r,
+                py(0.0),
+                py(0.0)
+            );
+        }
+        for li in &self.lines {
+            let pts: Vec<String> = li
+                .points
+                .iter()
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+                .map(|p| format!("{:.1},{:.1}", px(p.0), py(p.1)))
+                .collect();
+            let _ = writeln!(
+                s,
+                "<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.8\"{}/>",
+                pts.join(" "),
+                li.colour,
+                if li.dashed {
+                    " stroke-dasharray=\"5,3\""
+                } else {
+                    ""
+                }
+            );
+        }
+        for (i, li) in self.lines.iter().enumerate() {
+            let y = t + 14.0 + 14.0 * i as f64;
+            let _ = writeln!(
+                s,
+                "<line x1=\"{:.1}\" x2=\"{:.1}\" y1=\"{y:.1}\" y2=\"{y:.1}\" stroke=\"{}\" stroke-width=\"2\"/><text x=\"{:.1}\" y=\"{:.1}\">{}</text>",
+                l + 10.0,
+                l + 30.0,
+                li.colour,
+                l + 35.0,
+                y + 4.0,
+                esc(li.label)
+            );
+        }
+        let _ = writeln!(
+            s,
+            "<text x=\"{:.1}\" y=\"18\" text-anchor=\"middle\" font-size=\"13\">{}</text>",
+            w / 2.0,
+            esc(&self.title)
+        );
+        let _ = writeln!(
+            s,
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
+            (l + w - r) / 2.0,
+            h - 8.0,
+            esc(&self.x_label)
+        );
+        let _ = writeln!(
+            s,
+            "<text transform=\"translate(14,{:.1}) rotate(-90)\" text-anchor=\"middle\">{}</text>",
+            (t + h - b) / 2.0,
+            esc(&self.y_label)
+        );
+        s.push_str("</svg>\n");
+        s
+    }
+}
