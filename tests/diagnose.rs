@@ -229,3 +229,28 @@ fn hidden_vortex_effects_are_found_each_in_its_turn() {
         }
     }
 }
+
+#[test]
+fn the_error_ladder_adds_the_hidden_effects_and_the_error_falls_at_each_rung() {
+    let truth = butterfly(&[("added_mass", "true"), ("damming", "{ coefficient = 2.0 }")]);
+    let spec = synthesize(&truth, &Rig::default(), &dir("ladder")).unwrap();
+    let m = flapsim::measure::spec::load(&spec).unwrap();
+    let model = butterfly(&[("added_mass", "false"), ("damming", "false")]);
+    let rungs = flapsim::diagnose::ladder(&model, &m, 4).unwrap();
+    eprintln!("{}", flapsim::diagnose::ladder_table(&rungs));
+    let added: Vec<&str> = rungs.iter().filter_map(|r| r.added.as_deref()).collect();
+    assert!(
+        added.contains(&"added_mass") && added.contains(&"damming"),
+        "{added:?}"
+    );
+    let total = |r: &flapsim::diagnose::Rung| r.errors.iter().map(|e| e.1 * e.1).sum::<f64>();
+    for w in rungs.windows(2) {
+        assert!(
+            total(&w[1]) < total(&w[0]),
+            "the error rose when {:?} was added",
+            w[1].added
+        );
+    }
+    assert!(total(rungs.last().unwrap()) < 0.1 * total(&rungs[0]));
+    assert!(flapsim::diagnose::ladder_plot(&rungs).contains("<polyline"));
+}

@@ -70,6 +70,12 @@ pub enum Command {
         /// Report directory (default: out/compare-<scene name>).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Switch these effects on first (comma-separated names; docs/EFFECTS.md).
+        #[arg(long, value_delimiter = ',')]
+        with: Vec<String>,
+        /// Add the diagnosed effects one at a time and report the error after each (ladder.csv).
+        #[arg(long)]
+        ladder: bool,
     },
     /// Rank the effects the scene leaves off by how much of its residual against the
     /// measurement each explains (signature on the measured kinematics, amplitude fitted).
@@ -173,8 +179,15 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
             scene,
             measurement,
             out,
+            with,
+            ladder,
         } => {
             let sc = Scene::load(&scene)?;
+            let names: Vec<&str> = with.iter().map(String::as_str).collect();
+            let sc = flapsim::diagnose::with_effects(&sc, &names).map_err(|e| Failure {
+                code: EXIT_BAD_INPUT,
+                error: anyhow::anyhow!("--with: {e}"),
+            })?;
             let m = flapsim::measure::spec::load(&measurement).map_err(|e| Failure {
                 code: EXIT_BAD_INPUT,
                 error: e.into(),
@@ -194,6 +207,35 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
                 flapsim::compare::table(&c),
                 dir.display()
             );
+            if ladder {
+                let rungs = flapsim::diagnose::ladder(&sc, &m, 4).map_err(|e| Failure {
+                    code: EXIT_BAD_INPUT,
+                    error: e.into(),
+                })?;
+                let mut csv_text = String::from("rung,added,channel,normalized_rms_error\n");
+                for (k, r) in rungs.iter().enumerate() {
+                    for (ch, v) in &r.errors {
+                        csv_text.push_str(&format!(
+                            "{k},{},{ch},{v:.6}\n",
+                            r.added.as_deref().unwrap_or("none")
+                        ));
+                    }
+                }
+                std::fs::write(dir.join("ladder.csv"), csv_text)
+                    .with_context(|| format!("cannot write the ladder in {}", dir.display()))
+                    .map_err(io_failure)?;
+                std::fs::write(
+                    dir.join("ladder.svg"),
+                    flapsim::diagnose::ladder_plot(&rungs),
+                )
+                .with_context(|| format!("cannot write the ladder in {}", dir.display()))
+                .map_err(io_failure)?;
+                let _ = write!(
+                    std::io::stdout(),
+                    "{}",
+                    flapsim::diagnose::ladder_table(&rungs)
+                );
+            }
             match c.run_error {
                 Some(e) => Err(Failure {
                     code: EXIT_RUN_FAILED,

@@ -420,3 +420,138 @@ pub fn table(d: &Diagnosis) -> String {
     s.push_str(&format!("verdict: {}\n", d.verdict));
     s
 }
+
+/// The scene with the named effects switched on at their defaults (`--with`); an unknown or
+/// already-on name is an error naming the known ones.
+pub fn with_effects(scene: &Scene, names: &[&str]) -> Result<Scene, String> {
+    let mut s = scene.clone();
+    for name in names {
+        let Some(setting) = s.effects.iter().find(|e| e.effect.name() == *name) else {
+            return Err(format!(
+                "unknown effect `{name}`; known effects: {}",
+                registry()
+                    .iter()
+                    .map(|e| e.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        };
+        let params = setting.values().to_vec();
+        s = with_effect(&s, name, &params);
+    }
+    Ok(s)
+}
+
+/// One rung of the error ladder.
+#[derive(Debug, Clone, Serialize)]
+pub struct Rung {
+    /// The effect added at this rung (`None` for the model as given).
+    pub added: Option<String>,
+    /// Its parameters as added (the amplitude folded into a `coefficient` where there is one).
+    pub parameters: Vec<(String, f64)>,
+    /// Normalised RMS error of each channel after it.
+    pub errors: Vec<(String, f64)>,
+}
+
+/// The error ladder: the diagnosis's best significant effect added to the model (at its fitted
+/// parameters), the model compared again and diagnosed again, until no candidate is significant
+/// or `max_rungs` effects are in.
+pub fn ladder(scene: &Scene, m: &Measurement, max_rungs: usize) -> Result<Vec<Rung>, CompareError> {
+    let errors = |s: &Scene| -> Result<Vec<(String, f64)>, CompareError> {
+        let (c, _) = crate::compare::compare(s, m)?;
+        Ok(c.channels
+            .iter()
+            .map(|ch| (ch.channel.clone(), ch.normalized_rms_error))
+            .collect())
+    };
+    let mut current = scene.clone();
+    let mut rungs = vec![Rung {
+        added: None,
+        parameters: Vec::new(),
+        errors: errors(&current)?,
+    }];
+    for _ in 0..max_rungs {
+        let d = diagnose(&current, m)?;
+        let Some(best) = d.candidates.iter().find(|c| c.significant) else {
+            break;
+        };
+        let mut params: Vec<f64> = best.parameters.iter().map(|p| p.1).collect();
+        if let Some(i) = best.parameters.iter().position(|p| p.0 == "coefficient") {
+            params[i] *= best.amplitude;
+        }
+        current = with_effect(&current, &best.effect, &params);
+        let parameters = best
+            .parameters
+            .iter()
+            .zip(&params)
+            .map(|(p, v)| (p.0.clone(), *v))
+            .collect();
+        rungs.push(Rung {
+            added: Some(best.effect.clone()),
+            parameters,
+            errors: errors(&current)?,
+        });
+    }
+    Ok(rungs)
+}
+
+/// The ladder as a table.
+pub fn ladder_table(rungs: &[Rung]) -> String {
+    let mut s = String::from("error ladder (normalised RMS error after each effect added):\n");
+    for (k, r) in rungs.iter().enumerate() {
+        let name = r.added.as_deref().unwrap_or("the model as given");
+        s.push_str(&format!(
+            "  {k}. {name:<22} {}\n",
+            r.errors
+                .iter()
+                .map(|(c, v)| format!("{c} {v:.3}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    s
+}
+
+/// The ladder as an SVG plot: each channel's normalised error against the rung.
+pub fn ladder_plot(rungs: &[Rung]) -> String {
+    let colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"];
+    let channels: Vec<String> = rungs.first().map_or(Vec::new(), |r| {
+        r.errors.iter().map(|e| e.0.clone()).collect()
+    });
+    let lines = channels
+        .iter()
+        .enumerate()
+        .map(|(k, ch)| crate::render::plot::Line {
+            label: ch.as_str(),
+            colour: colours[k % colours.len()],
+            points: rungs
+                .iter()
+                .enumerate()
+                .map(|(i, r)| {
+                    (
+                        i as f64,
+                        r.errors
+                            .iter()
+                            .find(|e| &e.0 == ch)
+                            .map_or(f64::NAN, |e| e.1),
+                    )
+                })
+                .collect(),
+            dashed: false,
+        })
+        .collect();
+    let names: Vec<String> = rungs
+        .iter()
+        .enumerate()
+        .map(|(i, r)| format!("{i}: {}", r.added.as_deref().unwrap_or("as given")))
+        .collect();
+    crate::render::plot::Plot {
+        title: format!("error ladder ({})", names.join(", ")),
+        x_label: "rung (effects added one at a time)".into(),
+        y_label: "normalised RMS error".into(),
+        lines,
+        band: Vec::new(),
+        shaded: Vec::new(),
+    }
+    .svg(720.0, 360.0)
+}
