@@ -184,3 +184,32 @@ fn yeo2011_errors_stay_below_the_first_working_version() {
         e.lift_correlation
     );
 }
+
+/// The real data through `flapsim compare` end to end (issue 5): data/yeo2011/flapsim/ is the
+/// published data in flapsim's measurement format (tools/yeo2011_to_flapsim.py); the nine ports
+/// are compared with the vortex method's element pressures.
+#[test]
+fn yeo2011_through_compare_end_to_end() {
+    let m =
+        flapsim::measure::spec::load(&common::repo().join("data/yeo2011/flapsim/measurement.toml"))
+            .unwrap();
+    let scene = Scene::load(&common::repo().join("scenes/yeo2011.toml")).unwrap();
+    let (c, _) = flapsim::compare::compare(&scene, &m).unwrap();
+    assert_eq!(c.channels.len(), 9, "the nine ports");
+    assert!((c.period - 1.0 / 3.3).abs() < 0.003, "period {}", c.period);
+    let mean_rms = c.channels.iter().map(|ch| ch.rms_error).sum::<f64>() / 9.0;
+    eprintln!("{}", flapsim::compare::table(&c));
+    // first working version (2026-12-14): mean port RMS error 1.94 Pa (here the kinematics are
+    // this comparison's own Fourier fit of the measured positions, not the authors' fit)
+    assert!(
+        mean_rms <= 1.95,
+        "mean port pressure RMS error {mean_rms} Pa"
+    );
+    // the shared misfit: the measurement's positive mean that a flat plate at zero incidence
+    // cannot produce shows as a negative mean error at every port
+    assert!(
+        c.channels
+            .iter()
+            .all(|ch| ch.mean_error < 0.0 && ch.correlation > 0.6)
+    );
+}

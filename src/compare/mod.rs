@@ -119,10 +119,11 @@ fn window_names(beta_bins: &[f64]) -> Vec<&'static str> {
 }
 
 /// The model's value of a balance channel at time `t` (linear between rows).
-fn model_at(rows: &[Row], t: f64, channel: &str) -> f64 {
-    let get = |r: &Row| match channel {
-        "lift" => r.lift,
-        "drag" => r.drag,
+fn model_at(rows: &[Row], t: f64, channel: &str, element: Option<usize>) -> f64 {
+    let get = |r: &Row| match (channel, element) {
+        (_, Some(e)) => r.element_pressure.get(e).copied().unwrap_or(f64::NAN),
+        ("lift", _) => r.lift,
+        ("drag", _) => r.drag,
         _ => r.moment,
     };
     let i = rows.partition_point(|r| r.t <= t);
@@ -148,8 +149,10 @@ pub struct Prepared {
     pub rate: f64,
     /// Indices of the compared force samples.
     pub samples: Vec<usize>,
-    /// The balance channels compared.
-    pub channels: Vec<&'static str>,
+    /// The channels compared: balance channels, then pressure ports `p_<name>`.
+    pub channels: Vec<String>,
+    /// For each channel, the left-wing element holding its port (pressure channels only).
+    pub elements: Vec<Option<usize>>,
 }
 
 /// Sets a scene up on a measurement.
@@ -174,10 +177,25 @@ pub fn prepare(scene: &Scene, m: &Measurement) -> Result<Prepared, CompareError>
     }
     let f = &m.forces;
     s.duration_s = f.t[f.t.len() - 1].max(s.dt_s);
-    let channels: Vec<&'static str> = ["lift", "drag", "moment"]
+    let mut channels: Vec<String> = ["lift", "drag", "moment"]
         .into_iter()
         .filter(|c| f.channel(c).is_some())
+        .map(str::to_string)
         .collect();
+    let mut elements = vec![None; channels.len()];
+    // pressure ports, where the model has a lattice (the vortex method) and the port a column
+    let lattices = Model::from_scene(&s).lattices;
+    if let Some(l) = lattices.first() {
+        for port in &m.ports {
+            let name = format!("p_{}", port.name);
+            if f.channel(&name).is_some()
+                && let Some(e) = l.element_at(port.x_from_leading_edge, port.y)
+            {
+                channels.push(name);
+                elements.push(Some(e));
+            }
+        }
+    }
     if channels.is_empty() {
         return Err(CompareError::NoChannel(f.path.display().to_string()));
     }
@@ -207,6 +225,7 @@ pub fn prepare(scene: &Scene, m: &Measurement) -> Result<Prepared, CompareError>
         rate,
         samples,
         channels,
+        elements,
     })
 }
 
@@ -219,8 +238,16 @@ pub fn instrumented(p: &Prepared, scene: &Scene, m: &Measurement) -> (Vec<Vec<f6
     let channels = p
         .channels
         .iter()
-        .map(|ch| {
-            let mut v: Vec<f64> = f.t.iter().map(|&t| model_at(&out.rows, t, ch)).collect();
+        .zip(&p.elements)
+        .map(|(ch, element)| {
+            let mut v: Vec<f64> =
+                f.t.iter()
+                    .map(|&t| model_at(&out.rows, t, ch, *element))
+                    .collect();
+            if element.is_some() {
+                // pressure ports: no balance in their path
+                return p.samples.iter().map(|&i| v[i]).collect();
+            }
             if let Some(fn_hz) = m.instrument.balance_hz {
                 v = balance(&v, p.rate, fn_hz, m.instrument.balance_damping);
             }
@@ -426,7 +453,7 @@ pub fn table(c: &Comparison) -> String {
         c.period, c.cycles
     );
     s.push_str(&format!(
-        "{:<8} {:>12} {:>10} {:>8} {:>12}  worst window\n",
+        "{:<20} {:>12} {:>10} {:>8} {:>12}  worst window\n",
         "channel", "RMS error", "norm. RMS", "corr.", "mean error"
     ));
     for ch in &c.channels {
@@ -434,7 +461,7 @@ pub fn table(c: &Comparison) -> String {
             format!("{} (phase {:.2}, residual {:.3e})", w.1, w.0, w.2)
         });
         s.push_str(&format!(
-            "{:<8} {:>12.4e} {:>10.3} {:>8.3} {:>12.4e}  {worst}\n",
+            "{:<20} {:>12.4e} {:>10.3} {:>8.3} {:>12.4e}  {worst}\n",
             ch.channel, ch.rms_error, ch.normalized_rms_error, ch.correlation, ch.mean_error
         ));
     }

@@ -52,8 +52,8 @@ pub struct Diagnosis {
     pub candidates: Vec<Candidate>,
     /// Plain words: the best significant candidate, or the negative result.
     pub verdict: String,
-    /// Harmonics (1..5) of the phase-averaged residual of the channel with the largest error,
-    /// as magnitudes over the measured RMS.
+    /// Harmonics 0 (the mean) to 5 of the phase-averaged residual of the channel with the
+    /// largest error, as magnitudes over the measured RMS.
     pub residual_harmonics: Vec<f64>,
 }
 
@@ -340,16 +340,17 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
         .map(|b| if b.0.is_finite() { b.0 } else { 0.0 })
         .collect();
     let nb = values.len() as f64;
-    let residual_harmonics = (1..=5)
+    let residual_harmonics = (0..=5)
         .map(|k| {
-            let (c, s) = values
+            let (c, sn) = values
                 .iter()
                 .enumerate()
-                .fold((0.0, 0.0), |(c, s), (i, v)| {
+                .fold((0.0, 0.0), |(c, sn), (i, v)| {
                     let ph = 2.0 * std::f64::consts::PI * k as f64 * (i as f64 + 0.5) / nb;
-                    (c + v * ph.cos(), s + v * ph.sin())
+                    (c + v * ph.cos(), sn + v * ph.sin())
                 });
-            2.0 * (c * c + s * s).sqrt() / nb * weights[worst]
+            // harmonic 0 is the mean (no factor 2)
+            (if k == 0 { 1.0 } else { 2.0 }) * (c * c + sn * sn).sqrt() / nb * weights[worst]
         })
         .collect::<Vec<_>>();
     let verdict = match candidates.iter().find(|c| c.significant) {
@@ -364,11 +365,16 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
                 .iter()
                 .enumerate()
                 .max_by(|a, b| a.1.total_cmp(b.1))
-                .map_or(1, |(i, _)| i + 1);
+                .map_or(1, |(i, _)| i);
             format!(
-                "no candidate explains the residual: the largest is in `{}` (normalised RMS {:.3}), mostly at harmonic {k} of the wingbeat; the candidates tried: {}",
+                "no candidate explains the residual: the largest is in `{}` (normalised RMS {:.3}), mostly {}; the candidates tried: {}",
                 p.channels[worst],
                 baseline[worst].1,
+                if k == 0 {
+                    "a constant offset over the wingbeat".to_string()
+                } else {
+                    format!("at harmonic {k} of the wingbeat")
+                },
                 candidates
                     .iter()
                     .map(|c| format!("{} ({:.0} %)", c.effect, 100.0 * c.explained))

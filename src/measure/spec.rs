@@ -10,6 +10,8 @@
 //! balance_damping = 0.05
 //! [fit]
 //! fourier_order = 8               # of the kinematics
+//! [ports]                         # pressure ports for columns p_<name> (vortex method)
+//! blue_leading = { x_from_leading_edge_m = 0.012, y_m = 0.036 }
 //! ```
 
 use super::{MeasureError, Series, read_csv};
@@ -24,6 +26,27 @@ struct SpecFile {
     instrument: InstrumentFile,
     #[serde(default)]
     fit: FitFile,
+    /// Pressure ports: `name = { x_from_leading_edge_m = ..., y_m = ... }` for columns `p_<name>`.
+    #[serde(default)]
+    ports: std::collections::BTreeMap<String, PortFile>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PortFile {
+    x_from_leading_edge_m: f64,
+    y_m: f64,
+}
+
+/// A pressure port on the (left) wing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Port {
+    /// Column `p_<name>`.
+    pub name: String,
+    /// Distance behind the local leading edge, m.
+    pub x_from_leading_edge: f64,
+    /// Span position from the root, m.
+    pub y: f64,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -71,6 +94,8 @@ pub struct Measurement {
     pub instrument: Instrument,
     /// Fourier order of the kinematics fit.
     pub fourier_order: usize,
+    /// Pressure ports (compared with the vortex method's element pressures).
+    pub ports: Vec<Port>,
 }
 
 /// Reads the sidecar and the files it names (relative to the sidecar's folder).
@@ -135,11 +160,21 @@ pub fn load(path: &Path) -> Result<Measurement, MeasureError> {
             )));
         }
     };
+    let ports = spec
+        .ports
+        .into_iter()
+        .map(|(name, p)| Port {
+            name,
+            x_from_leading_edge: p.x_from_leading_edge_m,
+            y: p.y_m,
+        })
+        .collect();
     Ok(Measurement {
         path: path.to_path_buf(),
         kinematics,
         forces,
         instrument,
         fourier_order,
+        ports,
     })
 }

@@ -144,6 +144,24 @@ impl Lattice {
         }
     }
 
+    /// The element holding a point given by its distance behind the local leading edge and its
+    /// span position (left-wing coordinates; a pressure port), if any.
+    pub fn element_at(&self, x_from_leading_edge: f64, y: f64) -> Option<usize> {
+        // x of the edge from corner k to corner k + 1 of element e at span y
+        let edge = |e: usize, k: usize| {
+            let c = self.element_corners[e];
+            let (p, q) = (c[k], c[(k + 1) % 4]);
+            p.x + (q.x - p.x) * (y.abs() - p.y.abs()) / (q.y.abs() - p.y.abs())
+        };
+        let j = (0..self.ns).find(|&j| {
+            let c = self.element_corners[j];
+            y.abs() >= c[0].y.abs().min(c[1].y.abs()) && y.abs() <= c[0].y.abs().max(c[1].y.abs())
+        })?;
+        let x = edge(j, 0) - x_from_leading_edge;
+        let i = (0..self.nc).find(|&i| x >= edge(i * self.ns + j, 2) - 1e-12)?;
+        Some(i * self.ns + j)
+    }
+
     /// Number of rings.
     pub fn len(&self) -> usize {
         self.ns * self.nc
