@@ -254,3 +254,21 @@ fn the_error_ladder_adds_the_hidden_effects_and_the_error_falls_at_each_rung() {
     assert!(total(rungs.last().unwrap()) < 0.1 * total(&rungs[0]));
     assert!(flapsim::diagnose::ladder_plot(&rungs).contains("<polyline"));
 }
+
+#[test]
+fn cycle_to_cycle_variation_alone_is_not_mistaken_for_a_missing_effect() {
+    // each wingbeat's amplitude varies by up to 3 %; the comparison's Fourier fit sees only the
+    // mean wingbeat, so the residual grows, but no effect may claim it
+    let truth = butterfly(&[("damming", "false")]);
+    let rig = Rig {
+        amplitude_variation: 0.03,
+        wingbeats: 6.0,
+        ..Rig::default()
+    };
+    let spec = synthesize(&truth, &rig, &dir("variation")).unwrap();
+    let m = flapsim::measure::spec::load(&spec).unwrap();
+    let d = diagnose(&truth, &m).unwrap();
+    eprintln!("{}", flapsim::diagnose::table(&d));
+    assert!(d.candidates.iter().all(|c| !c.significant), "{}", d.verdict);
+    assert!(d.noise_floor.iter().any(|n| n.1 > 0.0));
+}

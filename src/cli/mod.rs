@@ -106,6 +106,9 @@ pub enum Command {
         /// Force noise, N (uniform half-width).
         #[arg(long, default_value_t = 2e-6)]
         force_noise_n: f64,
+        /// Cycle-to-cycle variation of the flapping amplitude (fraction, uniform per wingbeat).
+        #[arg(long, default_value_t = 0.0)]
+        amplitude_variation: f64,
         /// Noise seed.
         #[arg(long, default_value_t = 1)]
         seed: u64,
@@ -283,6 +286,7 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
             wingbeats,
             angle_noise_deg,
             force_noise_n,
+            amplitude_variation,
             seed,
         } => {
             let sc = Scene::load(&scene)?;
@@ -290,6 +294,7 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
                 wingbeats,
                 angle_noise: angle_noise_deg.to_radians(),
                 force_noise: force_noise_n,
+                amplitude_variation,
                 seed,
                 ..Default::default()
             };

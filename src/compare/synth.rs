@@ -24,6 +24,9 @@ pub struct Rig {
     pub balance: Option<(f64, f64)>,
     /// The rig's zero-phase low-pass, Hz.
     pub lowpass_hz: Option<f64>,
+    /// Cycle-to-cycle variation: each wingbeat's flapping amplitude scaled by `1 + v u`, `u`
+    /// uniform in [-1, 1) per wingbeat (0: identical wingbeats).
+    pub amplitude_variation: f64,
     /// Seed of the noise.
     pub seed: u64,
 }
@@ -38,6 +41,7 @@ impl Default for Rig {
             force_noise: 2e-6,
             balance: Some((52.3, 0.05)),
             lowpass_hz: Some(30.0),
+            amplitude_variation: 0.0,
             seed: 1,
         }
     }
@@ -61,13 +65,39 @@ pub fn synthesize(scene: &Scene, rig: &Rig, dir: &Path) -> std::io::Result<PathB
     let mut s = scene.clone();
     s.mode = RunMode::Tethered;
     s.duration_s = rig.wingbeats / s.frequency_hz;
+    let mut noise = Noise(rig.seed);
+    if rig.amplitude_variation > 0.0 {
+        // the flapping angle about its mean, scaled per wingbeat, as a spline through fine samples
+        let period = 1.0 / s.frequency_hz;
+        let per_cycle = 200;
+        let scales: Vec<f64> = (0..rig.wingbeats.ceil() as usize + 1)
+            .map(|_| 1.0 + rig.amplitude_variation * noise.next())
+            .collect();
+        let beta = s.motions[4].clone();
+        let mean = (0..per_cycle)
+            .map(|i| beta.sample(period * i as f64 / per_cycle as f64).value)
+            .sum::<f64>()
+            / per_cycle as f64;
+        let n = (s.duration_s / period * per_cycle as f64).ceil() as usize + per_cycle;
+        let t: Vec<f64> = (0..=n)
+            .map(|i| period * i as f64 / per_cycle as f64)
+            .collect();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|&ti| {
+                mean + (beta.sample(ti).value - mean)
+                    * scales[((ti / period) as usize).min(scales.len() - 1)]
+            })
+            .collect();
+        s.motions[4] =
+            crate::kinematics::Motion::Spline(crate::kinematics::CubicSpline::new(t, y, None));
+    }
     let model = Model::from_scene(&s);
     let out = run(&model, &s, &mut |_| {});
     if let Some(e) = out.error {
         return Err(std::io::Error::other(format!("the model stopped: {e}")));
     }
     std::fs::create_dir_all(dir)?;
-    let mut noise = Noise(rig.seed);
     let mut kin =
         String::from("t [s],theta_t [deg],theta_a [deg],beta [deg],eta [deg],theta [deg]\n");
     let frames = (s.duration_s * rig.video_hz).floor() as usize;
