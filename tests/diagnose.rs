@@ -143,11 +143,12 @@ fn two_hidden_effects_are_both_found() {
     let model = butterfly(&[("added_mass", "false"), ("damming", "false")]);
     let d = diagnose(&model, &m).unwrap();
     eprintln!("{}", flapsim::diagnose::table(&d));
+    // both among the top three, and each significant on its own
     let top: Vec<&str> = d
         .candidates
         .iter()
         .take(3)
-        .filter(|c| c.significant || c.explained > 0.0)
+        .filter(|c| c.significant)
         .map(|c| c.effect.as_str())
         .collect();
     assert!(
