@@ -15,5 +15,6 @@ pub mod kinematics;
 pub mod measure;
 pub mod output;
 pub mod render;
+pub mod rng;
 pub mod scene;
 pub mod sim;

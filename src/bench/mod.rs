@@ -190,15 +190,10 @@ mod peak_x86 {
 
 /// Deterministic pseudo-random points in the unit cube (SplitMix64).
 fn cloud(n: usize, seed: u64) -> Vec<DVec3> {
-    let mut s = seed;
-    let mut next = move || {
-        s = s.wrapping_add(0x9e3779b97f4a7c15);
-        let mut z = s;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
-    (0..n).map(|_| DVec3::new(next(), next(), next())).collect()
+    let mut rng = crate::rng::SplitMix64(seed);
+    (0..n)
+        .map(|_| DVec3::new(rng.symmetric(), rng.symmetric(), rng.symmetric()))
+        .collect()
 }
 
 fn segments(n: usize) -> Vec<VortexSegment> {

@@ -47,31 +47,19 @@ impl Default for Rig {
     }
 }
 
-/// SplitMix64 in [-1, 1).
-struct Noise(u64);
-impl Noise {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e3779b97f4a7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-}
-
 /// Writes `kinematics.csv`, `forces.csv` and `measurement.toml` into `dir` from `scene` (run
 /// tethered for `rig.wingbeats`); returns the sidecar's path.
 pub fn synthesize(scene: &Scene, rig: &Rig, dir: &Path) -> std::io::Result<PathBuf> {
     let mut s = scene.clone();
     s.mode = RunMode::Tethered;
     s.duration_s = rig.wingbeats / s.frequency_hz;
-    let mut noise = Noise(rig.seed);
+    let mut noise = crate::rng::SplitMix64(rig.seed);
     if rig.amplitude_variation > 0.0 {
         // the flapping angle about its mean, scaled per wingbeat, as a spline through fine samples
         let period = 1.0 / s.frequency_hz;
         let per_cycle = 200;
         let scales: Vec<f64> = (0..rig.wingbeats.ceil() as usize + 1)
-            .map(|_| 1.0 + rig.amplitude_variation * noise.next())
+            .map(|_| 1.0 + rig.amplitude_variation * noise.symmetric())
             .collect();
         let beta = s.motions[4].clone();
         let mean = (0..per_cycle)
@@ -109,7 +97,7 @@ pub fn synthesize(scene: &Scene, rig: &Rig, dir: &Path) -> std::io::Result<PathB
             let _ = write!(
                 kin,
                 ",{}",
-                (v + rig.angle_noise * noise.next()).to_degrees()
+                (v + rig.angle_noise * noise.symmetric()).to_degrees()
             );
         }
         kin.push('\n');
@@ -136,9 +124,9 @@ pub fn synthesize(scene: &Scene, rig: &Rig, dir: &Path) -> std::io::Result<PathB
             f,
             "{},{},{},{}",
             r.t,
-            lift[k] + n * noise.next(),
-            drag[k] + n * noise.next(),
-            moment[k] + 0.01 * n * noise.next()
+            lift[k] + n * noise.symmetric(),
+            drag[k] + n * noise.symmetric(),
+            moment[k] + 0.01 * n * noise.symmetric()
         );
     }
     std::fs::write(dir.join("forces.csv"), f)?;
