@@ -10,8 +10,13 @@ use glam::{DMat3, DQuat, DVec3};
 const SPAN: f64 = 1000.0;
 
 fn solver_2d(nc: usize) -> VortexSolver {
-    // chord 1 with the axis at the leading edge; the strip's centre is at mid-span
-    let planform = Planform::rectangle(SPAN, 1.0, 0.0);
+    solver_2d_about(nc, 0.0)
+}
+
+/// The 2-D strip with its frame origin (the pitch axis) `axis` chords behind the leading edge.
+fn solver_2d_about(nc: usize, axis: f64) -> VortexSolver {
+    // chord 1; the strip's centre is at mid-span
+    let planform = Planform::rectangle(SPAN, 1.0, axis);
     let settings = VortexSettings {
         free_wake: false,
         wake_core_radius: 0.0,
@@ -140,22 +145,7 @@ fn pitch(k: f64, amp: f64, nc: usize, cycles: usize) -> num_complex_lite::C {
     let steps_per_cycle = (period / (c / (nc as f64 * u))).round() as usize;
     let dt = period / steps_per_cycle as f64;
     // the pivot at the quarter chord: the leading edge a quarter chord ahead of the frame origin
-    let planform = Planform::rectangle(SPAN, 1.0, 0.25);
-    let settings = VortexSettings {
-        free_wake: false,
-        wake_core_radius: 0.0,
-        core: CoreModel::Rankine,
-        interaction: true,
-        trailing_legs: false,
-        max_wake_rows: None,
-        particle_after_rows: None,
-        density: 1.0,
-    };
-    let mut solver = VortexSolver::new(
-        vec![Lattice::new(&planform, 1, nc, 1.0)],
-        settings,
-        Engine::reference(),
-    );
+    let mut solver = solver_2d_about(nc, 0.25);
     let air = DVec3::new(-u, 0.0, 0.0);
     let q = 0.5 * u * u * c * SPAN;
     let (mut cl_hat, mut a_hat) = (
