@@ -63,6 +63,17 @@ fn a_hidden_damming_is_found_with_its_amplitude() {
     let best = &d.candidates[0];
     assert_eq!(best.effect, "damming", "{}", d.verdict);
     assert!(best.significant && best.explained > 0.9, "{}", d.verdict);
+    // damming acts while the wings close, i.e. in the upstroke: there it explains nearly all
+    let up = best
+        .explained_by_window
+        .iter()
+        .find(|w| w.0 == "upstroke")
+        .map(|w| w.1);
+    assert!(
+        up.is_some_and(|v| v > 0.9),
+        "{:?}",
+        best.explained_by_window
+    );
     // the force scales as C (f^2 - (1 - f)^2) (the gap limit does not bind on this butterfly):
     // only that product is identifiable from the force (the data: C = 3, f = 0.75, i.e. 1.5);
     // the fitted amplitude multiplies C

@@ -88,7 +88,7 @@ pub struct Comparison {
 /// Names a phase of the stroke from the flapping angle's phase average: near its maximum the
 /// wings close (dorsal stroke reversal), just after it they peel apart, near its minimum the
 /// ventral stroke reversal; elsewhere down- or upstroke by the angle's trend.
-fn window_names(beta_bins: &[f64]) -> Vec<&'static str> {
+pub(crate) fn window_names(beta_bins: &[f64]) -> Vec<&'static str> {
     let n = beta_bins.len();
     let (imax, imin) = (0..n).fold((0, 0), |(a, b), i| {
         (

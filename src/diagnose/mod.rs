@@ -31,6 +31,8 @@ pub struct Candidate {
     pub explained: f64,
     /// Share per channel.
     pub explained_by_channel: Vec<(String, f64)>,
+    /// Share per phase window of the stroke (all channels together).
+    pub explained_by_window: Vec<(String, f64)>,
     /// The effect's physical parameters at the best fit (name, value).
     pub parameters: Vec<(String, f64)>,
     /// Whether it passes the significance test.
@@ -63,6 +65,7 @@ struct Fitted {
     amplitude: f64,
     explained: f64,
     by_channel: Vec<(String, f64)>,
+    by_window: Vec<(String, f64)>,
     acts: bool,
 }
 
@@ -161,6 +164,32 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
         .map(|((ch, r), w)| (ch.to_string(), norm(r) * w))
         .collect();
     let floor = noise_floor.iter().map(|n| n.1).fold(0.0, f64::max);
+    // the stroke window of every compared sample
+    let kin_beta = m.kinematics.channel("beta").expect("checked when loading");
+    let beta_bins: Vec<f64> = phase_average(
+        &p.cycles,
+        &m.kinematics.t,
+        &kin_beta.values,
+        crate::compare::BINS,
+    )
+    .into_iter()
+    .map(|b| b.0)
+    .collect();
+    let names = crate::compare::window_names(&beta_bins);
+    let sample_windows: Vec<&str> = t_sel
+        .iter()
+        .map(|&t| {
+            p.cycles.phase(t).map_or("outside", |ph| {
+                names[((ph * crate::compare::BINS as f64) as usize).min(crate::compare::BINS - 1)]
+            })
+        })
+        .collect();
+    let mut window_set: Vec<&str> = Vec::new();
+    for w in &sample_windows {
+        if !window_set.contains(w) {
+            window_set.push(w);
+        }
+    }
     // one signature: the model with the effect on at `params`, its amplitude fitted
     let fit = |name: &str, params: &[f64]| -> Fitted {
         let on = with_effect(&p.scene, name, params);
@@ -181,6 +210,7 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
                 amplitude: 0.0,
                 explained: 0.0,
                 by_channel: Vec::new(),
+                by_window: Vec::new(),
                 acts: false,
             };
         }
@@ -213,11 +243,29 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
                 )
             })
             .collect();
+        // per phase window: the weighted residual power before and after, over its samples
+        let mut by_window: Vec<(String, f64)> = Vec::new();
+        for name in &window_set {
+            let (mut before, mut after) = (0.0, 0.0);
+            for (k, wname) in sample_windows.iter().enumerate() {
+                if wname == name {
+                    for c in 0..residual.len() {
+                        before += weights[c] * weights[c] * residual[c][k] * residual[c][k];
+                        after += weights[c] * weights[c] * left[c][k] * left[c][k];
+                    }
+                }
+            }
+            by_window.push((
+                name.to_string(),
+                1.0 - after / before.max(f64::MIN_POSITIVE),
+            ));
+        }
         Fitted {
             params: params.to_vec(),
             amplitude: a,
             explained: 1.0 - l_power / r_power.max(f64::MIN_POSITIVE),
             by_channel,
+            by_window,
             acts: true,
         }
     };
@@ -238,6 +286,7 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
                 amplitude: 0.0,
                 explained: 0.0,
                 explained_by_channel: Vec::new(),
+                explained_by_window: Vec::new(),
                 parameters: Vec::new(),
                 significant: false,
                 note: Some("no effect on this model (its hook does not act here)".into()),
@@ -318,6 +367,7 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
             amplitude: best.amplitude,
             explained: best.explained,
             explained_by_channel: best.by_channel,
+            explained_by_window: best.by_window,
             parameters: specs
                 .iter()
                 .zip(&best.params)
@@ -422,6 +472,17 @@ pub fn table(d: &Diagnosis) -> String {
                     .join(", ")
             )),
         }
+    }
+    if let Some(c) = d.candidates.iter().find(|c| c.significant) {
+        s.push_str(&format!(
+            "{} by stroke window: {}\n",
+            c.effect,
+            c.explained_by_window
+                .iter()
+                .map(|(w, v)| format!("{w} {:.0}%", 100.0 * v))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
     }
     s.push_str(&format!("verdict: {}\n", d.verdict));
     s
