@@ -9,14 +9,21 @@
 //!
 //! Physical parameters (all but an amplitude-like `coefficient`) are fitted by a grid over their
 //! declared bounds, evaluated in parallel, then a pattern search from the best point (each
-//! parameter stepped up and down, the step halved when nothing improves): a derivative-free
-//! search rather than the Gauss-Newton the design names.
+//! parameter stepped up and down, the step halved when nothing improves), and last
+//! Levenberg-Marquardt (damped Gauss-Newton) from where it stopped: the amplitude is solved for
+//! exactly at every trial (variable projection, Golub & Pereyra 1973), so the iteration is over
+//! the physical parameters alone, with a forward-difference Jacobian of the weighted residual
+//! (its columns in parallel) and the step held inside the declared bounds. Levenberg-Marquardt
+//! straight from the grid point was tried and stalls: on a hidden peel (duration 0.116, 26.6°)
+//! it crept along a valley to 19 % explained in ten iterations, where the pattern search reaches
+//! the significant fit the tests ask for; so it serves as the local finish, not the search.
 
 use crate::aero::effects::{ModelConfig, registry};
 use crate::compare::{CompareError, instrumented, measured, prepare};
 use crate::measure::process::phase_average;
 use crate::measure::spec::Measurement;
 use crate::scene::Scene;
+use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -67,6 +74,83 @@ struct Fitted {
     by_channel: Vec<(String, f64)>,
     by_window: Vec<(String, f64)>,
     acts: bool,
+    /// The weighted residual left after the amplitude fit, all channels end to end: the
+    /// vector whose squared norm the parameter fit minimises.
+    left: Vec<f64>,
+}
+
+/// Levenberg-Marquardt on the free parameters `free` of a fitted candidate: minimises the
+/// squared norm of [`Fitted::left`] (the residual after the amplitude fit, so this is variable
+/// projection, Golub & Pereyra 1973, SIAM J. Numer. Anal. 10:413). Each iteration solves
+/// `(JᵀJ + λ diag(JᵀJ)) δ = -Jᵀr` (Marquardt 1963, SIAM J. Appl. Math. 11:431) with `J` by
+/// forward differences (one evaluation per parameter, in parallel; backward at an upper bound),
+/// clamps the step to the declared bounds, accepts it when the residual falls (λ divided by 3)
+/// and otherwise raises λ fourfold. It never returns worse than `start`.
+fn refine(
+    start: Fitted,
+    free: &[usize],
+    specs: &[crate::aero::effects::ParameterSpec],
+    fit: impl Fn(&[f64]) -> Fitted + Sync,
+) -> Fitted {
+    let power = |f: &Fitted| f.left.iter().map(|x| x * x).sum::<f64>();
+    let mut best = start;
+    let mut lambda = 1e-2;
+    for _ in 0..5 {
+        if !best.acts || best.left.is_empty() {
+            break;
+        }
+        let r = DVector::from_column_slice(&best.left);
+        let columns: Vec<Option<DVector<f64>>> = free
+            .par_iter()
+            .map(|&i| {
+                let span = specs[i].max - specs[i].min;
+                let h = if best.params[i] + span / 256.0 > specs[i].max {
+                    -span / 256.0
+                } else {
+                    span / 256.0
+                };
+                let mut q = best.params.clone();
+                q[i] += h;
+                let f = fit(&q);
+                (f.acts && f.left.len() == r.len())
+                    .then(|| (DVector::from_column_slice(&f.left) - &r) / h)
+            })
+            .collect();
+        let Some(columns) = columns.into_iter().collect::<Option<Vec<_>>>() else {
+            break;
+        };
+        let jac = DMatrix::from_columns(&columns);
+        let jtj = jac.transpose() * &jac;
+        let jtr = jac.transpose() * &r;
+        let mut accepted = false;
+        while lambda < 1e8 {
+            let mut a = jtj.clone();
+            for k in 0..free.len() {
+                a[(k, k)] += lambda * jtj[(k, k)].max(f64::MIN_POSITIVE);
+            }
+            let Some(delta) = a.lu().solve(&(-&jtr)) else {
+                lambda *= 4.0;
+                continue;
+            };
+            let mut q = best.params.clone();
+            for (k, &i) in free.iter().enumerate() {
+                q[i] = (q[i] + delta[k]).clamp(specs[i].min, specs[i].max);
+            }
+            let trial = fit(&q);
+            if trial.acts && power(&trial) < power(&best) {
+                let gain = 1.0 - power(&trial) / power(&best).max(f64::MIN_POSITIVE);
+                best = trial;
+                lambda = (lambda / 3.0).max(1e-9);
+                accepted = gain > 1e-6;
+                break;
+            }
+            lambda *= 4.0;
+        }
+        if !accepted {
+            break;
+        }
+    }
+    best
 }
 
 /// `n` points per axis, evenly inside each `[lo, hi]` (cell centres), all combinations.
@@ -212,6 +296,7 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
                 by_channel: Vec::new(),
                 by_window: Vec::new(),
                 acts: false,
+                left: Vec::new(),
             };
         }
         let sr: f64 = signature
@@ -267,6 +352,11 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
             by_channel,
             by_window,
             acts: true,
+            left: left
+                .iter()
+                .zip(&weights)
+                .flat_map(|(l, w)| l.iter().map(move |x| w * x))
+                .collect(),
         }
     };
     let mut candidates = Vec::new();
@@ -357,6 +447,8 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
                     }
                 }
             }
+            // ... and last Levenberg-Marquardt from where the pattern search stopped
+            best = refine(best, &free, specs, |q| fit(effect.name(), q));
         }
         // significant: a quarter of the residual, and a drop in normalised RMS above twice the noise floor
         let drop = r_power.sqrt() * (1.0 - (1.0 - best.explained).max(0.0).sqrt())
@@ -621,4 +713,76 @@ pub fn ladder_plot(rungs: &[Rung]) -> String {
         shaded: Vec::new(),
     }
     .svg(720.0, 360.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Fitted, refine};
+    use crate::aero::effects::ParameterSpec;
+
+    fn spec(name: &'static str, min: f64, max: f64) -> ParameterSpec {
+        ParameterSpec {
+            name,
+            unit: "1",
+            default: 0.0,
+            min,
+            max,
+            doc: "",
+        }
+    }
+
+    fn fitted(params: &[f64], left: Vec<f64>) -> Fitted {
+        Fitted {
+            params: params.to_vec(),
+            amplitude: 1.0,
+            explained: 0.0,
+            by_channel: Vec::new(),
+            by_window: Vec::new(),
+            acts: true,
+            left,
+        }
+    }
+
+    #[test]
+    fn levenberg_marquardt_finds_the_minimum_of_a_nonlinear_residual() {
+        // r = (exp(p0) - exp(0.3), (p1 - 2)(1 + p0), 0.1 p0 p1 - 0.06): zero at (0.3, 2)
+        let specs = [spec("a", -1.0, 1.0), spec("b", 0.0, 5.0)];
+        let residual = |q: &[f64]| {
+            fitted(
+                q,
+                vec![
+                    q[0].exp() - 0.3f64.exp(),
+                    (q[1] - 2.0) * (1.0 + q[0]),
+                    0.1 * q[0] * q[1] - 0.06,
+                ],
+            )
+        };
+        let out = refine(residual(&[0.0, 1.0]), &[0, 1], &specs, residual);
+        assert!((out.params[0] - 0.3).abs() < 1e-3, "{:?}", out.params);
+        assert!((out.params[1] - 2.0).abs() < 1e-3, "{:?}", out.params);
+    }
+
+    #[test]
+    fn levenberg_marquardt_stays_inside_the_bounds_and_never_worsens() {
+        // the unconstrained minimum (p0 = 3) is outside [0, 1]: it must stop at the bound;
+        // the third parameter is not free and must not move
+        let specs = [
+            spec("a", 0.0, 1.0),
+            spec("b", -1.0, 1.0),
+            spec("c", 0.0, 9.0),
+        ];
+        let residual = |q: &[f64]| fitted(q, vec![q[0] - 3.0, q[1] + 0.5, q[2]]);
+        let start = residual(&[0.2, 0.9, 7.0]);
+        let power = |f: &Fitted| f.left.iter().map(|x| x * x).sum::<f64>();
+        let before = power(&start);
+        let out = refine(start, &[0, 1], &specs, residual);
+        assert!(
+            out.params[0] <= 1.0 && out.params[0] > 0.999,
+            "{:?}",
+            out.params
+        );
+        assert!((out.params[1] + 0.5).abs() < 1e-3, "{:?}", out.params);
+        assert_eq!(out.params[2], 7.0);
+        assert!(power(&out) < before);
+    }
 }
