@@ -74,6 +74,13 @@ fn a_hidden_damming_is_found_with_its_amplitude() {
         "{:?}",
         best.explained_by_window
     );
+    // and only there does it pass the significance test window by window
+    assert_eq!(
+        best.significant_in_windows,
+        vec!["upstroke".to_string()],
+        "{:?}",
+        best.explained_by_window
+    );
     // the force scales as C (f^2 - (1 - f)^2) (the gap limit does not bind on this butterfly):
     // only that product is identifiable from the force (the data: C = 3, f = 0.75, i.e. 1.5);
     // the fitted amplitude multiplies C
@@ -95,6 +102,15 @@ fn data_with_no_hidden_effect_give_nothing_significant() {
     let d = diagnose(&truth, &m).unwrap();
     eprintln!("{}", flapsim::diagnose::table(&d));
     assert!(d.candidates.iter().all(|c| !c.significant), "{}", d.verdict);
+    // nor in any stroke window on its own
+    for c in &d.candidates {
+        assert!(
+            c.significant_in_windows.is_empty(),
+            "{} in {:?}",
+            c.effect,
+            c.significant_in_windows
+        );
+    }
     assert!(
         d.verdict.starts_with("no candidate explains the residual"),
         "{}",
@@ -237,6 +253,16 @@ fn hidden_vortex_effects_are_found_each_in_its_turn() {
             );
             if label == "quiet" {
                 assert!(d.candidates[0].explained > 0.75, "{name}: {}", d.verdict);
+            }
+            // peel acts as the wings part: with the seed's rig it is significant at the start
+            // of the downstroke and not in the upstroke, where the wings do not part
+            if *name == "peel" && label == "default" {
+                let w = &d.candidates[0].significant_in_windows;
+                assert!(
+                    w.iter().any(|w| w.starts_with("start of the downstroke"))
+                        && !w.iter().any(|w| w == "upstroke"),
+                    "{w:?}"
+                );
             }
         }
     }

@@ -44,6 +44,10 @@ pub struct Candidate {
     pub parameters: Vec<(String, f64)>,
     /// Whether it passes the significance test.
     pub significant: bool,
+    /// The stroke windows where it passes the same test on that window's samples alone: more
+    /// than a quarter of the window's residual power explained, and the window's normalised RMS
+    /// lowered by more than twice the noise floor.
+    pub significant_in_windows: Vec<String>,
     /// Why it was not assessed, when it was not (no effect on this model).
     pub note: Option<String>,
 }
@@ -73,6 +77,8 @@ struct Fitted {
     explained: f64,
     by_channel: Vec<(String, f64)>,
     by_window: Vec<(String, f64)>,
+    /// Per window (as `by_window`): the drop in normalised RMS over its samples.
+    window_drop: Vec<f64>,
     acts: bool,
     /// The weighted residual left after the amplitude fit, all channels end to end: the
     /// vector whose squared norm the parameter fit minimises.
@@ -295,6 +301,7 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
                 explained: 0.0,
                 by_channel: Vec::new(),
                 by_window: Vec::new(),
+                window_drop: Vec::new(),
                 acts: false,
                 left: Vec::new(),
             };
@@ -330,10 +337,12 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
             .collect();
         // per phase window: the weighted residual power before and after, over its samples
         let mut by_window: Vec<(String, f64)> = Vec::new();
+        let mut window_drop: Vec<f64> = Vec::new();
         for name in &window_set {
-            let (mut before, mut after) = (0.0, 0.0);
+            let (mut before, mut after, mut count) = (0.0, 0.0, 0usize);
             for (k, wname) in sample_windows.iter().enumerate() {
                 if wname == name {
+                    count += residual.len();
                     for c in 0..residual.len() {
                         before += weights[c] * weights[c] * residual[c][k] * residual[c][k];
                         after += weights[c] * weights[c] * left[c][k] * left[c][k];
@@ -344,6 +353,8 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
                 name.to_string(),
                 1.0 - after / before.max(f64::MIN_POSITIVE),
             ));
+            let n = count.max(1) as f64;
+            window_drop.push((before / n).sqrt() - (after / n).sqrt());
         }
         Fitted {
             params: params.to_vec(),
@@ -351,6 +362,7 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
             explained: 1.0 - l_power / r_power.max(f64::MIN_POSITIVE),
             by_channel,
             by_window,
+            window_drop,
             acts: true,
             left: left
                 .iter()
@@ -379,6 +391,7 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
                 explained_by_window: Vec::new(),
                 parameters: Vec::new(),
                 significant: false,
+                significant_in_windows: Vec::new(),
                 note: Some("no effect on this model (its hook does not act here)".into()),
             });
             continue;
@@ -454,6 +467,13 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
         let drop = r_power.sqrt() * (1.0 - (1.0 - best.explained).max(0.0).sqrt())
             / (p.channels.len() as f64 * p.samples.len() as f64).sqrt();
         let significant = best.explained > 0.25 && drop > 2.0 * floor;
+        let significant_in_windows = best
+            .by_window
+            .iter()
+            .zip(&best.window_drop)
+            .filter(|((_, share), drop)| *share > 0.25 && **drop > 2.0 * floor)
+            .map(|((w, _), _)| w.clone())
+            .collect();
         candidates.push(Candidate {
             effect: effect.name().into(),
             amplitude: best.amplitude,
@@ -466,6 +486,7 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
                 .map(|(s, v)| (s.name.to_string(), *v))
                 .collect(),
             significant,
+            significant_in_windows,
             note: None,
         });
     }
@@ -571,7 +592,15 @@ pub fn table(d: &Diagnosis) -> String {
             c.effect,
             c.explained_by_window
                 .iter()
-                .map(|(w, v)| format!("{w} {:.0}%", 100.0 * v))
+                .map(|(w, v)| format!(
+                    "{w} {:.0}%{}",
+                    100.0 * v,
+                    if c.significant_in_windows.contains(w) {
+                        " (significant)"
+                    } else {
+                        ""
+                    }
+                ))
                 .collect::<Vec<_>>()
                 .join(", ")
         ));
@@ -738,6 +767,7 @@ mod tests {
             explained: 0.0,
             by_channel: Vec::new(),
             by_window: Vec::new(),
+            window_drop: Vec::new(),
             acts: true,
             left,
         }
