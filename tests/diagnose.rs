@@ -54,7 +54,14 @@ fn a_hidden_added_mass_is_found_and_adding_it_halves_the_error() {
 
 #[test]
 fn a_hidden_damming_is_found_with_its_amplitude() {
-    let truth = butterfly(&[("damming", "{ coefficient = 3.0 }")]);
+    // seeded, non-default physical parameters
+    let mut rng = flapsim::rng::SplitMix64(2024);
+    let coefficient = 2.75 + 1.25 * rng.symmetric();
+    let rear_fraction = 0.75 + 0.15 * rng.symmetric();
+    let truth = butterfly(&[(
+        "damming",
+        &format!("{{ coefficient = {coefficient:.3}, rear_fraction = {rear_fraction:.3} }}"),
+    )]);
     let spec = synthesize(&truth, &Rig::default(), &dir("dam")).unwrap();
     let m = flapsim::measure::spec::load(&spec).unwrap();
     let model = butterfly(&[("damming", "false")]);
@@ -74,6 +81,19 @@ fn a_hidden_damming_is_found_with_its_amplitude() {
         "{:?}",
         best.explained_by_window
     );
+    // the channel it affects most (the largest error before) is cut at least in half
+    let worst = d
+        .baseline
+        .iter()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|b| b.0.clone())
+        .unwrap();
+    let share = best
+        .explained_by_channel
+        .iter()
+        .find(|c| c.0 == worst)
+        .map_or(0.0, |c| c.1);
+    assert!(share >= 0.75, "{worst}: {share}");
     // and only there does it pass the significance test window by window
     assert_eq!(
         best.significant_in_windows,
@@ -82,13 +102,13 @@ fn a_hidden_damming_is_found_with_its_amplitude() {
         best.explained_by_window
     );
     // the force scales as C (f^2 - (1 - f)^2) (the gap limit does not bind on this butterfly):
-    // only that product is identifiable from the force (the data: C = 3, f = 0.75, i.e. 1.5);
-    // the fitted amplitude multiplies C
+    // only that product is identifiable from the force; the fitted amplitude multiplies C
+    let truth_product = coefficient * (2.0 * rear_fraction - 1.0);
     let param = |n: &str| best.parameters.iter().find(|p| p.0 == n).unwrap().1;
     let (f, c) = (param("rear_fraction"), param("coefficient"));
     let product = best.amplitude * c * (f * f - (1.0 - f) * (1.0 - f));
     assert!(
-        (product / 1.5 - 1.0).abs() < 0.1,
+        (product / truth_product - 1.0).abs() < 0.1,
         "C (f^2 - (1-f)^2) = {product} (amplitude {}, f {f})",
         best.amplitude
     );
