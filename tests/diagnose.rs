@@ -115,6 +115,31 @@ fn a_hidden_damming_is_found_with_its_amplitude() {
 }
 
 #[test]
+fn a_hidden_skin_friction_is_found_and_its_product_with_the_amplitude_recovered() {
+    // the worked example of docs/EFFECTS.md, at a seeded coefficient
+    let c_f = 0.04 + 0.03 * flapsim::rng::SplitMix64(77).symmetric();
+    let truth = butterfly(&[("skin_friction", &format!("{{ c_f = {c_f:.4} }}"))]);
+    let spec = synthesize(&truth, &Rig::default(), &dir("friction")).unwrap();
+    let m = flapsim::measure::spec::load(&spec).unwrap();
+    let model = butterfly(&[("skin_friction", "false")]);
+    let d = diagnose(&model, &m).unwrap();
+    eprintln!("{}", flapsim::diagnose::table(&d));
+    let best = &d.candidates[0];
+    assert_eq!(best.effect, "skin_friction", "{}", d.verdict);
+    assert!(best.significant, "{}", d.verdict);
+    // the force is linear in c_f: only amplitude x c_f is identifiable
+    let fitted = best.amplitude * best.parameters[0].1;
+    assert!((fitted / c_f - 1.0).abs() < 0.1, "{fitted} vs {c_f}");
+    // friction is a drag: the drag channel's error is cut at least in half
+    let drag = best
+        .explained_by_channel
+        .iter()
+        .find(|c| c.0 == "drag")
+        .map_or(0.0, |c| c.1);
+    assert!(drag >= 0.75, "drag: {drag}");
+}
+
+#[test]
 fn data_with_no_hidden_effect_give_nothing_significant() {
     let truth = butterfly(&[("damming", "false")]);
     let spec = synthesize(&truth, &Rig::default(), &dir("none")).unwrap();

@@ -12,6 +12,7 @@
 pub mod added_mass;
 pub mod damming;
 pub mod peel;
+pub mod skin_friction;
 pub mod tip_vortex_downwash;
 pub mod wing_interaction;
 
@@ -107,6 +108,7 @@ pub fn registry() -> &'static [&'static dyn Effect] {
         &added_mass::AddedMass,
         &damming::Damming,
         &peel::Peel,
+        &skin_friction::SkinFriction,
     ]
 }
 
