@@ -91,7 +91,8 @@ struct Fitted {
 /// `(JᵀJ + λ diag(JᵀJ)) δ = -Jᵀr` (Marquardt 1963, SIAM J. Appl. Math. 11:431) with `J` by
 /// forward differences (one evaluation per parameter, in parallel; backward at an upper bound),
 /// clamps the step to the declared bounds, accepts it when the residual falls (λ divided by 3)
-/// and otherwise raises λ fourfold. It never returns worse than `start`.
+/// and otherwise raises λ fourfold (at most eight tries per iteration, five iterations: each
+/// trial is a whole simulation). It never returns worse than `start`.
 fn refine(
     start: Fitted,
     free: &[usize],
@@ -129,7 +130,7 @@ fn refine(
         let jtj = jac.transpose() * &jac;
         let jtr = jac.transpose() * &r;
         let mut accepted = false;
-        while lambda < 1e8 {
+        for _ in 0..8 {
             let mut a = jtj.clone();
             for k in 0..free.len() {
                 a[(k, k)] += lambda * jtj[(k, k)].max(f64::MIN_POSITIVE);
