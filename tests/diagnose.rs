@@ -232,13 +232,7 @@ fn two_hidden_effects_are_both_found() {
 
 /// A cheap vortex butterfly (8 strips, 40 steps a wingbeat, prescribed wake of one wingbeat).
 fn vortex_butterfly(effects: &[(&str, &str)]) -> flapsim::scene::Scene {
-    let text =
-        std::fs::read_to_string(common::repo().join("scenes/butterfly_vortex.toml")).unwrap();
-    let mut doc: toml_edit::DocumentMut = text.parse().unwrap();
-    doc["wing"]["strips"] = toml_edit::value(8);
-    doc["run"]["dt_s"] = toml_edit::value(1.0 / 240.0);
-    doc["aero"]["vortex"]["max_wake_rows"] = toml_edit::value(40);
-    doc["aero"]["vortex"]["wake"] = toml_edit::value("prescribed");
+    let mut doc = common::cheap_vortex_butterfly();
     for (name, value) in effects {
         let parsed: toml_edit::DocumentMut = format!("v = {value}").parse().unwrap();
         doc["aero"]["effects"][name] = parsed["v"].clone();

@@ -53,13 +53,7 @@ fn free_flight_with_the_vortex_method_starts_from_the_tethered_loads() {
 /// of writing forces of 1e67 N.
 #[test]
 fn a_diverging_vortex_solution_stops_the_run_with_a_typed_error() {
-    let text =
-        std::fs::read_to_string(common::repo().join("scenes/butterfly_vortex.toml")).unwrap();
-    let mut doc: toml_edit::DocumentMut = text.parse().unwrap();
-    doc["wing"]["strips"] = toml_edit::value(8);
-    doc["run"]["dt_s"] = toml_edit::value(1.0 / 240.0);
-    doc["aero"]["vortex"]["max_wake_rows"] = toml_edit::value(40);
-    doc["aero"]["vortex"]["wake"] = toml_edit::value("prescribed");
+    let mut doc = common::cheap_vortex_butterfly();
     doc["aero"]["effects"]["tip_vortex_downwash"] = toml_edit::value(false);
     let scene = common::scene(&doc.to_string());
     let out = run(&Model::from_scene(&scene), &scene, &mut |_| {});

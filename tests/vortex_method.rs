@@ -12,6 +12,7 @@ use glam::{DMat3, DQuat, DVec3};
 /// phi = A sin(2 pi t / T) about the root chord, U = 10 m/s at 5 deg, dt = c / (nc U), 3 cycles.
 /// Returns the per-step (C_L, C_D) and the solver at the end.
 /// The case's discretisation and variant.
+#[derive(Clone, Copy)]
 struct Flap {
     dt_divisor: f64,
     ns: usize,
@@ -145,32 +146,18 @@ fn kelvin_theorem_holds_and_a_mirrored_pair_gives_mirror_image_loads() {
 /// off the bound segment they sit on felt a near-singular velocity. Fast and f64 must now agree.
 #[test]
 fn regression_issue4_fast_engine_matches_reference_at_32_by_4() {
-    let (fast, _, _) = flap_case_on(
-        Engine::fast_cpu(),
-        Flap {
-            dt_divisor: 1.0,
-            ns: 32,
-            nc: 4,
-            cycles: 1,
-            free: true,
-            amplitude_deg: 15.0,
-            pair_gap: None,
-            particles: None,
-        },
-    );
-    let (reference, _, _) = flap_case_on(
-        Engine::reference(),
-        Flap {
-            dt_divisor: 1.0,
-            ns: 32,
-            nc: 4,
-            cycles: 1,
-            free: true,
-            amplitude_deg: 15.0,
-            pair_gap: None,
-            particles: None,
-        },
-    );
+    let case = Flap {
+        dt_divisor: 1.0,
+        ns: 32,
+        nc: 4,
+        cycles: 1,
+        free: true,
+        amplitude_deg: 15.0,
+        pair_gap: None,
+        particles: None,
+    };
+    let (fast, _, _) = flap_case_on(Engine::fast_cpu(), case);
+    let (reference, _, _) = flap_case_on(Engine::reference(), case);
     for (k, (f, r)) in fast.iter().zip(&reference).enumerate() {
         assert!(f.0.is_finite() && f.1.is_finite(), "step {k}");
         // f32 wake influence: relative 1e-6 per evaluation, amplified by the free wake over 40 steps

@@ -100,6 +100,18 @@ pub struct RunOutput {
     pub engine: Option<EngineInfo>,
 }
 
+impl RunOutput {
+    /// A run that failed before its first step: no rows, no engine.
+    fn failed_at_start(error: SimError) -> Self {
+        RunOutput {
+            rows: Vec::new(),
+            steps: 0,
+            error: Some(error),
+            engine: None,
+        }
+    }
+}
+
 /// Which engine a run used.
 #[derive(Debug, Clone)]
 pub struct EngineInfo {
@@ -166,14 +178,7 @@ fn run_tethered(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> 
     let air = model.flow.air_velocity_world;
     let mut vortex = match start_vortex(model, scene) {
         Ok(v) => v,
-        Err(error) => {
-            return RunOutput {
-                rows: Vec::new(),
-                steps: 0,
-                error: Some(error),
-                engine: None,
-            };
-        }
+        Err(error) => return RunOutput::failed_at_start(error),
     };
 
     // a tared balance reads zero with the animal at rest in its t = 0 posture, in still air
@@ -429,14 +434,7 @@ fn run_free(model: &Model, scene: &Scene, progress: &mut dyn FnMut(f64)) -> RunO
     let air = model.flow.air_velocity_world;
     let mut vortex = match start_vortex(model, scene) {
         Ok(v) => v,
-        Err(error) => {
-            return RunOutput {
-                rows: Vec::new(),
-                steps: 0,
-                error: Some(error),
-                engine: None,
-            };
-        }
+        Err(error) => return RunOutput::failed_at_start(error),
     };
 
     let (q0, qd0, _) = model.prescribed(0.0);

@@ -41,6 +41,18 @@ pub fn edited(edits: &[(&str, Option<&str>)]) -> String {
     doc.to_string()
 }
 
+/// The shipped vortex butterfly made cheap for tests: 8 strips, 240 steps a second, a prescribed
+/// wake of at most 40 rows. Returned as an editable document.
+pub fn cheap_vortex_butterfly() -> toml_edit::DocumentMut {
+    let text = std::fs::read_to_string(repo().join("scenes/butterfly_vortex.toml")).unwrap();
+    let mut doc: toml_edit::DocumentMut = text.parse().unwrap();
+    doc["wing"]["strips"] = toml_edit::value(8);
+    doc["run"]["dt_s"] = toml_edit::value(1.0 / 240.0);
+    doc["aero"]["vortex"]["max_wake_rows"] = toml_edit::value(40);
+    doc["aero"]["vortex"]["wake"] = toml_edit::value("prescribed");
+    doc
+}
+
 /// Parses scene text as if it were the file `name`.
 pub fn scene(text: &str) -> Scene {
     Scene::parse(Path::new("test.toml"), text).unwrap_or_else(|e| panic!("{e}"))
