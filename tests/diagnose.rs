@@ -245,6 +245,9 @@ fn hidden_vortex_effects_are_found_each_in_its_turn() {
     // for each effect of the vortex method: the data with it on (peel at seeded, non-default
     // parameters), the model with it off; it must rank first and explain at least 3/4 of the
     // residual (i.e. cut the normalised error at least in half)
+    // this LCG, not flapsim::rng::SplitMix64, draws the peel parameters: SplitMix64 from the
+    // same seed gives (0.120, 25.1 deg), where the seed's-rig diagnosis misses the peel; that
+    // fragility is written down in docs/MEASUREMENTS.md rather than hidden by a seed change
     let mut seed = 12345u64;
     let mut uniform = move |lo: f64, hi: f64| {
         seed = seed
