@@ -322,3 +322,24 @@ fn particles_are_refused_with_2d_strips() {
         "{msg}"
     );
 }
+
+/// The treecode's opening angle is read from the scene and refused outside (0, 1).
+#[test]
+fn the_far_field_opening_angle_is_read_and_checked() {
+    let mut doc = common::cheap_vortex_butterfly();
+    let scene = Scene::parse(Path::new("t.toml"), &doc.to_string()).unwrap();
+    assert_eq!(scene.vortex_far_field_theta, None, "direct sums by default");
+    doc["aero"]["vortex"]["far_field_theta"] = toml_edit::value(0.4);
+    let scene = Scene::parse(Path::new("t.toml"), &doc.to_string()).unwrap();
+    assert_eq!(scene.vortex_far_field_theta, Some(0.4));
+    for bad in [0.0, 1.0, -0.2, f64::NAN] {
+        doc["aero"]["vortex"]["far_field_theta"] = toml_edit::value(bad);
+        let msg = Scene::parse(Path::new("t.toml"), &doc.to_string())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            msg.contains("t.toml") && msg.contains("aero.vortex.far_field_theta"),
+            "{bad}: {msg}"
+        );
+    }
+}

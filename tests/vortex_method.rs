@@ -25,6 +25,30 @@ struct Flap {
     particles: Option<usize>,
     /// Convect a mirror pair's wakes from one wing's velocities (`set_mirror_shortcut`).
     mirror_shortcut: bool,
+    /// The treecode's opening angle for the free wake (`set_far_field_theta`).
+    far_field_theta: Option<f64>,
+    /// Reuse the influence matrix's factors (`set_reuse_factors`).
+    reuse_factors: bool,
+}
+
+impl Flap {
+    /// U1's discretisation (16 x 4, dt = c / (nc U)) for one cycle, free wake, one wing, the
+    /// solver's defaults.
+    fn one_cycle() -> Self {
+        Flap {
+            dt_divisor: 1.0,
+            ns: 16,
+            nc: 4,
+            cycles: 1,
+            free: true,
+            amplitude_deg: 15.0,
+            pair_gap: None,
+            particles: None,
+            mirror_shortcut: true,
+            far_field_theta: None,
+            reuse_factors: true,
+        }
+    }
 }
 
 fn flap_case_on(engine: Engine, case: Flap) -> (Vec<(f64, f64)>, VortexSolver, Vec<WingFrame>) {
@@ -38,6 +62,8 @@ fn flap_case_on(engine: Engine, case: Flap) -> (Vec<(f64, f64)>, VortexSolver, V
         pair_gap,
         particles,
         mirror_shortcut,
+        far_field_theta,
+        reuse_factors,
     } = case;
     let (c, b, u, rho) = (1.0, 4.0, 10.0, 1.225);
     let alpha = 5f64.to_radians();
@@ -61,6 +87,8 @@ fn flap_case_on(engine: Engine, case: Flap) -> (Vec<(f64, f64)>, VortexSolver, V
     };
     let mut solver = VortexSolver::new(lattices, settings, engine);
     solver.set_mirror_shortcut(mirror_shortcut);
+    solver.set_far_field_theta(far_field_theta);
+    solver.set_reuse_factors(reuse_factors);
     let (lift_dir, drag_dir) = lift_drag_axes(air);
     let amp = amplitude_deg.to_radians();
     let w = 2.0 * std::f64::consts::PI;
@@ -107,16 +135,12 @@ fn kelvin_theorem_holds_and_a_mirrored_pair_gives_mirror_image_loads() {
     let (c, solver, frames) = flap_case_on(
         Engine::reference(),
         Flap {
-            dt_divisor: 1.0,
             ns: 8,
             nc: 2,
-            cycles: 1,
-            free: true,
-            amplitude_deg: 15.0,
             pair_gap: Some(0.1),
-            particles: None,
             // off: the symmetry checked below is then computed, not imposed
             mirror_shortcut: false,
+            ..Flap::one_cycle()
         },
     );
     for w in 0..2 {
@@ -153,15 +177,8 @@ fn kelvin_theorem_holds_and_a_mirrored_pair_gives_mirror_image_loads() {
 #[test]
 fn regression_issue4_fast_engine_matches_reference_at_32_by_4() {
     let case = Flap {
-        dt_divisor: 1.0,
         ns: 32,
-        nc: 4,
-        cycles: 1,
-        free: true,
-        amplitude_deg: 15.0,
-        pair_gap: None,
-        particles: None,
-        mirror_shortcut: true,
+        ..Flap::one_cycle()
     };
     let (fast, _, _) = flap_case_on(Engine::fast_cpu(), case);
     let (reference, _, _) = flap_case_on(Engine::reference(), case);
@@ -188,14 +205,9 @@ fn time_step_study_u6_u1() {
                 Engine::fast_cpu(),
                 Flap {
                     dt_divisor: div,
-                    ns: 16,
                     nc,
                     cycles: 3,
-                    free: true,
-                    amplitude_deg: 15.0,
-                    pair_gap: None,
-                    particles: None,
-                    mirror_shortcut: true,
+                    ..Flap::one_cycle()
                 },
             );
             let per_cycle = (10.0 * nc as f64 * div) as usize;
@@ -215,15 +227,9 @@ fn time_step_study_u6_u1() {
 #[test]
 fn old_wake_rows_as_particles_keep_the_loads() {
     let case = |particles| Flap {
-        dt_divisor: 1.0,
-        ns: 16,
-        nc: 4,
         cycles: 2,
-        free: true,
-        amplitude_deg: 15.0,
-        pair_gap: None,
         particles,
-        mirror_shortcut: true,
+        ..Flap::one_cycle()
     };
     let (rings, _, _) = flap_case_on(Engine::fast_cpu(), case(None));
     let (mixed, solver, frames) = flap_case_on(Engine::fast_cpu(), case(Some(20)));
@@ -251,15 +257,12 @@ fn old_wake_rows_as_particles_keep_the_loads() {
 #[test]
 fn the_mirror_shortcut_gives_the_full_evaluation() {
     let case = |mirror_shortcut| Flap {
-        dt_divisor: 1.0,
         ns: 8,
         nc: 2,
-        cycles: 1,
-        free: true,
-        amplitude_deg: 15.0,
         pair_gap: Some(0.1),
         particles: Some(6),
         mirror_shortcut,
+        ..Flap::one_cycle()
     };
     let (full, sf, _) = flap_case_on(Engine::reference(), case(false));
     let (short, ss, _) = flap_case_on(Engine::reference(), case(true));
@@ -296,4 +299,61 @@ fn the_mirror_shortcut_gives_the_full_evaluation() {
             assert!((*p - q).length() < 1e-10, "wing {w}: {p} vs {q}");
         }
     }
+}
+
+/// The influence matrix of one rigid flapping wing never changes (a rigid motion leaves every
+/// ring-on-point normal velocity as it is): it is factorised once and the loads equal those of
+/// rebuilding it every step. A mirrored pair that sees itself flaps its wings relative to each
+/// other: rebuilt at every step.
+#[test]
+fn the_influence_matrix_is_factorised_once_for_a_rigid_wing_and_every_step_for_a_flapping_pair() {
+    let case = |reuse_factors, pair_gap| Flap {
+        ns: 8,
+        nc: 2,
+        pair_gap,
+        reuse_factors,
+        ..Flap::one_cycle()
+    };
+    let (rebuilt, sr, _) = flap_case_on(Engine::reference(), case(false, None));
+    let (reused, su, _) = flap_case_on(Engine::reference(), case(true, None));
+    assert_eq!(sr.factorizations(), rebuilt.len());
+    assert_eq!(su.factorizations(), 1);
+    let scale = rebuilt.iter().fold(0.0f64, |m, c| m.max(c.0.abs()));
+    for (k, (a, b)) in rebuilt.iter().zip(&reused).enumerate() {
+        assert!(
+            (a.0 - b.0).abs() < 1e-12 * scale && (a.1 - b.1).abs() < 1e-12 * scale,
+            "step {k}: {a:?} vs {b:?}"
+        );
+    }
+    let (pair, sp, _) = flap_case_on(Engine::reference(), case(true, Some(0.1)));
+    assert_eq!(sp.factorizations(), pair.len());
+}
+
+/// The free wake through the treecode (opening angle 0.5, half that at the wing) against direct
+/// sums on the peer's plate at 16 x 4 for a cycle: the per-step coefficients agree to 1e-3 of the
+/// largest lift coefficient, and the tree did far less work than the direct sums would have.
+#[test]
+fn the_treecode_free_wake_gives_the_direct_loads() {
+    let case = |far_field_theta| Flap {
+        far_field_theta,
+        ..Flap::one_cycle()
+    };
+    let (direct, sd, _) = flap_case_on(Engine::fast_cpu(), case(None));
+    let (tree, st, _) = flap_case_on(Engine::fast_cpu(), case(Some(0.5)));
+    assert_eq!(sd.tree_stats().direct_pairs, 0, "no tree when off");
+    let stats = st.tree_stats();
+    let work = (stats.near_pairs + stats.far_evaluations) as f64 / stats.direct_pairs as f64;
+    println!("treecode: {stats:?}, {work:.3} of the direct work");
+    assert!(work < 0.6);
+    let scale = direct.iter().fold(0.0f64, |m, c| m.max(c.0.abs()));
+    let worst = direct
+        .iter()
+        .zip(&tree)
+        .map(|(a, b)| (a.0 - b.0).abs().max((a.1 - b.1).abs()))
+        .fold(0.0f64, f64::max);
+    println!(
+        "largest per-step difference: {:.2e} of the largest C_L",
+        worst / scale
+    );
+    assert!(worst < 1e-3 * scale);
 }

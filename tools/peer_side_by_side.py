@@ -7,9 +7,15 @@ The peer is not part of flapsim: install it into a virtual environment first, e.
 then run this script with that interpreter from the repository root:
     NUMBA_NUM_THREADS=3 /tmp/ptera/bin/python tools/peer_side_by_side.py u1 u5
 (NUMBA_NUM_THREADS=3 gives the peer both cores here: it caps itself at three quarters of the
-pool.) flapsim is run as `target/release/flapsim` (build it with `cargo build --release`).
+pool.) flapsim is run as `target/release/flapsim` (build it with `cargo build --release`), twice:
+with direct sums, as the shipped scene says (the peer's method), and with the free wake through the
+treecode (`[aero.vortex] far_field_theta = 0.5`, a copy of the scene with that line added); each
+run's last-cycle mean C_L and C_D are printed next to its wall time.
 """
 import math, os, subprocess, sys, tempfile, time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from peer_cases import coefficients  # noqa: E402
 
 CASES = {  # name: (spanwise, chordwise, cycles, free wake, flap amplitude deg)
     "u1": (16, 4, 3, True, 15.0),
@@ -64,21 +70,35 @@ def peer(ns, nc, cycles, free, amp):
     return wall, sum(-c[2] for c in last) / len(last), sum(-c[0] for c in last) / len(last)
 
 
-def flapsim(case):
+def flapsim(case, theta=None):
+    """flapsim's process wall time (s) and last-cycle mean C_L, C_D on the case's scene, with
+    direct sums (`theta` None) or the treecode at that opening angle."""
+    scene = f"scenes/peer_flap_{case}.toml"
+    text = open(scene).read()
     with tempfile.TemporaryDirectory() as out:
+        if theta is not None:
+            assert "[aero.vortex]\n" in text
+            text = text.replace("[aero.vortex]\n", f"[aero.vortex]\nfar_field_theta = {theta}\n", 1)
+            scene = os.path.join(out, f"peer_flap_{case}_tree.toml")
+            open(scene, "w").write(text)
         start = time.perf_counter()
-        subprocess.run(["target/release/flapsim", "run", f"scenes/peer_flap_{case}.toml", "--out", out, "--quiet", "--backend", "cpu"],
+        subprocess.run(["target/release/flapsim", "run", scene, "--out", out, "--quiet", "--backend", "cpu"],
                        check=True, stderr=subprocess.DEVNULL)
-        return time.perf_counter() - start
+        wall = time.perf_counter() - start
+        direction = [float(v) for v in text.split("direction = [")[1].split("]")[0].split(",")]
+        cl, cd = coefficients(os.path.join(out, "timeseries.csv"), (direction[0], direction[2]), 4.0,
+                              0.5 * 1.225 * 100.0)
+        return wall, cl, cd
 
 
 def main():
     cases = sys.argv[1:] or ["u1", "u5"]
-    print(f"{'case':5} {'peer solve s':>13} {'peer C_L':>9} {'peer C_D':>9} {'flapsim s':>10} {'ratio':>7}")
+    print(f"{'case':5} {'peer solve s':>13} {'peer C_L':>9} {'peer C_D':>9} | {'flapsim':>22} {'s':>7} {'C_L':>8} {'C_D':>8} {'ratio':>7}")
     for case in cases:
         wall, cl, cd = peer(*CASES[case])
-        ours = flapsim(case)
-        print(f"{case:5} {wall:13.2f} {cl:9.4f} {cd:9.4f} {ours:10.2f} {wall / ours:7.1f}", flush=True)
+        for label, theta in [("direct", None), ("treecode theta 0.5", 0.5)]:
+            ours, ocl, ocd = flapsim(case, theta)
+            print(f"{case:5} {wall:13.2f} {cl:9.4f} {cd:9.4f} | {label:>22} {ours:7.2f} {ocl:8.4f} {ocd:8.4f} {wall / ours:7.1f}", flush=True)
 
 
 if __name__ == "__main__":

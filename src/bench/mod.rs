@@ -71,6 +71,8 @@ pub struct VortexRun {
     pub stages: crate::aero::vortex::StageTimings,
     /// Whether a mirror pair's wakes were convected from one wing's velocities.
     pub mirror_shortcut: bool,
+    /// The treecode's opening angle, when the free wake went through it.
+    pub far_field_theta: Option<f64>,
     /// Why it did not run, if it did not.
     pub note: Option<String>,
 }
@@ -309,6 +311,9 @@ pub struct Settings {
     pub vortex_cases: Vec<(&'static str, Vec<Backend>)>,
     /// A mirror-pair scene run on the fast CPU path with the mirror shortcut on and off.
     pub mirror_case: Option<&'static str>,
+    /// Scenes run on the fast CPU path with the free wake through the treecode at
+    /// [`TREECODE_THETA`], right after the same run with direct sums.
+    pub treecode_cases: Vec<&'static str>,
     /// Sweep throughput cases.
     pub sweep_cases: Vec<SweepCase>,
     /// Batched calls: problems per batch.
@@ -340,6 +345,11 @@ impl Settings {
                 ("scenes/peer_flap_u5.toml", vec![Backend::Cpu, Backend::Gpu]),
             ],
             mirror_case: Some("scenes/butterfly_vortex.toml"),
+            treecode_cases: vec![
+                "scenes/peer_flap_u1.toml",
+                "scenes/peer_flap_u5.toml",
+                "scenes/butterfly_vortex.toml",
+            ],
             sweep_cases: vec![
                 SweepCase {
                     scene: "scenes/butterfly_senda.toml",
@@ -374,6 +384,7 @@ impl Settings {
             wake_sizes: vec![820],
             vortex_cases: vec![("scenes/peer_flap_u6.toml", vec![Backend::Cpu])],
             mirror_case: None,
+            treecode_cases: vec!["scenes/peer_flap_u6.toml"],
             sweep_cases: vec![
                 SweepCase {
                     scene: "scenes/butterfly_senda.toml",
@@ -532,23 +543,27 @@ pub fn run(settings: &Settings, log: &mut dyn FnMut(&str)) -> Report {
     let cases = settings
         .vortex_cases
         .iter()
-        .flat_map(|(path, backends)| backends.iter().map(move |b| (*path, *b, true)));
-    let mirror = settings
-        .mirror_case
-        .iter()
-        .flat_map(|p| [(*p, Backend::Cpu, true), (*p, Backend::Cpu, false)]);
-    for (path, backend, shortcut) in cases.chain(mirror) {
-        let run = vortex_run(path, backend, shortcut);
+        .flat_map(|(path, backends)| backends.iter().map(move |b| (*path, *b, true, None)));
+    let mirror = settings.mirror_case.iter().flat_map(|p| {
+        [
+            (*p, Backend::Cpu, true, None),
+            (*p, Backend::Cpu, false, None),
+        ]
+    });
+    let tree = settings.treecode_cases.iter().flat_map(|p| {
+        [
+            (*p, Backend::Cpu, true, None),
+            (*p, Backend::Cpu, true, Some(TREECODE_THETA)),
+        ]
+    });
+    for (path, backend, shortcut, theta) in cases.chain(mirror).chain(tree) {
+        let run = vortex_run(path, backend, shortcut, theta);
         match (&run.note, run.wall_s) {
             (Some(n), _) => log(&format!("vortex {path} on {}: {n}", backend.name())),
             (None, w) => log(&format!(
                 "vortex {}{} {:40} {} steps: {w:.3} s ({:.2} ms a step)",
                 run.case,
-                if shortcut {
-                    ""
-                } else {
-                    " (mirror shortcut off)"
-                },
+                run_label(&run),
                 run.backend,
                 run.steps,
                 1e3 * w / run.steps.max(1) as f64
@@ -795,9 +810,30 @@ fn base_scene(case: &SweepCase, dir: &std::path::Path) -> Result<std::path::Path
     Ok(copy)
 }
 
+/// The treecode's opening angle in the benchmark's treecode rows.
+pub const TREECODE_THETA: f64 = 0.5;
+
+/// What sets a vortex row apart from the scene as shipped, for tables and logs.
+fn run_label(run: &VortexRun) -> String {
+    let mut label = String::new();
+    if !run.mirror_shortcut {
+        label.push_str(" (mirror shortcut off)");
+    }
+    if let Some(theta) = run.far_field_theta {
+        label.push_str(&format!(" (treecode {theta})"));
+    }
+    label
+}
+
 /// Runs a shipped vortex scene on one backend (skipped with a note when the scene or the
-/// backend is not available).
-fn vortex_run(path: &str, backend: Backend, mirror_shortcut: bool) -> VortexRun {
+/// backend is not available), with the mirror shortcut as given and the free wake through the
+/// treecode at `far_field_theta` (direct sums for `None`).
+fn vortex_run(
+    path: &str,
+    backend: Backend,
+    mirror_shortcut: bool,
+    far_field_theta: Option<f64>,
+) -> VortexRun {
     let mut row = VortexRun {
         case: path.into(),
         backend: backend.name().into(),
@@ -805,6 +841,7 @@ fn vortex_run(path: &str, backend: Backend, mirror_shortcut: bool) -> VortexRun 
         wall_s: 0.0,
         stages: Default::default(),
         mirror_shortcut,
+        far_field_theta,
         note: None,
     };
     let mut scene = match crate::scene::Scene::load(std::path::Path::new(path)) {
@@ -820,6 +857,7 @@ fn vortex_run(path: &str, backend: Backend, mirror_shortcut: bool) -> VortexRun 
     }
     scene.backend = backend;
     scene.vortex_mirror_shortcut = mirror_shortcut;
+    scene.vortex_far_field_theta = far_field_theta;
     row.case = scene.name.clone();
     let model = crate::sim::Model::from_scene(&scene);
     let start = Instant::now();
@@ -905,7 +943,7 @@ pub fn table(r: &Report) -> String {
                     t.solve,
                     t.loads,
                     t.wake,
-                    if v.mirror_shortcut { "" } else { " (mirror shortcut off)" }
+                    run_label(v)
                 ))
             }
         }

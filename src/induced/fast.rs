@@ -100,6 +100,22 @@ pub struct SegmentsSoa {
     pub gamma4pi: Vec<f32>,
 }
 
+impl SegmentsSoa {
+    /// Appends `other`'s segments in `range`.
+    pub fn extend_from(&mut self, other: &SegmentsSoa, range: std::ops::Range<usize>) {
+        let r = range;
+        self.ax.extend_from_slice(&other.ax[r.clone()]);
+        self.ay.extend_from_slice(&other.ay[r.clone()]);
+        self.az.extend_from_slice(&other.az[r.clone()]);
+        self.bx.extend_from_slice(&other.bx[r.clone()]);
+        self.by.extend_from_slice(&other.by[r.clone()]);
+        self.bz.extend_from_slice(&other.bz[r.clone()]);
+        self.inv_len2.extend_from_slice(&other.inv_len2[r.clone()]);
+        self.inv_rc2.extend_from_slice(&other.inv_rc2[r.clone()]);
+        self.gamma4pi.extend_from_slice(&other.gamma4pi[r]);
+    }
+}
+
 /// Targets as structure of arrays, padded to a multiple of 32 lanes.
 #[derive(Debug, Clone, Default)]
 pub struct TargetsSoa {
@@ -244,6 +260,16 @@ fn load_at<V: Simd>(v: &[f32], k: usize) -> V {
     unsafe { V::load(v.as_ptr().add(k)) }
 }
 
+/// Targets `i..i + LANES` as three vectors.
+#[inline(always)]
+fn target_lanes<V: Simd>(t: &TargetsSoa, i: usize) -> (V, V, V) {
+    (
+        load_at::<V>(&t.x, i),
+        load_at::<V>(&t.y, i),
+        load_at::<V>(&t.z, i),
+    )
+}
+
 /// Particle velocities for targets `start..end` (a multiple of 2 x LANES apart, except at the
 /// padded end). Two lane blocks of targets share each broadcast source.
 #[inline(always)]
@@ -257,16 +283,8 @@ fn particle_block<V: Simd>(
     let l = V::LANES;
     let mut i = start;
     while i < end {
-        let (tx0, ty0, tz0) = (
-            load_at::<V>(&t.x, i),
-            load_at::<V>(&t.y, i),
-            load_at::<V>(&t.z, i),
-        );
-        let (tx1, ty1, tz1) = (
-            load_at::<V>(&t.x, i + l),
-            load_at::<V>(&t.y, i + l),
-            load_at::<V>(&t.z, i + l),
-        );
+        let (tx0, ty0, tz0) = target_lanes::<V>(t, i);
+        let (tx1, ty1, tz1) = target_lanes::<V>(t, i + l);
         let zero = V::splat(0.0);
         let (mut ux0, mut uy0, mut uz0, mut ux1, mut uy1, mut uz1) =
             (zero, zero, zero, zero, zero, zero);
@@ -322,11 +340,7 @@ fn segment_block<V: Simd>(
     let sin2 = V::splat((SIN_CUTOFF * SIN_CUTOFF) as f32);
     let mut i = start;
     while i < end {
-        let (px, py, pz) = (
-            load_at::<V>(&t.x, i),
-            load_at::<V>(&t.y, i),
-            load_at::<V>(&t.z, i),
-        );
+        let (px, py, pz) = target_lanes::<V>(t, i);
         let zero = V::splat(0.0);
         let (mut ux, mut uy, mut uz) = (zero, zero, zero);
         for j in 0..s.ax.len() {
@@ -430,6 +444,130 @@ pub fn segment_velocities(
         SimdLevel::Avx2Fma => unsafe { x86::segments_avx2(s, t, model, start, end, out) },
         _ => segment_block::<f32>(s, t, model, start, end, out),
     })
+}
+
+/// Floats per far-field cluster in [`multipole_velocities`]: centre (3), then the moments of
+/// [`super::tree::Moments::packed`] (45).
+pub const CLUSTER_FLOATS: usize = 48;
+
+/// `R_m c[base + 3 m]`: one component of a vector-valued linear form of the cluster.
+#[inline(always)]
+fn linear<V: Simd>(r: [V; 3], c: &[f32; CLUSTER_FLOATS], base: usize) -> V {
+    r[0].mul(V::splat(c[base]))
+        .add(r[1].mul(V::splat(c[base + 3])))
+        .add(r[2].mul(V::splat(c[base + 6])))
+}
+
+/// `q_i c[base + 3 i]` over the six products `q` of R's components (xx, yy, zz, xy, xz, yz).
+#[inline(always)]
+fn quadratic<V: Simd>(q: [V; 6], c: &[f32; CLUSTER_FLOATS], base: usize) -> V {
+    let mut acc = q[0].mul(V::splat(c[base]));
+    for (i, qi) in q.iter().enumerate().skip(1) {
+        acc = qi.fma(V::splat(c[base + 3 * i]), acc);
+    }
+    acc
+}
+
+/// Far-field velocities of clusters of vortex segments at targets `start..end`, one lane block at
+/// a time: the cluster's multipole expansion to second order (quadrupole), see
+/// [`super::tree::Moments`] for the formula and its derivation. Each cluster is 48 floats:
+/// centre, `q0`, `a`, `b3` (3 x 3), `f3` (3 x 3), `tr15`, `q2` (6 x 3).
+#[inline(always)]
+fn multipole_block<V: Simd>(
+    clusters: &[[f32; CLUSTER_FLOATS]],
+    t: &TargetsSoa,
+    start: usize,
+    end: usize,
+    out: &mut [[f32; 3]],
+) {
+    let l = V::LANES;
+    let mut i = start;
+    while i < end {
+        let (px, py, pz) = target_lanes::<V>(t, i);
+        let zero = V::splat(0.0);
+        let (mut ux, mut uy, mut uz) = (zero, zero, zero);
+        for c in clusters {
+            let (rx, ry, rz) = (
+                px.sub(V::splat(c[0])),
+                py.sub(V::splat(c[1])),
+                pz.sub(V::splat(c[2])),
+            );
+            let r2 = rx.fma(rx, ry.fma(ry, rz.mul(rz)));
+            let ir = r2.rsqrt_pos();
+            let ir2 = ir.mul(ir);
+            let ir3 = ir.mul(ir2);
+            let ir5 = ir3.mul(ir2);
+            let ir7 = ir5.mul(ir2);
+            let r = [rx, ry, rz];
+            let quad = [
+                rx.mul(rx),
+                ry.mul(ry),
+                rz.mul(rz),
+                rx.mul(ry),
+                rx.mul(rz),
+                ry.mul(rz),
+            ];
+            let mut w = [zero; 3];
+            let mut f = [zero; 3];
+            for k in 0..3 {
+                // B_k = R_m (3 Q1_m)_k, D_k = R_m R_n (7.5 or 15 Q2_mn)_k, (F R)_k = R_n (3 F_n)_k
+                let b = linear::<V>(r, c, 9 + k);
+                let d = quadratic::<V>(quad, c, 30 + k);
+                // W = q0 / r^3 + (3 B - 1.5 Tr) / r^5 + 7.5 D / r^7
+                w[k] = V::splat(c[3 + k])
+                    .mul(ir3)
+                    .add(b.sub(V::splat(c[27 + k])).mul(ir5))
+                    .add(d.mul(ir7));
+                f[k] = linear::<V>(r, c, 18 + k)
+                    .mul(ir5)
+                    .add(V::splat(c[6 + k]).mul(ir3));
+            }
+            // u += W x R - (A / r^3 + 3 F R / r^5)
+            ux = ux.add(w[1].mul(rz).sub(w[2].mul(ry))).sub(f[0]);
+            uy = uy.add(w[2].mul(rx).sub(w[0].mul(rz))).sub(f[1]);
+            uz = uz.add(w[0].mul(ry).sub(w[1].mul(rx))).sub(f[2]);
+        }
+        write_lanes(out, i - start, t.len.saturating_sub(i), [ux, uy, uz]);
+        i += l;
+    }
+}
+
+/// Far-field velocities of `clusters` at every target, on the calling thread (the treecode
+/// runs its target leaves in parallel itself).
+pub fn multipole_velocities(
+    clusters: &[[f32; CLUSTER_FLOATS]],
+    t: &TargetsSoa,
+    level: SimdLevel,
+) -> Vec<[f32; 3]> {
+    let mut out = vec![[0f32; 3]; t.len];
+    let end = t.x.len();
+    match level {
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx512 => unsafe { x86::multipole_avx512(clusters, t, 0, end, &mut out) },
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx2Fma => unsafe { x86::multipole_avx2(clusters, t, 0, end, &mut out) },
+        _ => multipole_block::<f32>(clusters, t, 0, end, &mut out),
+    }
+    out
+}
+
+/// Segment velocities at every target, on the calling thread (see [`multipole_velocities`]).
+pub fn segment_velocities_serial(
+    s: &SegmentsSoa,
+    t: &TargetsSoa,
+    model: CoreModel,
+    level: SimdLevel,
+) -> Vec<[f32; 3]> {
+    let mut out = vec![[0f32; 3]; t.len];
+    let end = t.x.len();
+    match level {
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx512 => unsafe { x86::segments_avx512(s, t, model, 0, end, &mut out) },
+        #[cfg(target_arch = "x86_64")]
+        SimdLevel::Avx2Fma => unsafe { x86::segments_avx2(s, t, model, 0, end, &mut out) },
+        _ => segment_block::<f32>(s, t, model, 0, end, &mut out),
+    }
+    out
 }
 
 /// Flops per particle pair counted from the kernel's instructions (FMA = 2): 3 differences,

@@ -17,6 +17,7 @@ pub mod fast;
 pub mod gpu;
 pub mod kernels;
 pub mod layout;
+pub mod tree;
 
 use crate::scene::Backend;
 use fast::{ParticlesSoa, SegmentsSoa, SimdLevel, TargetsSoa};
@@ -150,14 +151,19 @@ macro_rules! resident_sources {
     };
 }
 
+/// A segment as the GPU and the fast path store it (f32).
+pub fn pack_segment(s: &VortexSegment) -> GpuSegment {
+    GpuSegment {
+        start_core: f4(s.start, s.core_radius),
+        end_circulation: f4(s.end, s.circulation),
+    }
+}
+
 resident_sources!(
     SegmentSources,
     VortexSegment,
     GpuSegment,
-    |s: &VortexSegment| GpuSegment {
-        start_core: f4(s.start, s.core_radius),
-        end_circulation: f4(s.end, s.circulation),
-    },
+    pack_segment,
     SEGMENT_BYTES
 );
 resident_sources!(
@@ -401,6 +407,29 @@ impl Engine {
                 other => return other,
             }
         }
+    }
+
+    /// Velocities induced by a source tree's segments at the targets through the treecode with
+    /// opening angle `theta` ([`tree`]): on the CPU backends (the f64 reference with f64
+    /// kernels, the fast path with its f32 SIMD kernels), with what it did; GPU backends sum the
+    /// tree's segments directly (the device has the throughput), and give no statistics.
+    pub fn segment_velocities_treecode(
+        &mut self,
+        sources: &tree::SourceTree,
+        targets: &[DVec3],
+        core: CoreModel,
+        theta: f64,
+    ) -> Result<(Vec<DVec3>, Option<tree::TreeStats>), EngineError> {
+        let precision = match &self.active {
+            Active::Reference => tree::Precision::Reference,
+            Active::Fast(level) => tree::Precision::Fast(*level),
+            Active::Gpu(_) => {
+                let mut direct = SegmentSources::new(sources.segments());
+                return Ok((self.segment_velocities(&mut direct, targets, core)?, None));
+            }
+        };
+        let (u, stats) = tree::evaluate(sources, targets, core, theta, precision);
+        Ok((u, Some(stats)))
     }
 
     /// Velocities induced by the particles at the targets.

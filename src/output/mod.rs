@@ -100,6 +100,9 @@ pub struct Manifest {
     pub warnings: Vec<String>,
     /// Vortex method: wall time per stage (geometry, engine, solve, loads, wake), s.
     pub vortex_stages: Option<crate::aero::vortex::StageTimings>,
+    /// Vortex method with `far_field_theta`: the treecode's near pairs, far expansions and the
+    /// pairs a direct sum would have taken, over the run.
+    pub vortex_far_field: Option<crate::induced::tree::TreeStats>,
     /// Floating-point precision of the physics.
     pub precision: String,
     /// Steps taken.
@@ -137,6 +140,7 @@ impl Manifest {
                 .as_ref()
                 .and_then(|e| e.adapter.as_ref().map(|(n, t)| format!("{n} ({t})"))),
             vortex_stages: out.engine.as_ref().map(|e| e.stages),
+            vortex_far_field: out.engine.as_ref().and_then(|e| e.tree),
             warnings: out
                 .engine
                 .as_ref()

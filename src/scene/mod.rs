@@ -134,6 +134,9 @@ pub struct Scene {
     /// `[aero.vortex] mirror_shortcut`: a wing pair that is its own mirror image has its free
     /// wakes convected from one wing's velocities (`VortexSolver::set_mirror_shortcut`).
     pub vortex_mirror_shortcut: bool,
+    /// `[aero.vortex] far_field_theta`: the opening angle of the treecode that convects the free
+    /// wake (`VortexSolver::set_far_field_theta`); `None`: direct sums.
+    pub vortex_far_field_theta: Option<f64>,
     /// Every registered effect, on or off, with its parameters.
     pub effects: Vec<crate::aero::effects::EffectSetting>,
     /// Run mode.

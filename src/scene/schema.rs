@@ -356,6 +356,9 @@ pub struct VortexFile {
     pub particle_after_rows: Option<i64>,
     /// Convect a mirror-image wing pair's free wakes from one wing's velocities (default true).
     pub mirror_shortcut: Option<bool>,
+    /// Convect the free wake with the treecode of this opening angle (0 < theta < 1); direct
+    /// sums when absent.
+    pub far_field_theta: Option<f64>,
 }
 
 fn free() -> String {

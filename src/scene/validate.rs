@@ -316,6 +316,15 @@ pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Sc
         ));
     }
 
+    let vortex_far_field_theta = match f.aero.vortex.as_ref().and_then(|v| v.far_field_theta) {
+        Some(t) if !(t > 0.0 && t < 1.0) => {
+            return Err(ctx.field(
+                "aero.vortex.far_field_theta",
+                format!("got {t}, expected an opening angle between 0 and 1 (exclusive), e.g. 0.4"),
+            ));
+        }
+        other => other,
+    };
     Ok(Scene {
         path: ctx.file.to_path_buf(),
         hash,
@@ -343,6 +352,7 @@ pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Sc
             .as_ref()
             .and_then(|v| v.mirror_shortcut)
             .unwrap_or(true),
+        vortex_far_field_theta,
         effects,
         mode,
         duration_s,
@@ -716,6 +726,7 @@ fn build_vortex(
         max_wake_rows: None,
         particle_after_rows: None,
         mirror_shortcut: None,
+        far_field_theta: None,
     });
     let free_wake = match v.wake.as_str() {
         "free" => true,

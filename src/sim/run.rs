@@ -137,6 +137,8 @@ pub struct EngineInfo {
     pub warnings: Vec<String>,
     /// Wall time per stage of the vortex method.
     pub stages: crate::aero::vortex::StageTimings,
+    /// What the free wake's treecode did, when it was on and a CPU backend evaluated.
+    pub tree: Option<crate::induced::tree::TreeStats>,
 }
 
 /// Directions in which the balance's (or the aerodynamic) force is read: lift is normal to the
@@ -201,6 +203,7 @@ fn start_vortex(model: &Model, scene: &Scene) -> Result<Option<VortexSolver>, Si
                 .map_err(|source| SimError::Engine { time: 0.0, source })?;
             Ok(model.vortex_solver(engine).map(|mut v| {
                 v.set_mirror_shortcut(scene.vortex_mirror_shortcut);
+                v.set_far_field_theta(scene.vortex_far_field_theta);
                 v
             }))
         }
@@ -214,6 +217,7 @@ fn engine_info(v: &Option<VortexSolver>) -> Option<EngineInfo> {
         adapter: v.engine().adapter(),
         warnings: v.engine().warnings.clone(),
         stages: v.timings,
+        tree: Some(v.tree_stats()).filter(|t| t.direct_pairs > 0),
     })
 }
 

@@ -245,3 +245,23 @@ pub unsafe fn segments_avx2(
 ) {
     super::segment_block::<V8>(s, t, model, start, end, out)
 }
+#[target_feature(enable = "avx512f")]
+pub unsafe fn multipole_avx512(
+    c: &[[f32; super::CLUSTER_FLOATS]],
+    t: &super::TargetsSoa,
+    start: usize,
+    end: usize,
+    out: &mut [[f32; 3]],
+) {
+    super::multipole_block::<V16>(c, t, start, end, out)
+}
+#[target_feature(enable = "avx2,fma")]
+pub unsafe fn multipole_avx2(
+    c: &[[f32; super::CLUSTER_FLOATS]],
+    t: &super::TargetsSoa,
+    start: usize,
+    end: usize,
+    out: &mut [[f32; 3]],
+) {
+    super::multipole_block::<V8>(c, t, start, end, out)
+}

@@ -1,6 +1,7 @@
 //! Loads of a solved step: Kutta-Joukowski on the bound segments and the unsteady Bernoulli term.
 
 use super::*;
+use rayon::prelude::*;
 
 impl VortexSolver {
     pub(super) fn loads(
@@ -168,20 +169,20 @@ impl VortexSolver {
                 self.wake_segments(w, &world[w], s.trailing_legs, &mut wake);
             }
         }
-        let mut induced = timed_engine(&mut self.engine, &mut self.timings, s.core, &wake, mids)?;
+        let mut induced = self.induced_by_wakes(&wake, mids, true)?;
         let particles = self.particles_seen(Some(t));
         add_into(
             &mut induced,
             timed_particles(&mut self.engine, &mut self.timings, &particles, mids)?,
         );
-        for (u, m) in induced.iter_mut().zip(mids) {
+        induced.par_iter_mut().zip(mids).for_each(|(u, m)| {
             *u += bound
                 .iter()
                 .map(|g| {
                     kernels::segment_pair(*m, g.start, g.end, g.core_radius, g.circulation, s.core)
                 })
                 .sum::<DVec3>();
-        }
+        });
         Ok(induced)
     }
 }

@@ -7,6 +7,7 @@
 
 use super::lattice::{Deformation, Lattice, WingFrame};
 use crate::induced::kernels::{self, CoreModel};
+use crate::induced::tree::{self, SourceTree, TreeStats};
 use crate::induced::{
     Engine, EngineError, ParticleSources, SegmentSources, VortexParticle, VortexSegment,
 };
@@ -111,6 +112,8 @@ pub struct StageTimings {
     pub geometry: f64,
     /// Induced-velocity engine calls (wake at collocation points and load points, wake nodes).
     pub engine: f64,
+    /// Of `engine`, the free wake's convection (every wake node's velocity).
+    pub engine_convection: f64,
     /// Influence matrix and its LU solve.
     pub solve: f64,
     /// Bound-segment velocities (f64) and forces.
@@ -154,6 +157,60 @@ pub struct VortexSolver {
     mirror_shortcut: bool,
     /// Steps whose wakes were convected that way.
     mirrored_sheds: usize,
+    /// Opening angle of the treecode for the free wake's convection (`None`: direct sums).
+    far_field_theta: Option<f64>,
+    /// What the treecode did over the run.
+    tree_stats: TreeStats,
+    /// The last source tree built and the segments it was built from (the wing's collocation
+    /// points, its load points and the wake nodes of one step see the same wakes).
+    wake_tree: Option<(Vec<VortexSegment>, SourceTree)>,
+    /// The influence matrix's LU factors, reused while they stay valid (see [`FactorKey`]).
+    factors: Option<(FactorKey, nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>)>,
+    /// Reuse the factors when the key allows (on by default; tests compare with rebuilding).
+    reuse_factors: bool,
+    /// Influence matrices built and factorised so far.
+    factorizations: usize,
+}
+
+/// What the influence matrix depends on beyond the lattices: each entry is the normal velocity
+/// a unit ring induces at a collocation point, which a rigid motion common to all wings leaves
+/// unchanged. So with rigid wings (no shape change) the matrix is fixed by the wings' poses
+/// relative to wing 0 (the rotation `R_0^T R_w` and offset `R_0^T (o_w - o_0)`), and with one
+/// wing, or wings that do not see each other, it never changes.
+#[derive(Debug, Clone, PartialEq)]
+struct FactorKey(Vec<(glam::DMat3, DVec3)>);
+
+impl FactorKey {
+    /// The key at these frames, or `None` when the wings change shape (rebuild every step).
+    fn new(frames: &[WingFrame], rigid: bool, interaction: bool) -> Option<Self> {
+        if !rigid {
+            return None;
+        }
+        if frames.len() < 2 || !interaction {
+            return Some(FactorKey(Vec::new()));
+        }
+        let inv = frames[0].rotation.transpose();
+        Some(FactorKey(
+            frames[1..]
+                .iter()
+                .map(|f| (inv * f.rotation, inv * (f.origin - frames[0].origin)))
+                .collect(),
+        ))
+    }
+
+    /// Equal to within 1e-12 (rotation entries, and offsets relative to the largest).
+    fn matches(&self, other: &FactorKey) -> bool {
+        let scale = self
+            .0
+            .iter()
+            .map(|(_, o)| o.length())
+            .fold(1e-300f64, f64::max);
+        self.0.len() == other.0.len()
+            && self.0.iter().zip(&other.0).all(|((ra, oa), (rb, ob))| {
+                (*ra - *rb).to_cols_array().iter().all(|d| d.abs() <= 1e-12)
+                    && (*oa - *ob).length() <= 1e-12 * scale
+            })
+    }
 }
 
 /// What [`VortexSolver::divergence`] found above its bound.
@@ -278,7 +335,39 @@ impl VortexSolver {
             last_wing_force: Vec::new(),
             mirror_shortcut: true,
             mirrored_sheds: 0,
+            far_field_theta: None,
+            tree_stats: TreeStats::default(),
+            wake_tree: None,
+            factors: None,
+            reuse_factors: true,
+            factorizations: 0,
         }
+    }
+
+    /// Whether the influence matrix's LU factors are reused while the wings keep their shape and
+    /// relative poses (a rigid motion common to all wings leaves the matrix unchanged; on by
+    /// default). Off, every step rebuilds them.
+    pub fn set_reuse_factors(&mut self, on: bool) {
+        self.reuse_factors = on;
+        self.factors = None;
+    }
+
+    /// How many times the influence matrix was built and factorised.
+    pub fn factorizations(&self) -> usize {
+        self.factorizations
+    }
+
+    /// Convects the free wake with the treecode of opening angle `theta` (0 < theta < 1;
+    /// `crate::induced::tree`) instead of direct sums (`None`, the default). Only the wake
+    /// nodes' and particles' velocities use it; the wings' boundary condition and loads keep
+    /// direct sums. GPU backends always sum directly.
+    pub fn set_far_field_theta(&mut self, theta: Option<f64>) {
+        self.far_field_theta = theta;
+    }
+
+    /// What the treecode did so far (zeros when it is off or the backend is a GPU).
+    pub fn tree_stats(&self) -> TreeStats {
+        self.tree_stats
     }
 
     /// How many steps convected a mirror pair's wakes from one wing's velocities.
@@ -439,6 +528,42 @@ impl VortexSolver {
         )
     }
 
+    /// An engine call for sources that are (mostly) wakes: through the treecode when
+    /// `far_field_theta` is set, its statistics added up; else [`Self::induced`]. Targets on the
+    /// wings (`on_wings`: collocation and load points) use half the opening angle: a wing's
+    /// drag is a small difference of large Kutta-Joukowski terms, and the far wake's error
+    /// enters it directly (at the full angle U5's drag moved 0.9 %, at half 0.01 %).
+    fn induced_by_wakes(
+        &mut self,
+        segs: &[VortexSegment],
+        targets: &[DVec3],
+        on_wings: bool,
+    ) -> Result<Vec<DVec3>, EngineError> {
+        let Some(theta) = self.far_field_theta else {
+            return self.induced(segs, targets);
+        };
+        let theta = if on_wings { 0.5 * theta } else { theta };
+        let start = Instant::now();
+        if self
+            .wake_tree
+            .as_ref()
+            .is_none_or(|(built, _)| built != segs)
+        {
+            self.wake_tree = Some((segs.to_vec(), SourceTree::new(segs, tree::LEAF_SOURCES)));
+        }
+        let (_, sources) = self.wake_tree.as_ref().expect("built above");
+        let (u, stats) =
+            self.engine
+                .segment_velocities_treecode(sources, targets, self.settings.core, theta)?;
+        self.timings.engine += start.elapsed().as_secs_f64();
+        if let Some(st) = stats {
+            self.tree_stats.near_pairs += st.near_pairs;
+            self.tree_stats.far_evaluations += st.far_evaluations;
+            self.tree_stats.direct_pairs += st.direct_pairs;
+        }
+        Ok(u)
+    }
+
     fn placed(&mut self, frames: &[WingFrame]) -> Vec<WorldWing> {
         let start = Instant::now();
         let w = self.world(frames);
@@ -456,6 +581,53 @@ impl VortexSolver {
 
     fn sees(&self, target: usize, source: usize) -> bool {
         target == source || self.settings.interaction
+    }
+
+    /// The influence matrix of unit rings on the collocation points (f64 reference kernel):
+    /// row `offsets[t] + i` is wing `t`'s collocation point `i`, column the ring.
+    fn influence_matrix(&self, world: &[WorldWing], offsets: &[usize], n: usize) -> DMatrix<f64> {
+        let s = self.settings;
+        let nw = self.lattices.len();
+        let two_d = self.two_d();
+        let mut a = DMatrix::<f64>::zeros(n, n);
+        for t in 0..nw {
+            for (i, (&p, &nrm)) in world[t].colloc.iter().zip(&world[t].normal).enumerate() {
+                let row = offsets[t] + i;
+                for w in 0..nw {
+                    if !self.sees(t, w) {
+                        continue;
+                    }
+                    let l = &self.lattices[w];
+                    let ring = &world[w].ring;
+                    let strip = i % self.lattices[t].ns;
+                    for ri in 0..l.nc {
+                        for rj in 0..l.ns {
+                            if two_d && w == t && rj != strip {
+                                continue; // a 2-D strip sees its own strip's rings only
+                            }
+                            let c = [
+                                ring[l.node_index(ri, rj)],
+                                ring[l.node_index(ri, rj + 1)],
+                                ring[l.node_index(ri + 1, rj + 1)],
+                                ring[l.node_index(ri + 1, rj)],
+                            ];
+                            let mut u = DVec3::ZERO;
+                            for k in 0..4 {
+                                let (a, b) = (c[k], c[(k + 1) % 4]);
+                                let spanwise = k % 2 == 0;
+                                if two_d && w == t && spanwise {
+                                    u += kernels::line_pair(p, a, b, 0.0, 1.0, s.core);
+                                } else if spanwise || !two_d {
+                                    u += kernels::segment_pair(p, a, b, 0.0, 1.0, s.core);
+                                }
+                            }
+                            a[(row, offsets[w] + ri * l.ns + rj)] = u.dot(nrm);
+                        }
+                    }
+                }
+            }
+        }
+        a
     }
 
     /// Solves the ring strengths at the current pose and returns the loads. `dt` is the step
@@ -494,7 +666,7 @@ impl VortexSolver {
                     self.wake_segments(w, &world[w], s.trailing_legs, &mut segs);
                 }
             }
-            let mut u = self.induced(&segs, &world[t].colloc)?;
+            let mut u = self.induced_by_wakes(&segs, &world[t].colloc, true)?;
             let particles = self.particles_seen(Some(t));
             add_into(
                 &mut u,
@@ -508,7 +680,6 @@ impl VortexSolver {
             rhs_parts.push(u);
         }
         let solve_start = Instant::now();
-        // influence matrix of unit rings (f64 reference kernel; rebuilt: the wings move)
         let offsets: Vec<usize> = self
             .lattices
             .iter()
@@ -519,50 +690,34 @@ impl VortexSolver {
             })
             .collect();
         let n: usize = self.lattices.iter().map(|l| l.len()).sum();
-        let mut a = DMatrix::<f64>::zeros(n, n);
         let mut b = DVector::<f64>::zeros(n);
         for t in 0..nw {
-            for (i, (&p, &nrm)) in world[t].colloc.iter().zip(&world[t].normal).enumerate() {
-                let row = offsets[t] + i;
-                let v_rel = air_velocity - world[t].colloc_velocity[i] + rhs_parts[t][i];
-                b[row] = -v_rel.dot(nrm);
-                for w in 0..nw {
-                    if !self.sees(t, w) {
-                        continue;
-                    }
-                    let l = &self.lattices[w];
-                    let ring = &world[w].ring;
-                    let strip = i % self.lattices[t].ns;
-                    for ri in 0..l.nc {
-                        for rj in 0..l.ns {
-                            if two_d && w == t && rj != strip {
-                                continue; // a 2-D strip sees its own strip's rings only
-                            }
-                            let c = [
-                                ring[l.node_index(ri, rj)],
-                                ring[l.node_index(ri, rj + 1)],
-                                ring[l.node_index(ri + 1, rj + 1)],
-                                ring[l.node_index(ri + 1, rj)],
-                            ];
-                            let mut u = DVec3::ZERO;
-                            for k in 0..4 {
-                                let (a, b) = (c[k], c[(k + 1) % 4]);
-                                let spanwise = k % 2 == 0;
-                                if two_d && w == t && spanwise {
-                                    u += kernels::line_pair(p, a, b, 0.0, 1.0, s.core);
-                                } else if spanwise || !two_d {
-                                    u += kernels::segment_pair(p, a, b, 0.0, 1.0, s.core);
-                                }
-                            }
-                            a[(row, offsets[w] + ri * l.ns + rj)] = u.dot(nrm);
-                        }
-                    }
-                }
+            for (i, (&p_velocity, &nrm)) in world[t]
+                .colloc_velocity
+                .iter()
+                .zip(&world[t].normal)
+                .enumerate()
+            {
+                let v_rel = air_velocity - p_velocity + rhs_parts[t][i];
+                b[offsets[t] + i] = -v_rel.dot(nrm);
             }
         }
-        let sol = a.lu().solve(&b).ok_or_else(|| {
+        let key = FactorKey::new(frames, self.deformation.is_none(), s.interaction)
+            .filter(|_| self.reuse_factors);
+        let valid = matches!((&self.factors, &key), (Some((k, _)), Some(now)) if k.matches(now));
+        let reusable = key.is_some();
+        if !valid {
+            let a = self.influence_matrix(&world, &offsets, n);
+            self.factorizations += 1;
+            self.factors = Some((key.unwrap_or(FactorKey(Vec::new())), a.lu()));
+        }
+        let lu = &self.factors.as_ref().expect("factorised above").1;
+        let sol = lu.solve(&b).ok_or_else(|| {
             EngineError::Validation("singular vortex-lattice influence matrix".into())
         })?;
+        if !reusable {
+            self.factors = None;
+        }
         let solved: Vec<Vec<f64>> = (0..nw)
             .map(|w| {
                 sol.rows(offsets[w], self.lattices[w].len())

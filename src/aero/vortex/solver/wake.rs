@@ -75,11 +75,6 @@ impl VortexSolver {
         mirrored: bool,
     ) -> Result<Vec<Vec<DVec3>>, EngineError> {
         let evaluated = if mirrored { 1 } else { rows.len() };
-        let mut segs = Vec::new();
-        for (w, wing) in world.iter().enumerate() {
-            self.bound_segments(w, wing, true, &mut segs);
-            self.wake_segments(w, wing, true, &mut segs);
-        }
         let particles = self.particles_seen(None);
         // targets: the evaluated wings' node rows, then their particles
         let mut targets: Vec<DVec3> = rows[..evaluated]
@@ -95,11 +90,31 @@ impl VortexSolver {
                 .iter()
                 .flat_map(|w| w.particle_rows.iter().flatten().map(|p| p.position)),
         );
-        let mut u = self.induced(&segs, &targets)?;
+        let engine_before = self.timings.engine;
+        let mut u = if self.far_field_theta.is_some() {
+            // the wakes through the tree the wings' solve and loads used this step, the bound
+            // rings summed directly
+            let (mut bound, mut wakes) = (Vec::new(), Vec::new());
+            for (w, wing) in world.iter().enumerate() {
+                self.bound_segments(w, wing, true, &mut bound);
+                self.wake_segments(w, wing, true, &mut wakes);
+            }
+            let mut u = self.induced_by_wakes(&wakes, &targets, false)?;
+            add_into(&mut u, self.induced(&bound, &targets)?);
+            u
+        } else {
+            let mut segs = Vec::new();
+            for (w, wing) in world.iter().enumerate() {
+                self.bound_segments(w, wing, true, &mut segs);
+                self.wake_segments(w, wing, true, &mut segs);
+            }
+            self.induced(&segs, &targets)?
+        };
         add_into(
             &mut u,
             timed_particles(&mut self.engine, &mut self.timings, &particles, &targets)?,
         );
+        self.timings.engine_convection += self.timings.engine - engine_before;
         let mut particle_velocity = u.split_off(n_nodes).into_iter();
         let mut node_velocity = u.into_iter();
         let mut per_wing_particles: Vec<Vec<DVec3>> = self.wakes[..evaluated]

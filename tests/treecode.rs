@@ -1,0 +1,273 @@
+//! The treecode for the free wake's convection (src/induced/tree.rs): its multipole expansion
+//! has the order it claims, and the whole tree agrees with direct summation on a wake-like sheet
+//! within an error that falls with the opening angle, on the f64 and the fast f32 path.
+
+use flapsim::induced::kernels::{self, CoreModel};
+use flapsim::induced::tree::{self, Moments, Precision};
+use flapsim::induced::{Engine, SegmentSources, VortexSegment};
+use flapsim::rng::SplitMix64;
+use flapsim::scene::Backend;
+use glam::DVec3;
+
+fn random_vec(rng: &mut SplitMix64) -> DVec3 {
+    DVec3::new(rng.symmetric(), rng.symmetric(), rng.symmetric())
+}
+
+fn direct(segs: &[VortexSegment], x: DVec3, core: CoreModel) -> DVec3 {
+    segs.iter()
+        .map(|s| kernels::segment_pair(x, s.start, s.end, s.core_radius, s.circulation, core))
+        .sum()
+}
+
+/// Relative error of the expansion of `segs` (about the origin) at distance `r` in 20 seeded
+/// directions: the largest |expanded - exact| / |exact|.
+fn expansion_error(segs: &[VortexSegment], r: f64) -> f64 {
+    let m = Moments::of(segs, DVec3::ZERO);
+    let mut rng = SplitMix64(7);
+    (0..20)
+        .map(|_| {
+            let x = r * random_vec(&mut rng).normalize();
+            let exact = direct(segs, x, CoreModel::Rankine);
+            (m.velocity(DVec3::ZERO, x) - exact).length() / exact.length()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Open segments (a net `Q0`): the first term left out is third order, so the relative error
+/// falls about 8 times per doubling of the distance; a closed ring (`Q0 = 0`, dipole-led) loses
+/// one order: about 4 times. A wrong first- or second-order term would fall 2 or 4 times slower.
+#[test]
+fn the_expansion_error_falls_with_the_third_power_of_size_over_distance() {
+    let mut rng = SplitMix64(11);
+    let open: Vec<VortexSegment> = (0..20)
+        .map(|_| {
+            let a = 0.7 * random_vec(&mut rng);
+            VortexSegment {
+                start: a,
+                end: a + 0.3 * random_vec(&mut rng),
+                circulation: 0.5 + rng.uniform(),
+                core_radius: 0.0,
+            }
+        })
+        .collect();
+    // moments shifted to another centre equal the moments summed about it
+    let shift = DVec3::new(0.3, -0.2, 0.5);
+    let (moved, direct_sum) = (
+        Moments::of(&open, DVec3::ZERO).shifted(shift),
+        Moments::of(&open, shift),
+    );
+    for (a, b) in std::iter::once((moved.q0, direct_sum.q0))
+        .chain(moved.q1.iter().copied().zip(direct_sum.q1))
+        .chain(moved.q2.iter().copied().zip(direct_sum.q2))
+    {
+        assert!((a - b).length() < 1e-14, "{a} vs {b}");
+    }
+    let (e4, e8, e16) = (
+        expansion_error(&open, 4.0),
+        expansion_error(&open, 8.0),
+        expansion_error(&open, 16.0),
+    );
+    println!("open cluster: relative error {e4:.3e} (r = 4), {e8:.3e} (8), {e16:.3e} (16)");
+    assert!(e8 / e4 < 0.2 && e16 / e8 < 0.2, "not third order");
+    assert!(e16 < 1e-3);
+    // a tilted square ring of side 1 about the origin, circulation 2
+    let corners = [
+        DVec3::new(-0.5, -0.5, 0.1),
+        DVec3::new(0.5, -0.5, -0.1),
+        DVec3::new(0.5, 0.5, 0.1),
+        DVec3::new(-0.5, 0.5, -0.1),
+    ];
+    let ring: Vec<VortexSegment> = (0..4)
+        .map(|k| VortexSegment {
+            start: corners[k],
+            end: corners[(k + 1) % 4],
+            circulation: 2.0,
+            core_radius: 0.0,
+        })
+        .collect();
+    let m = Moments::of(&ring, DVec3::ZERO);
+    assert!(m.q0.length() < 1e-15, "a closed ring has no monopole");
+    let (r4, r8, r16) = (
+        expansion_error(&ring, 4.0),
+        expansion_error(&ring, 8.0),
+        expansion_error(&ring, 16.0),
+    );
+    println!("closed ring: relative error {r4:.3e} (r = 4), {r8:.3e} (8), {r16:.3e} (16)");
+    assert!(
+        r8 / r4 < 0.35 && r16 / r8 < 0.35,
+        "not second order relative to the dipole"
+    );
+}
+
+/// A wake-like sheet: `rows` x `cols` rings on a wavy surface, strengths varying smoothly with a
+/// seeded random part, as `grid_segments` in the solver builds them (net circulation per edge).
+fn wake_sheet(rows: usize, cols: usize, core: f64) -> (Vec<VortexSegment>, Vec<DVec3>) {
+    let mut rng = SplitMix64(3);
+    let node = |r: usize, j: usize| {
+        let (x, y) = (0.05 * r as f64, 0.1 * j as f64);
+        DVec3::new(x, y, 0.2 * (2.0 * x).sin() + 0.05 * (3.0 * y).cos())
+    };
+    let gamma: Vec<Vec<f64>> = (0..rows)
+        .map(|r| {
+            (0..cols)
+                .map(|j| {
+                    (0.3 * r as f64).sin() + 0.2 * (j as f64 / cols as f64) + 0.1 * rng.symmetric()
+                })
+                .collect()
+        })
+        .collect();
+    let g = |r: isize, j: isize| {
+        if r < 0 || j < 0 || r as usize >= rows || j as usize >= cols {
+            0.0
+        } else {
+            gamma[r as usize][j as usize]
+        }
+    };
+    let mut segs = Vec::new();
+    let mut push = |a: DVec3, b: DVec3, circulation: f64| {
+        segs.push(VortexSegment {
+            start: a,
+            end: b,
+            circulation,
+            core_radius: core,
+        })
+    };
+    for r in 0..=rows {
+        for j in 0..cols {
+            let (ri, ji) = (r as isize, j as isize);
+            push(node(r, j), node(r, j + 1), g(ri, ji) - g(ri - 1, ji));
+        }
+    }
+    for r in 0..rows {
+        for j in 0..=cols {
+            let (ri, ji) = (r as isize, j as isize);
+            push(node(r, j), node(r + 1, j), g(ri, ji - 1) - g(ri, ji));
+        }
+    }
+    let nodes = (0..=rows)
+        .flat_map(|r| (0..=cols).map(move |j| (r, j)))
+        .map(|(r, j)| node(r, j))
+        .collect();
+    (segs, nodes)
+}
+
+/// Largest error over the targets relative to the RMS speed of the direct sum.
+fn relative_error(tree: &[DVec3], direct: &[DVec3]) -> f64 {
+    let rms = (direct.iter().map(|u| u.length_squared()).sum::<f64>() / direct.len() as f64).sqrt();
+    tree.iter()
+        .zip(direct)
+        .map(|(a, b)| (*a - *b).length())
+        .fold(0.0, f64::max)
+        / rms
+}
+
+#[test]
+fn the_treecode_matches_direct_summation_on_a_wake_sheet_and_its_error_falls_with_theta() {
+    let core = 0.01;
+    let model = CoreModel::LambOseen;
+    let (segs, nodes) = wake_sheet(160, 16, core);
+    let exact: Vec<DVec3> = nodes.iter().map(|&x| direct(&segs, x, model)).collect();
+    let mut errors = Vec::new();
+    for theta in [0.6, 0.4, 0.25] {
+        let (u, stats) =
+            tree::segment_velocities(&segs, &nodes, model, theta, Precision::Reference);
+        let e = relative_error(&u, &exact);
+        let work = (stats.near_pairs + stats.far_evaluations) as f64 / stats.direct_pairs as f64;
+        println!(
+            "theta {theta}: max error / rms speed {e:.2e}; near pairs {}, far expansions {}, direct {} ({work:.3} of it)",
+            stats.near_pairs, stats.far_evaluations, stats.direct_pairs
+        );
+        errors.push((e, work));
+    }
+    // the error falls with the opening angle (about as theta^3: measured 8.5e-3, 2.3e-3, 3.8e-4),
+    // and the tree does a small part of direct summation's work
+    assert!(errors[0].0 > errors[1].0 && errors[1].0 > errors[2].0);
+    assert!(errors[1].0 < 5e-3, "theta 0.4: {:.2e}", errors[1].0);
+    assert!(errors[2].0 < 1e-3, "theta 0.25: {:.2e}", errors[2].0);
+    assert!(
+        errors[0].1 < 0.5,
+        "theta 0.6 did {:.2} of the direct work",
+        errors[0].1
+    );
+}
+
+/// The fast f32 treecode equals the f64 treecode to f32 rounding (same near and far lists), so
+/// its error against direct summation is the tree's, not the precision's.
+#[test]
+fn the_fast_treecode_equals_the_f64_treecode_to_f32_rounding() {
+    let model = CoreModel::Rankine;
+    let (segs, nodes) = wake_sheet(120, 12, 0.01);
+    let theta = 0.5;
+    let (reference, _) =
+        tree::segment_velocities(&segs, &nodes, model, theta, Precision::Reference);
+    let sources = tree::SourceTree::new(&segs, tree::LEAF_SOURCES);
+    let mut engine = Engine::fast_cpu();
+    let (fast, stats) = engine
+        .segment_velocities_treecode(&sources, &nodes, model, theta)
+        .expect("the CPU path cannot fail");
+    assert!(stats.is_some(), "the fast path builds a tree");
+    let e = relative_error(&fast, &reference);
+    println!("fast vs f64 treecode: {e:.2e} of the rms speed");
+    assert!(e < 1e-4, "{e:.2e}");
+    // and against the fast path's own direct sum
+    let direct_fast = engine
+        .segment_velocities(&mut SegmentSources::new(&segs), &nodes, model)
+        .expect("the CPU path cannot fail");
+    let exact: Vec<DVec3> = nodes.iter().map(|&x| direct(&segs, x, model)).collect();
+    let (e_tree, e_direct) = (
+        relative_error(&fast, &exact),
+        relative_error(&direct_fast, &exact),
+    );
+    println!("against f64 direct: fast tree {e_tree:.2e}, fast direct {e_direct:.2e}");
+    assert!(e_tree < 1e-2);
+}
+
+#[test]
+fn no_sources_or_no_targets_give_zeros_or_nothing() {
+    let (segs, nodes) = wake_sheet(4, 3, 0.0);
+    let (u, _) =
+        tree::segment_velocities(&[], &nodes, CoreModel::Rankine, 0.5, Precision::Reference);
+    assert!(u.iter().all(|v| *v == DVec3::ZERO));
+    let (u, _) =
+        tree::segment_velocities(&segs, &[], CoreModel::Rankine, 0.5, Precision::Reference);
+    assert!(u.is_empty());
+    // a problem smaller than one leaf is summed directly, exactly as the direct kernels
+    let (u, stats) = tree::segment_velocities(
+        &segs[..20],
+        &nodes[..5],
+        CoreModel::Rankine,
+        0.5,
+        Precision::Reference,
+    );
+    assert_eq!(stats.far_evaluations, 0);
+    for (x, v) in nodes[..5].iter().zip(u) {
+        assert_eq!(v, direct(&segs[..20], *x, CoreModel::Rankine));
+    }
+}
+
+/// Through the engine: the f64 backend runs the f64 tree; a GPU backend (the software adapter,
+/// when present) sums the tree's segments directly and reports no tree.
+#[test]
+fn the_engine_runs_the_tree_on_the_cpu_and_direct_sums_on_a_gpu() {
+    let model = CoreModel::LambOseen;
+    let (segs, nodes) = wake_sheet(60, 8, 0.01);
+    let sources = tree::SourceTree::new(&segs, tree::LEAF_SOURCES);
+    let (u, stats) = Engine::reference()
+        .segment_velocities_treecode(&sources, &nodes, model, 0.5)
+        .expect("the CPU path cannot fail");
+    let (expected, _) = tree::evaluate(&sources, &nodes, model, 0.5, Precision::Reference);
+    assert_eq!(u, expected);
+    assert!(stats.is_some_and(|s| s.far_evaluations > 0));
+    match Engine::new(Backend::GpuSoftware) {
+        Ok(mut gpu) => {
+            let (u, stats) = gpu
+                .segment_velocities_treecode(&sources, &nodes, model, 0.5)
+                .expect("the software adapter evaluates");
+            assert!(stats.is_none());
+            let exact: Vec<DVec3> = nodes.iter().map(|&x| direct(&segs, x, model)).collect();
+            let e = relative_error(&u, &exact);
+            assert!(e < 1e-4, "GPU direct sum off by {e:.2e} of the rms speed");
+        }
+        Err(e) => println!("no software adapter ({e}): the GPU half is skipped"),
+    }
+}
