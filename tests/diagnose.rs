@@ -165,6 +165,14 @@ fn data_with_no_hidden_effect_give_nothing_significant() {
         "{}",
         d.verdict
     );
+    // and the residual of a model that is the truth is what its fitted kinematics and the
+    // rig leave: the verdict says so
+    assert!(
+        d.verdict
+            .contains("within the floor the fitted kinematics set in every channel"),
+        "{}",
+        d.verdict
+    );
 }
 
 #[test]
@@ -235,6 +243,31 @@ fn two_hidden_effects_are_both_found() {
 }
 
 /// A cheap vortex butterfly (8 strips, 40 steps a wingbeat, prescribed wake of one wingbeat).
+/// The channel with the largest error above the kinematics floor (`excess_over_floor`): once the
+/// best candidate is added, what is left above the floor is at most half what it was.
+fn assert_error_above_the_floor_halved(d: &flapsim::diagnose::Diagnosis, name: &str) {
+    use flapsim::diagnose::excess_over_floor;
+    let left = d.error_left(&d.candidates[0]);
+    let above = |e: &[(String, f64)], c: usize| excess_over_floor(e[c].1, d.kinematics_floor[c].1);
+    let worst = (0..d.baseline.len())
+        .max_by(|&a, &b| above(&d.baseline, a).total_cmp(&above(&d.baseline, b)))
+        .expect("a channel");
+    let (before, after) = (above(&d.baseline, worst), above(&left, worst));
+    eprintln!(
+        "{name}: {} error {:.3} -> {:.3}, kinematics floor {:.3}: above it {before:.3} -> {after:.3}",
+        d.baseline[worst].0, d.baseline[worst].1, left[worst].1, d.kinematics_floor[worst].1
+    );
+    assert!(
+        before > 0.0,
+        "{name}: every channel's error is at the floor"
+    );
+    assert!(
+        after <= 0.5 * before,
+        "{name}: {} above the floor {before:.3} -> {after:.3}",
+        d.baseline[worst].0
+    );
+}
+
 fn vortex_butterfly(effects: &[(&str, &str)]) -> flapsim::scene::Scene {
     let mut doc = common::cheap_vortex_butterfly();
     for (name, value) in effects {
@@ -287,6 +320,7 @@ fn hidden_vortex_effects_are_found_each_in_its_turn() {
             force_noise: 2e-7,
             ..default_rig
         };
+        let mut floors = Vec::new();
         for (rig, label) in [(default_rig, "default"), (quiet_rig, "quiet")] {
             let spec = synthesize(&truth, &rig, &dir(&format!("vortex-{name}-{label}"))).unwrap();
             let m = flapsim::measure::spec::load(&spec).unwrap();
@@ -301,8 +335,15 @@ fn hidden_vortex_effects_are_found_each_in_its_turn() {
                 "{name}, {label}: {}",
                 d.verdict
             );
+            floors.push(d.kinematics_floor.clone());
             if label == "quiet" {
                 assert!(d.candidates[0].explained > 0.75, "{name}: {}", d.verdict);
+            } else {
+                // the seed's rig: its 0.2 deg marker noise leaves the model driven by fitted
+                // kinematics a few per cent off (the drag error left with wing_interaction is
+                // that, not the force noise: with quiet markers it goes); what is left above that
+                // floor, in the channel with the largest error, is at least halved
+                assert_error_above_the_floor_halved(&d, name);
             }
             // peel acts as the wings part: with the seed's rig it is significant at the start
             // of the downstroke and not in the upstroke, where the wings do not part
@@ -314,6 +355,13 @@ fn hidden_vortex_effects_are_found_each_in_its_turn() {
                     "{w:?}"
                 );
             }
+        }
+        // the floor follows the marker noise: a tenth of the noise, well under a fifth of it
+        for ((ch, loud), (_, quiet)) in floors[0].iter().zip(&floors[1]) {
+            assert!(
+                *quiet < 0.2 * loud,
+                "{name}, {ch}: floor {loud:.4} -> {quiet:.4}"
+            );
         }
     }
 }

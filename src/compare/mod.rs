@@ -7,10 +7,13 @@
 //! Part of issue 5 (`flapsim compare`); the diagnosis is in `crate::diagnose`.
 
 use crate::measure::filter::{balance, filtfilt_lowpass};
-use crate::measure::process::{Cycles, ProcessError, fourier_fit, phase_average};
+use crate::measure::process::{
+    Cycles, FitUncertainty, ProcessError, fourier_fit_with_uncertainty, phase_average,
+};
 use crate::measure::spec::Measurement;
 use crate::scene::{RunMode, Scene};
 use crate::sim::{Model, Row, RunOutput, run::run};
+use rayon::prelude::*;
 use serde::Serialize;
 
 pub mod synth;
@@ -157,6 +160,8 @@ pub struct Prepared {
     pub channels: Vec<String>,
     /// For each channel, the left-wing element holding its port (pressure channels only).
     pub elements: Vec<Option<usize>>,
+    /// The fitted motions (index into the scene's motions) and their fits' uncertainty.
+    pub fits: Vec<(usize, FitUncertainty)>,
 }
 
 /// Sets a scene up on a measurement.
@@ -171,12 +176,16 @@ pub fn prepare(scene: &Scene, m: &Measurement) -> Result<Prepared, CompareError>
     let mut s = scene.clone();
     s.mode = RunMode::Tethered;
     s.frequency_hz = frequency;
+    let mut fits = Vec::new();
     for (i, name) in ["x", "z", "theta_t", "theta_a", "beta", "eta", "theta"]
         .iter()
         .enumerate()
     {
         if let Some(c) = kin.channel(name) {
-            s.motions[i] = fourier_fit(&kin.t, &c.values, frequency, m.fourier_order);
+            let (motion, uncertainty) =
+                fourier_fit_with_uncertainty(&kin.t, &c.values, frequency, m.fourier_order);
+            s.motions[i] = motion;
+            fits.push((i, uncertainty));
         }
     }
     let f = &m.forces;
@@ -230,7 +239,73 @@ pub fn prepare(scene: &Scene, m: &Measurement) -> Result<Prepared, CompareError>
         samples,
         channels,
         elements,
+        fits,
     })
+}
+
+/// Draws of the kinematics the model is driven by, for [`kinematics_floor`].
+pub const KINEMATICS_FLOOR_DRAWS: usize = 8;
+
+/// How far the model's channels move when its kinematics move within their fits' uncertainty
+/// ([`FitUncertainty`]: marker noise and what the Fourier series does not follow), per channel
+/// as a normalised RMS like the errors: the floor below which no effect can lower the error,
+/// since the model is driven by fitted, not true, kinematics. `draws` runs of the prepared
+/// scene with every fitted motion's coefficients moved by one seeded draw of their error
+/// (Gaussian, the fit's covariance); the floor is the RMS over the draws of each channel's
+/// normalised RMS difference from `nominal` (the prepared scene's channels, as
+/// [`instrumented`] gives them). Zeros when nothing was fitted or no draw ran.
+pub fn kinematics_floor(
+    p: &Prepared,
+    scene: &Scene,
+    m: &Measurement,
+    nominal: &[Vec<f64>],
+    draws: usize,
+) -> Vec<f64> {
+    let meas = measured(p, m);
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
+    let mut rng = crate::rng::SplitMix64(0x6b69_6e65_6d61_7469);
+    // Box-Muller: two uniforms give one standard normal (the second is discarded)
+    let mut normal = move || {
+        let u1 = rng.uniform().max(f64::MIN_POSITIVE);
+        let u2 = rng.uniform();
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    };
+    let perturbed: Vec<Scene> = (0..draws)
+        .filter_map(|_| {
+            let mut s = scene.clone();
+            for (i, fit) in &p.fits {
+                let crate::kinematics::Motion::Fourier { mean, cos, sin, .. } = &mut s.motions[*i]
+                else {
+                    continue;
+                };
+                let z: Vec<f64> = (0..1 + 2 * cos.len()).map(|_| normal()).collect();
+                let delta = fit.draw(&z)?;
+                *mean += delta[0];
+                for k in 0..cos.len() {
+                    cos[k] += delta[2 * k + 1];
+                    sin[k] += delta[2 * k + 2];
+                }
+            }
+            Some(s)
+        })
+        .collect();
+    let runs: Vec<Vec<Vec<f64>>> = perturbed
+        .par_iter()
+        .map(|s| instrumented(p, s, m).0)
+        .collect();
+    (0..p.channels.len())
+        .map(|c| {
+            let scale = rms(&meas[c]).max(f64::MIN_POSITIVE);
+            let sum: f64 = runs
+                .iter()
+                .map(|r| {
+                    let d: Vec<f64> = r[c].iter().zip(&nominal[c]).map(|(a, b)| a - b).collect();
+                    (rms(&d) / scale).powi(2)
+                })
+                .sum();
+            (sum / runs.len().max(1) as f64).sqrt()
+        })
+        .collect()
 }
 
 /// Runs a (prepared) scene and returns each compared channel at the compared samples, through

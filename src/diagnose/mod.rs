@@ -24,7 +24,9 @@
 //! finds 39 % at amplitude 1.19 (docs/MEASUREMENTS.md).
 
 use crate::aero::effects::{ModelConfig, registry};
-use crate::compare::{CompareError, instrumented, measured, prepare};
+use crate::compare::{
+    CompareError, KINEMATICS_FLOOR_DRAWS, instrumented, kinematics_floor, measured, prepare,
+};
 use crate::measure::process::phase_average;
 use crate::measure::spec::Measurement;
 use crate::scene::Scene;
@@ -70,6 +72,10 @@ pub struct Diagnosis {
     /// The same floor from each stroke window's samples alone (the largest over the channels):
     /// the threshold of that window's significance.
     pub window_noise_floor: Vec<(String, f64)>,
+    /// How far the model's channels move within the uncertainty of the fitted kinematics
+    /// ([`crate::compare::kinematics_floor`]), normalised as the errors: an error at this floor
+    /// is what the kinematics' measurement leaves, not a missing effect.
+    pub kinematics_floor: Vec<(String, f64)>,
     /// Candidates, best first.
     pub candidates: Vec<Candidate>,
     /// Plain words: the best significant candidate, or the negative result.
@@ -259,6 +265,7 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
     let p = prepare(scene, m)?;
     let (base, _) = instrumented(&p, &p.scene, m);
     let meas = measured(&p, m);
+    let kin_floor = kinematics_floor(&p, &p.scene, m, &base, KINEMATICS_FLOOR_DRAWS);
     let norm = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
     let weights: Vec<f64> = meas
         .iter()
@@ -621,7 +628,8 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
             )
         }
     };
-    Ok(Diagnosis {
+    let mut d = Diagnosis {
+        kinematics_floor: p.channels.iter().cloned().zip(kin_floor).collect(),
         baseline,
         noise_floor,
         window_noise_floor: window_set
@@ -632,7 +640,9 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
         candidates,
         verdict,
         residual_harmonics,
-    })
+    };
+    d.verdict.push_str(&d.floor_clause());
+    Ok(d)
 }
 
 /// The diagnosis as a table.
@@ -693,8 +703,79 @@ pub fn table(d: &Diagnosis) -> String {
             .collect::<Vec<_>>()
             .join(", ")
     ));
+    s.push_str(&format!(
+        "floor of the fitted kinematics (how far the model moves within their uncertainty): {}\n",
+        d.kinematics_floor
+            .iter()
+            .map(|(c, f)| format!("{c} {f:.3}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    if let Some(c) = d.candidates.iter().find(|c| c.significant) {
+        s.push_str(&format!(
+            "error left with {}: {}\n",
+            c.effect,
+            d.error_left(c)
+                .iter()
+                .zip(&d.kinematics_floor)
+                .map(|((ch, e), (_, f))| format!(
+                    "{ch} {e:.3} ({:.0} % above the floor)",
+                    100.0 * excess_over_floor(*e, *f) / e.max(f64::MIN_POSITIVE)
+                ))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
     s.push_str(&format!("verdict: {}\n", d.verdict));
     s
+}
+
+/// The part of a normalised error above a floor, `sqrt(max(0, e^2 - floor^2))`: independent
+/// errors add in power, so this is what is left for physics to explain.
+pub fn excess_over_floor(error: f64, floor: f64) -> f64 {
+    (error * error - floor * floor).max(0.0).sqrt()
+}
+
+impl Diagnosis {
+    /// The verdict's last words on the kinematics floor: where the best significant candidate
+    /// leaves each channel against it, or, without one, whether the residual is already there.
+    fn floor_clause(&self) -> String {
+        let describe = |errors: &[(String, f64)]| -> Vec<String> {
+            errors
+                .iter()
+                .zip(&self.kinematics_floor)
+                .filter(|((_, e), (_, f))| excess_over_floor(*e, *f) > 0.5 * e)
+                .map(|((ch, e), (_, f))| format!("{ch} ({e:.3} against {f:.3})"))
+                .collect()
+        };
+        let (errors, subject) = match self.candidates.iter().find(|c| c.significant) {
+            Some(c) => (self.error_left(c), "the error it leaves"),
+            None => (self.baseline.clone(), "the residual"),
+        };
+        let above = describe(&errors);
+        if above.is_empty() {
+            format!(
+                "; {subject} is within the floor the fitted kinematics set in every channel \
+                 (the model moves that much within their uncertainty)"
+            )
+        } else {
+            format!(
+                "; {subject} is above the floor the fitted kinematics set in {}",
+                above.join(", ")
+            )
+        }
+    }
+
+    /// Each channel's normalised RMS error once the candidate is added at its fitted amplitude,
+    /// `baseline sqrt(1 - explained)` (from the share of the channel's residual power it
+    /// explains).
+    pub fn error_left(&self, c: &Candidate) -> Vec<(String, f64)> {
+        self.baseline
+            .iter()
+            .zip(&c.explained_by_channel)
+            .map(|((ch, e), (_, x))| (ch.clone(), e * (1.0 - x).max(0.0).sqrt()))
+            .collect()
+    }
 }
 
 /// The scene with the named effects switched on at their defaults (`--with`); an unknown or

@@ -103,6 +103,41 @@ pub fn phase_average(cycles: &Cycles, t: &[f64], y: &[f64], bins: usize) -> Vec<
 /// Least-squares Fourier series of order `order` at fundamental `frequency_hz`, as a
 /// [`Motion`] (value, rate and acceleration analytic), in the same units as `y`.
 pub fn fourier_fit(t: &[f64], y: &[f64], frequency_hz: f64, order: usize) -> Motion {
+    fourier_fit_with_uncertainty(t, y, frequency_hz, order).0
+}
+
+/// The uncertainty of a least-squares Fourier fit's coefficients: the residual standard
+/// deviation `sigma = sqrt(RSS / (N - p))` and the Cholesky factor `L` of the normal matrix
+/// `AᵀA = L Lᵀ` (`A` the design matrix: 1, cos k w t, sin k w t), so that the coefficients'
+/// covariance is `sigma^2 (AᵀA)^-1` (the Gauss-Markov estimate, e.g. Press et al., *Numerical
+/// Recipes*, 3rd ed., 15.4) and `delta = sigma L^-T z`, `z` standard normal, is a draw of their
+/// error. Coefficients in the order mean, cos 1, sin 1, cos 2, ...
+#[derive(Debug, Clone)]
+pub struct FitUncertainty {
+    /// Residual standard deviation, in the channel's unit.
+    pub sigma: f64,
+    /// Cholesky factor of the normal matrix (`None`: singular, no uncertainty drawn).
+    pub normal_cholesky: Option<DMatrix<f64>>,
+}
+
+impl FitUncertainty {
+    /// A draw of the coefficients' error from standard normal `z` (one per coefficient).
+    pub fn draw(&self, z: &[f64]) -> Option<Vec<f64>> {
+        let l = self.normal_cholesky.as_ref()?;
+        let rhs = DVector::from_iterator(z.len(), z.iter().map(|v| v * self.sigma));
+        l.transpose()
+            .solve_upper_triangular(&rhs)
+            .map(|d| d.iter().copied().collect())
+    }
+}
+
+/// [`fourier_fit`] and its [`FitUncertainty`].
+pub fn fourier_fit_with_uncertainty(
+    t: &[f64],
+    y: &[f64],
+    frequency_hz: f64,
+    order: usize,
+) -> (Motion, FitUncertainty) {
     let omega = 2.0 * std::f64::consts::PI * frequency_hz;
     let cols = 1 + 2 * order;
     let mut a = DMatrix::<f64>::zeros(t.len(), cols);
@@ -116,13 +151,23 @@ pub fn fourier_fit(t: &[f64], y: &[f64], frequency_hz: f64, order: usize) -> Mot
     }
     let b = DVector::from_column_slice(y);
     let x = a
+        .clone()
         .svd(true, true)
         .solve(&b, 1e-12)
         .unwrap_or_else(|_| DVector::zeros(cols));
-    Motion::Fourier {
-        mean: x[0],
-        cos: (1..=order).map(|k| x[2 * k - 1]).collect(),
-        sin: (1..=order).map(|k| x[2 * k]).collect(),
-        omega,
-    }
+    let rss = (&a * &x - &b).norm_squared();
+    let dof = t.len().saturating_sub(cols).max(1) as f64;
+    let uncertainty = FitUncertainty {
+        sigma: (rss / dof).sqrt(),
+        normal_cholesky: (a.transpose() * &a).cholesky().map(|c| c.l()),
+    };
+    (
+        Motion::Fourier {
+            mean: x[0],
+            cos: (1..=order).map(|k| x[2 * k - 1]).collect(),
+            sin: (1..=order).map(|k| x[2 * k]).collect(),
+            omega,
+        },
+        uncertainty,
+    )
 }
