@@ -79,6 +79,16 @@ fn the_model_matches_its_own_measurement_and_not_a_changed_one() {
             ch.normalized_rms_error,
             ch.correlation
         );
+        // noise-free kinematics: what their order-8 fits leave is the motion's own higher
+        // harmonics, which the floor treats as noise: it is an upper estimate here (measured
+        // 0.002-0.003 against errors of 0.0003-0.0007), still small
+        assert!(
+            ch.kinematics_floor >= ch.normalized_rms_error && ch.kinematics_floor < 0.01,
+            "{}: error {} floor {}",
+            ch.channel,
+            ch.normalized_rms_error,
+            ch.kinematics_floor
+        );
     }
     // the same data against a model with half the normal-force coefficient
     let changed = common::scene(&common::edited(&[("aero.c_n", Some("1.0"))]));
@@ -109,6 +119,7 @@ fn the_model_matches_its_own_measurement_and_not_a_changed_one() {
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert!(
         html.contains("<table>")
+            && html.contains("kinematics floor")
             && html.matches("<svg").count() == 3
             && html.trim_end().ends_with("</html>")
     );

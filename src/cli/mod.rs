@@ -440,11 +440,12 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
                     code: EXIT_BAD_INPUT,
                     error: e.into(),
                 })?;
-                let mut csv_text = String::from("rung,added,channel,normalized_rms_error\n");
+                let mut csv_text =
+                    String::from("rung,added,channel,normalized_rms_error,kinematics_floor\n");
                 for (k, r) in rungs.iter().enumerate() {
-                    for (ch, v) in &r.errors {
+                    for ((ch, v), f) in r.errors.iter().zip(&r.kinematics_floor) {
                         csv_text.push_str(&format!(
-                            "{k},{},{ch},{v:.6}\n",
+                            "{k},{},{ch},{v:.6},{f:.6}\n",
                             r.added.as_deref().unwrap_or("none")
                         ));
                     }

@@ -63,6 +63,9 @@ pub struct ChannelReport {
     pub rms_error: f64,
     /// RMS error over the measured RMS.
     pub normalized_rms_error: f64,
+    /// The floor the fitted kinematics set on that normalised error ([`kinematics_floor`]): an
+    /// error near it is what the kinematics' measurement leaves, not a missing effect.
+    pub kinematics_floor: f64,
     /// Pearson correlation of model and measurement.
     pub correlation: f64,
     /// Mean of the residual.
@@ -355,6 +358,7 @@ pub fn compare(scene: &Scene, m: &Measurement) -> Result<(Comparison, RunOutput)
     let p = prepare(scene, m)?;
     let (model_channels, out) = instrumented(&p, &p.scene, m);
     let measured_channels = measured(&p, m);
+    let floor = kinematics_floor(&p, &p.scene, m, &model_channels, KINEMATICS_FLOOR_DRAWS);
     let kin = &m.kinematics;
     let beta = kin.channel("beta").expect("checked when loading");
     let beta_profile: Vec<f64> = phase_average(&p.cycles, &kin.t, &beta.values, BINS)
@@ -403,6 +407,7 @@ pub fn compare(scene: &Scene, m: &Measurement) -> Result<(Comparison, RunOutput)
             channel: ch.to_string(),
             rms_error: rms(&res),
             normalized_rms_error: rms(&res) / measured_rms.max(f64::MIN_POSITIVE),
+            kinematics_floor: floor[k],
             correlation: cov
                 / (var(mm, m_mean) * var(dd, d_mean))
                     .sqrt()
@@ -467,16 +472,16 @@ pub fn write_report(dir: &std::path::Path, c: &Comparison) -> std::io::Result<()
     let mut html = String::from(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>flapsim comparison</title><style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}</style></head><body>\n",
     );
-    html.push_str(&format!("<h1>Model against measurement</h1><p>period {:.4} s, {} wingbeats compared</p>\n<table><tr><th>channel</th><th>RMS error</th><th>normalised RMS</th><th>correlation</th><th>mean error</th><th>worst windows</th></tr>\n", c.period, c.cycles));
+    html.push_str(&format!("<h1>Model against measurement</h1><p>period {:.4} s, {} wingbeats compared</p>\n<table><tr><th>channel</th><th>RMS error</th><th>normalised RMS</th><th>kinematics floor</th><th>correlation</th><th>mean error</th><th>worst windows</th></tr>\n", c.period, c.cycles));
     for ch in &c.channels {
         let worst: Vec<String> = ch
             .worst
             .iter()
             .map(|w| format!("{} (phase {:.2})", w.1, w.0))
             .collect();
-        html.push_str(&format!("<tr><td>{}</td><td>{:.4e}</td><td>{:.3}</td><td>{:.3}</td><td>{:.4e}</td><td style=\"text-align:left\">{}</td></tr>\n", ch.channel, ch.rms_error, ch.normalized_rms_error, ch.correlation, ch.mean_error, worst.join("; ")));
+        html.push_str(&format!("<tr><td>{}</td><td>{:.4e}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{:.4e}</td><td style=\"text-align:left\">{}</td></tr>\n", ch.channel, ch.rms_error, ch.normalized_rms_error, ch.kinematics_floor, ch.correlation, ch.mean_error, worst.join("; ")));
     }
-    html.push_str("</table>\n");
+    html.push_str("</table>\n<p>Kinematics floor: how far the normalised error moves when the model's kinematics move within the uncertainty of their Fourier fits (eight seeded draws); an error near it is what the kinematics' measurement leaves, not a missing effect.</p>\n");
     for ch in &c.channels {
         let half = 0.5 / BINS as f64;
         let plot = crate::render::plot::Plot {
@@ -532,18 +537,27 @@ pub fn table(c: &Comparison) -> String {
         c.period, c.cycles
     );
     s.push_str(&format!(
-        "{:<20} {:>12} {:>10} {:>8} {:>12}  worst window\n",
-        "channel", "RMS error", "norm. RMS", "corr.", "mean error"
+        "{:<20} {:>12} {:>10} {:>10} {:>8} {:>12}  worst window\n",
+        "channel", "RMS error", "norm. RMS", "kin. floor", "corr.", "mean error"
     ));
     for ch in &c.channels {
         let worst = ch.worst.first().map_or(String::new(), |w| {
             format!("{} (phase {:.2}, residual {:.3e})", w.1, w.0, w.2)
         });
         s.push_str(&format!(
-            "{:<20} {:>12.4e} {:>10.3} {:>8.3} {:>12.4e}  {worst}\n",
-            ch.channel, ch.rms_error, ch.normalized_rms_error, ch.correlation, ch.mean_error
+            "{:<20} {:>12.4e} {:>10.3} {:>10.3} {:>8.3} {:>12.4e}  {worst}\n",
+            ch.channel,
+            ch.rms_error,
+            ch.normalized_rms_error,
+            ch.kinematics_floor,
+            ch.correlation,
+            ch.mean_error
         ));
     }
+    s.push_str(
+        "kin. floor: how far the normalised error moves when the model's kinematics move within \
+         their fits' uncertainty\n",
+    );
     if let Some(e) = &c.run_error {
         s.push_str(&format!("the model stopped early: {e}\n"));
     }

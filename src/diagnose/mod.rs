@@ -808,24 +808,33 @@ pub struct Rung {
     pub parameters: Vec<(String, f64)>,
     /// Normalised RMS error of each channel after it.
     pub errors: Vec<(String, f64)>,
+    /// The kinematics floor of each channel's error at this rung
+    /// ([`crate::compare::kinematics_floor`]).
+    pub kinematics_floor: Vec<f64>,
 }
 
 /// The error ladder: the diagnosis's best significant effect added to the model (at its fitted
 /// parameters), the model compared again and diagnosed again, until no candidate is significant
 /// or `max_rungs` effects are in.
 pub fn ladder(scene: &Scene, m: &Measurement, max_rungs: usize) -> Result<Vec<Rung>, CompareError> {
-    let errors = |s: &Scene| -> Result<Vec<(String, f64)>, CompareError> {
+    type Errors = (Vec<(String, f64)>, Vec<f64>);
+    let errors = |s: &Scene| -> Result<Errors, CompareError> {
         let (c, _) = crate::compare::compare(s, m)?;
-        Ok(c.channels
-            .iter()
-            .map(|ch| (ch.channel.clone(), ch.normalized_rms_error))
-            .collect())
+        Ok((
+            c.channels
+                .iter()
+                .map(|ch| (ch.channel.clone(), ch.normalized_rms_error))
+                .collect(),
+            c.channels.iter().map(|ch| ch.kinematics_floor).collect(),
+        ))
     };
     let mut current = scene.clone();
+    let (first, first_floor) = errors(&current)?;
     let mut rungs = vec![Rung {
         added: None,
         parameters: Vec::new(),
-        errors: errors(&current)?,
+        errors: first,
+        kinematics_floor: first_floor,
     }];
     for _ in 0..max_rungs {
         let d = diagnose(&current, m)?;
@@ -843,10 +852,12 @@ pub fn ladder(scene: &Scene, m: &Measurement, max_rungs: usize) -> Result<Vec<Ru
             .zip(&params)
             .map(|(p, v)| (p.0.clone(), *v))
             .collect();
+        let (errors, kinematics_floor) = errors(&current)?;
         rungs.push(Rung {
             added: Some(best.effect.clone()),
             parameters,
-            errors: errors(&current)?,
+            errors,
+            kinematics_floor,
         });
     }
     Ok(rungs)
@@ -862,6 +873,17 @@ pub fn ladder_table(rungs: &[Rung]) -> String {
             r.errors
                 .iter()
                 .map(|(c, v)| format!("{c} {v:.3}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    if let Some(last) = rungs.last() {
+        s.push_str(&format!(
+            "  the floor the fitted kinematics set: {}\n",
+            last.errors
+                .iter()
+                .zip(&last.kinematics_floor)
+                .map(|((c, _), f)| format!("{c} {f:.3}"))
                 .collect::<Vec<_>>()
                 .join(", ")
         ));
