@@ -357,10 +357,11 @@ impl VortexSolver {
         self.factorizations
     }
 
-    /// Convects the free wake with the treecode of opening angle `theta` (0 < theta < 1;
-    /// `crate::induced::tree`) instead of direct sums (`None`, the default). Only the wake
-    /// nodes' and particles' velocities use it; the wings' boundary condition and loads keep
-    /// direct sums. GPU backends always sum directly.
+    /// Sums the wakes' segments through the treecode of opening angle `theta` (0 < theta < 1;
+    /// `crate::induced::tree`) instead of directly (`None`, the default): at the wake nodes
+    /// (the free wake's convection) and, at half the angle, at the wings' collocation and load
+    /// points. Vortex particles and the bound rings are summed directly; GPU backends sum
+    /// everything directly.
     pub fn set_far_field_theta(&mut self, theta: Option<f64>) {
         self.far_field_theta = theta;
     }
@@ -539,7 +540,8 @@ impl VortexSolver {
         targets: &[DVec3],
         on_wings: bool,
     ) -> Result<Vec<DVec3>, EngineError> {
-        let Some(theta) = self.far_field_theta else {
+        let Some(theta) = self.far_field_theta.filter(|_| self.engine.gpu().is_none()) else {
+            // (a GPU sums directly: no tree is built for it)
             return self.induced(segs, targets);
         };
         let theta = if on_wings { 0.5 * theta } else { theta };
