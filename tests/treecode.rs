@@ -271,3 +271,42 @@ fn the_engine_runs_the_tree_on_the_cpu_and_direct_sums_on_a_gpu() {
         Err(e) => println!("no software adapter ({e}): the GPU half is skipped"),
     }
 }
+
+/// Degenerate sources: zero-length segments and segments stacked on one point, with targets on
+/// that point and a metre away: finite, equal to direct summation on the point (the expansion is
+/// never taken about a point a target sits on) and to 1e-6 of it a metre away.
+#[test]
+fn degenerate_sources_stay_finite() {
+    let p = DVec3::new(0.3, -0.2, 0.1);
+    let segs: Vec<VortexSegment> = (0..200)
+        .map(|k| VortexSegment {
+            start: p,
+            end: p + if k % 2 == 0 {
+                DVec3::ZERO
+            } else {
+                1e-3 * DVec3::X
+            },
+            circulation: 1.0,
+            core_radius: 0.0,
+        })
+        .collect();
+    let away = p + DVec3::new(0.0, 1.0, 0.0);
+    let targets: Vec<DVec3> = (0..140).map(|k| if k < 70 { p } else { away }).collect();
+    let level = flapsim::induced::fast::SimdLevel::detect();
+    for precision in [Precision::Reference, Precision::Fast(level)] {
+        let (u, stats) =
+            tree::segment_velocities(&segs, &targets, CoreModel::Rankine, 0.5, precision);
+        assert!(
+            stats.far_evaluations > 0,
+            "the far targets use the expansion"
+        );
+        for (x, v) in targets.iter().zip(&u) {
+            let exact = direct(&segs, *x, CoreModel::Rankine);
+            assert!(v.is_finite(), "{precision:?}: {v}");
+            assert!(
+                (*v - exact).length() <= 1e-6 * exact.length() + 1e-12,
+                "{precision:?} at {x}: {v} vs {exact}"
+            );
+        }
+    }
+}

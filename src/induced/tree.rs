@@ -332,7 +332,11 @@ impl SourceTree {
         while let Some(k) = stack.pop() {
             let n = &self.nodes[k];
             let reach = (n.centre - centre).length() - radius;
-            if n.radius <= theta * reach && reach - n.radius >= CORE_CLEARANCE * n.max_core {
+            // (reach > 0: a cluster of zero radius at a target would expand about r = 0)
+            if reach > 0.0
+                && n.radius <= theta * reach
+                && reach - n.radius >= CORE_CLEARANCE * n.max_core
+            {
                 far.push(k);
             } else if let Some((l, r)) = n.children {
                 stack.push(r);
