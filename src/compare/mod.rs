@@ -256,7 +256,8 @@ pub const KINEMATICS_FLOOR_DRAWS: usize = 8;
 /// scene with every fitted motion's coefficients moved by one seeded draw of their error
 /// (Gaussian, the fit's covariance); the floor is the RMS over the draws of each channel's
 /// normalised RMS difference from `nominal` (the prepared scene's channels, as
-/// [`instrumented`] gives them). Zeros when nothing was fitted or no draw ran.
+/// [`instrumented`] gives them). Draws whose run stopped early are left out; zeros when
+/// nothing was fitted or no draw ran to the end.
 pub fn kinematics_floor(
     p: &Prepared,
     scene: &Scene,
@@ -292,9 +293,13 @@ pub fn kinematics_floor(
             Some(s)
         })
         .collect();
+    // a draw whose run stopped early (the model diverging there) is left out
     let runs: Vec<Vec<Vec<f64>>> = perturbed
         .par_iter()
-        .map(|s| instrumented(p, s, m).0)
+        .filter_map(|s| {
+            let (channels, out) = instrumented(p, s, m);
+            out.error.is_none().then_some(channels)
+        })
         .collect();
     (0..p.channels.len())
         .map(|c| {
