@@ -342,7 +342,7 @@ fn hidden_vortex_effects_are_found_each_in_its_turn() {
                 // the seed's rig: its 0.2 deg marker noise leaves the model driven by fitted
                 // kinematics a few per cent off (the drag error left with wing_interaction is
                 // that, not the force noise: with quiet markers it goes); what is left above that
-                // floor, in the channel with the largest error, is at least halved
+                // floor, in the channel where that is largest, is at least halved
                 assert_error_above_the_floor_halved(&d, name);
             }
             // peel acts as the wings part: with the seed's rig it is significant at the start
@@ -388,7 +388,21 @@ fn the_error_ladder_adds_the_hidden_effects_and_the_error_falls_at_each_rung() {
         );
     }
     assert!(total(rungs.last().unwrap()) < 0.1 * total(&rungs[0]));
-    assert!(flapsim::diagnose::ladder_plot(&rungs).contains("<polyline"));
+    // each channel's error and its kinematics floor, dashed
+    let plot = flapsim::diagnose::ladder_plot(&rungs);
+    assert_eq!(plot.matches("<polyline").count(), 2 * rungs[0].errors.len());
+    assert!(plot.contains("kinematics floor"));
+    assert!(
+        rungs
+            .iter()
+            .all(|r| r.kinematics_floor.len() == r.errors.len())
+    );
+    // and the last rung's errors are down at that floor (measured 0.037 / 0.107 / 0.134 against
+    // 0.042 / 0.130 / 0.178)
+    let last = rungs.last().unwrap();
+    for ((ch, e), f) in last.errors.iter().zip(&last.kinematics_floor) {
+        assert!(*e < 1.5 * f, "{ch}: {e} against the floor {f}");
+    }
 }
 
 #[test]

@@ -891,32 +891,51 @@ pub fn ladder_table(rungs: &[Rung]) -> String {
     s
 }
 
-/// The ladder as an SVG plot: each channel's normalised error against the rung.
+/// The ladder as an SVG plot: each channel's normalised error against the rung, and its
+/// kinematics floor dashed in the same colour.
 pub fn ladder_plot(rungs: &[Rung]) -> String {
     let colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"];
     let channels: Vec<String> = rungs.first().map_or(Vec::new(), |r| {
         r.errors.iter().map(|e| e.0.clone()).collect()
     });
+    let floor_labels: Vec<String> = channels
+        .iter()
+        .map(|ch| format!("{ch}: kinematics floor"))
+        .collect();
+    // each channel's error (solid) and its kinematics floor (dashed, same colour) over the rungs
+    let series = |ch: &str, floor: bool| -> Vec<(f64, f64)> {
+        rungs
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let k = r.errors.iter().position(|e| e.0 == ch);
+                let v = match (k, floor) {
+                    (Some(k), false) => r.errors[k].1,
+                    (Some(k), true) => r.kinematics_floor.get(k).copied().unwrap_or(f64::NAN),
+                    (None, _) => f64::NAN,
+                };
+                (i as f64, v)
+            })
+            .collect()
+    };
     let lines = channels
         .iter()
         .enumerate()
-        .map(|(k, ch)| crate::render::plot::Line {
-            label: ch.as_str(),
-            colour: colours[k % colours.len()],
-            points: rungs
-                .iter()
-                .enumerate()
-                .map(|(i, r)| {
-                    (
-                        i as f64,
-                        r.errors
-                            .iter()
-                            .find(|e| &e.0 == ch)
-                            .map_or(f64::NAN, |e| e.1),
-                    )
-                })
-                .collect(),
-            dashed: false,
+        .flat_map(|(k, ch)| {
+            [
+                crate::render::plot::Line {
+                    label: ch.as_str(),
+                    colour: colours[k % colours.len()],
+                    points: series(ch, false),
+                    dashed: false,
+                },
+                crate::render::plot::Line {
+                    label: floor_labels[k].as_str(),
+                    colour: colours[k % colours.len()],
+                    points: series(ch, true),
+                    dashed: true,
+                },
+            ]
         })
         .collect();
     let names: Vec<String> = rungs
