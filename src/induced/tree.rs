@@ -1,5 +1,5 @@
 //! A Barnes-Hut treecode for the velocity that many vortex segments induce at many targets (the
-//! free wake's convection): near segments are summed exactly, with their cores, by the direct
+//! free wake's convection, and the wakes seen at the wings' points): near segments are summed exactly, with their cores, by the direct
 //! kernels; far clusters of segments by their multipole expansion to second order.
 //!
 //! Sources go into a binary tree by recursive bisection of their midpoints along the longest
@@ -28,8 +28,9 @@ pub const LEAF_SOURCES: usize = 32;
 /// Targets per leaf of the target tree (four 16-lane blocks of the fast path).
 pub const LEAF_TARGETS: usize = 64;
 /// A cluster is taken by its expansion only when its gap to the targets is at least this many
-/// of its largest core radii (beyond that every core model is within 0.2 % of the singular line;
-/// Vatistas n = 2 is the slowest, `1 - 1/sqrt(1 + e^4)` with e = 8: 1e-4).
+/// of its largest core radii: beyond it every core model's factor is within 1.2e-4 of the
+/// singular line's 1 (Vatistas n = 2 is the slowest, `1 - e^2 / sqrt(1 + e^4)` at `e = 8`;
+/// Rankine is exactly 1, Lamb-Oseen `exp(-1.256 e^2)` off).
 pub const CORE_CLEARANCE: f64 = 8.0;
 
 /// Multipole moments of a cluster of straight segments about its centre `c`, divided by 4 pi.
