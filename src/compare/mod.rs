@@ -246,6 +246,11 @@ pub fn prepare(scene: &Scene, m: &Measurement) -> Result<Prepared, CompareError>
     })
 }
 
+/// Root mean square of `v` (0 for an empty slice).
+pub(crate) fn rms(v: &[f64]) -> f64 {
+    (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt()
+}
+
 /// Draws of the kinematics the model is driven by, for [`kinematics_floor`].
 pub const KINEMATICS_FLOOR_DRAWS: usize = 8;
 
@@ -266,7 +271,6 @@ pub fn kinematics_floor(
     draws: usize,
 ) -> Vec<f64> {
     let meas = measured(p, m);
-    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
     let mut rng = crate::rng::SplitMix64(0x6b69_6e65_6d61_7469);
     // Box-Muller: two uniforms give one standard normal (the second is discarded)
     let mut normal = move || {
@@ -377,7 +381,6 @@ pub fn compare(scene: &Scene, m: &Measurement) -> Result<(Comparison, RunOutput)
         let (mm, dd) = (&model_channels[k], &measured_channels[k]);
         let n = mm.len().max(1) as f64;
         let res: Vec<f64> = mm.iter().zip(dd).map(|(a, b)| a - b).collect();
-        let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / n).sqrt();
         let mean = |v: &[f64]| v.iter().sum::<f64>() / n;
         let (m_mean, d_mean) = (mean(mm), mean(dd));
         let cov: f64 = mm

@@ -262,11 +262,22 @@ fn with_effect(scene: &Scene, name: &str, params: &[f64]) -> Scene {
 
 /// Diagnoses the residual of `scene` against `m`.
 pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareError> {
+    diagnose_with_floor(scene, m, None)
+}
+
+/// [`diagnose`], with the kinematics floor of each channel given when the caller has it (the
+/// ladder's comparison of the same scene computed it) instead of computed again.
+fn diagnose_with_floor(
+    scene: &Scene,
+    m: &Measurement,
+    kinematics_floor_given: Option<Vec<f64>>,
+) -> Result<Diagnosis, CompareError> {
     let p = prepare(scene, m)?;
     let (base, _) = instrumented(&p, &p.scene, m);
     let meas = measured(&p, m);
-    let kin_floor = kinematics_floor(&p, &p.scene, m, &base, KINEMATICS_FLOOR_DRAWS);
-    let norm = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
+    let kin_floor = kinematics_floor_given
+        .unwrap_or_else(|| kinematics_floor(&p, &p.scene, m, &base, KINEMATICS_FLOOR_DRAWS));
+    let norm = crate::compare::rms;
     let weights: Vec<f64> = meas
         .iter()
         .map(|d| 1.0 / norm(d).max(f64::MIN_POSITIVE))
@@ -645,16 +656,19 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
     Ok(d)
 }
 
+/// `name value, name value, ...` with `digits` decimals.
+fn named_values<'a>(items: impl IntoIterator<Item = (&'a String, f64)>, digits: usize) -> String {
+    items
+        .into_iter()
+        .map(|(name, v)| format!("{name} {v:.digits$}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// The diagnosis as a table.
 pub fn table(d: &Diagnosis) -> String {
     let mut s = String::from("baseline normalised RMS error: ");
-    s.push_str(
-        &d.baseline
-            .iter()
-            .map(|(c, v)| format!("{c} {v:.3}"))
-            .collect::<Vec<_>>()
-            .join(", "),
-    );
+    s.push_str(&named_values(d.baseline.iter().map(|(c, v)| (c, *v)), 3));
     s.push_str(&format!(
         "\n{:<22} {:>10} {:>10} {:>12}  by channel\n",
         "effect", "amplitude", "explained", "significant"
@@ -676,7 +690,7 @@ pub fn table(d: &Diagnosis) -> String {
             )),
         }
     }
-    if let Some(c) = d.candidates.iter().find(|c| c.significant) {
+    if let Some(c) = d.best() {
         s.push_str(&format!(
             "{} by stroke window: {}\n",
             c.effect,
@@ -697,21 +711,13 @@ pub fn table(d: &Diagnosis) -> String {
     }
     s.push_str(&format!(
         "noise floor by stroke window: {}\n",
-        d.window_noise_floor
-            .iter()
-            .map(|(w, f)| format!("{w} {f:.4}"))
-            .collect::<Vec<_>>()
-            .join(", ")
+        named_values(d.window_noise_floor.iter().map(|(w, f)| (w, *f)), 4)
     ));
     s.push_str(&format!(
         "floor of the fitted kinematics (how far the model moves within their uncertainty): {}\n",
-        d.kinematics_floor
-            .iter()
-            .map(|(c, f)| format!("{c} {f:.3}"))
-            .collect::<Vec<_>>()
-            .join(", ")
+        named_values(d.kinematics_floor.iter().map(|(c, f)| (c, *f)), 3)
     ));
-    if let Some(c) = d.candidates.iter().find(|c| c.significant) {
+    if let Some(c) = d.best() {
         s.push_str(&format!(
             "error left with {}: {}\n",
             c.effect,
@@ -737,6 +743,11 @@ pub fn excess_over_floor(error: f64, floor: f64) -> f64 {
 }
 
 impl Diagnosis {
+    /// The best significant candidate, if any.
+    pub fn best(&self) -> Option<&Candidate> {
+        self.candidates.iter().find(|c| c.significant)
+    }
+
     /// The verdict's last words on the kinematics floor: where the best significant candidate
     /// leaves each channel against it, or, without one, whether the residual is already there.
     fn floor_clause(&self) -> String {
@@ -748,7 +759,7 @@ impl Diagnosis {
                 .map(|((ch, e), (_, f))| format!("{ch} ({e:.3} against {f:.3})"))
                 .collect()
         };
-        let (errors, subject) = match self.candidates.iter().find(|c| c.significant) {
+        let (errors, subject) = match self.best() {
             Some(c) => (self.error_left(c), "the error it leaves"),
             None => (self.baseline.clone(), "the residual"),
         };
@@ -837,7 +848,9 @@ pub fn ladder(scene: &Scene, m: &Measurement, max_rungs: usize) -> Result<Vec<Ru
         kinematics_floor: first_floor,
     }];
     for _ in 0..max_rungs {
-        let d = diagnose(&current, m)?;
+        // the rung's comparison of this scene has its floor already
+        let floor = rungs.last().map(|r| r.kinematics_floor.clone());
+        let d = diagnose_with_floor(&current, m, floor)?;
         let Some(best) = d.candidates.iter().find(|c| c.significant) else {
             break;
         };
@@ -870,22 +883,19 @@ pub fn ladder_table(rungs: &[Rung]) -> String {
         let name = r.added.as_deref().unwrap_or("the model as given");
         s.push_str(&format!(
             "  {k}. {name:<22} {}\n",
-            r.errors
-                .iter()
-                .map(|(c, v)| format!("{c} {v:.3}"))
-                .collect::<Vec<_>>()
-                .join(", ")
+            named_values(r.errors.iter().map(|(c, v)| (c, *v)), 3)
         ));
     }
     if let Some(last) = rungs.last() {
         s.push_str(&format!(
             "  the floor the fitted kinematics set: {}\n",
-            last.errors
-                .iter()
-                .zip(&last.kinematics_floor)
-                .map(|((c, _), f)| format!("{c} {f:.3}"))
-                .collect::<Vec<_>>()
-                .join(", ")
+            named_values(
+                last.errors
+                    .iter()
+                    .zip(&last.kinematics_floor)
+                    .map(|((c, _), f)| (c, *f)),
+                3
+            )
         ));
     }
     s

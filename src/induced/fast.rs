@@ -102,8 +102,7 @@ pub struct SegmentsSoa {
 
 impl SegmentsSoa {
     /// Appends `other`'s segments in `range`.
-    pub fn extend_from(&mut self, other: &SegmentsSoa, range: std::ops::Range<usize>) {
-        let r = range;
+    pub fn extend_from(&mut self, other: &SegmentsSoa, r: std::ops::Range<usize>) {
         self.ax.extend_from_slice(&other.ax[r.clone()]);
         self.ay.extend_from_slice(&other.ay[r.clone()]);
         self.az.extend_from_slice(&other.az[r.clone()]);

@@ -409,6 +409,12 @@ impl Engine {
         }
     }
 
+    /// Whether [`Self::segment_velocities_treecode`] walks the tree (the CPU backends) rather
+    /// than summing the tree's segments directly (a GPU), so a caller can skip building one.
+    pub fn evaluates_trees(&self) -> bool {
+        !matches!(self.active, Active::Gpu(_))
+    }
+
     /// Velocities induced by a source tree's segments at the targets through the treecode with
     /// opening angle `theta` ([`tree`]): on the CPU backends (the f64 reference with f64
     /// kernels, the fast path with its f32 SIMD kernels), with what it did; GPU backends sum the
@@ -635,7 +641,7 @@ pub fn particles_soa(packed: &[GpuParticle]) -> ParticlesSoa {
     s
 }
 
-fn targets_soa(targets: &[DVec3]) -> TargetsSoa {
+pub(crate) fn targets_soa(targets: &[DVec3]) -> TargetsSoa {
     TargetsSoa::new(
         &targets
             .iter()
@@ -644,7 +650,7 @@ fn targets_soa(targets: &[DVec3]) -> TargetsSoa {
     )
 }
 
-fn widen(v: Vec<[f32; 3]>) -> Vec<DVec3> {
+pub(crate) fn widen(v: Vec<[f32; 3]>) -> Vec<DVec3> {
     v.into_iter()
         .map(|u| DVec3::new(f64::from(u[0]), f64::from(u[1]), f64::from(u[2])))
         .collect()

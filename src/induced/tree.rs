@@ -18,7 +18,7 @@
 //! a cluster's contribution (the tests measure the error against direct summation).
 
 use super::VortexSegment;
-use super::fast::{self, CLUSTER_FLOATS, SegmentsSoa, SimdLevel, TargetsSoa};
+use super::fast::{self, CLUSTER_FLOATS, SegmentsSoa, SimdLevel};
 use super::kernels::{self, CoreModel, INV_FOUR_PI};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -361,6 +361,14 @@ pub struct TreeStats {
     pub direct_pairs: u64,
 }
 
+impl std::ops::AddAssign for TreeStats {
+    fn add_assign(&mut self, o: TreeStats) {
+        self.near_pairs += o.near_pairs;
+        self.far_evaluations += o.far_evaluations;
+        self.direct_pairs += o.direct_pairs;
+    }
+}
+
 /// Which kernels evaluate the near and far fields.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Precision {
@@ -443,8 +451,7 @@ pub fn evaluate(
         ..TreeStats::default()
     };
     for (leaf, (u, s)) in leaves.iter().zip(per_leaf) {
-        stats.near_pairs += s.near_pairs;
-        stats.far_evaluations += s.far_evaluations;
+        stats += s;
         for (&i, v) in leaf.iter().zip(u) {
             out[i] = v;
         }
@@ -486,30 +493,22 @@ fn fast_leaf(
     core: CoreModel,
     level: SimdLevel,
 ) -> Vec<DVec3> {
-    let t = TargetsSoa::new(
-        &points
-            .iter()
-            .map(|p| [p.x as f32, p.y as f32, p.z as f32])
-            .collect::<Vec<_>>(),
-    );
+    let t = super::targets_soa(points);
     let mut gathered = SegmentsSoa::default();
     for r in near {
         gathered.extend_from(&tree.soa, r.clone());
     }
-    let direct = fast::segment_velocities_serial(&gathered, &t, core, level);
+    let mut u = fast::segment_velocities_serial(&gathered, &t, core, level);
     let clusters: Vec<[f32; CLUSTER_FLOATS]> = far.iter().map(|&k| tree.nodes[k].packed).collect();
-    let expanded = fast::multipole_velocities(&clusters, &t, level);
-    direct
-        .iter()
-        .zip(&expanded)
-        .map(|(a, b)| {
-            DVec3::new(
-                f64::from(a[0] + b[0]),
-                f64::from(a[1] + b[1]),
-                f64::from(a[2] + b[2]),
-            )
-        })
-        .collect()
+    for (a, b) in u
+        .iter_mut()
+        .zip(fast::multipole_velocities(&clusters, &t, level))
+    {
+        for k in 0..3 {
+            a[k] += b[k];
+        }
+    }
+    super::widen(u)
 }
 
 /// The fast path's packing of segments (as [`super::segments_soa`]).

@@ -134,17 +134,11 @@ impl VortexSolver {
     ) -> Result<Vec<DVec3>, EngineError> {
         let wake = self.other_wings_segments(t, world, false, false);
         let mut u = self.induced(&wake, mids)?;
-        let core = self.settings.core;
+        let mut bound = Vec::new();
         for w in (0..self.lattices.len()).filter(|&w| w != t && self.sees(t, w)) {
-            let mut bound = Vec::new();
             self.bound_segments(w, &world[w], false, &mut bound);
-            for (u, m) in u.iter_mut().zip(mids) {
-                *u += bound
-                    .iter()
-                    .map(|g| kernels::segment_pair(*m, g.start, g.end, 0.0, g.circulation, core))
-                    .sum::<DVec3>();
-            }
         }
+        add_bound_f64(&mut u, &bound, mids, self.settings.core);
         Ok(u)
     }
 
@@ -175,14 +169,17 @@ impl VortexSolver {
             &mut induced,
             timed_particles(&mut self.engine, &mut self.timings, &particles, mids)?,
         );
-        induced.par_iter_mut().zip(mids).for_each(|(u, m)| {
-            *u += bound
-                .iter()
-                .map(|g| {
-                    kernels::segment_pair(*m, g.start, g.end, g.core_radius, g.circulation, s.core)
-                })
-                .sum::<DVec3>();
-        });
+        add_bound_f64(&mut induced, &bound, mids, s.core);
         Ok(induced)
     }
+}
+
+/// Adds the f64 sum of the bound lattices' segments `bound` at every load point (in parallel).
+fn add_bound_f64(u: &mut [DVec3], bound: &[VortexSegment], mids: &[DVec3], core: CoreModel) {
+    u.par_iter_mut().zip(mids).for_each(|(u, m)| {
+        *u += bound
+            .iter()
+            .map(|g| kernels::segment_pair(*m, g.start, g.end, g.core_radius, g.circulation, core))
+            .sum::<DVec3>();
+    });
 }

@@ -177,7 +177,7 @@ pub struct VortexSolver {
 /// unchanged. So with rigid wings (no shape change) the matrix is fixed by the wings' poses
 /// relative to wing 0 (the rotation `R_0^T R_w` and offset `R_0^T (o_w - o_0)`), and with one
 /// wing, or wings that do not see each other, it never changes.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 struct FactorKey(Vec<(glam::DMat3, DVec3)>);
 
 impl FactorKey {
@@ -533,14 +533,17 @@ impl VortexSolver {
     /// `far_field_theta` is set, its statistics added up; else [`Self::induced`]. Targets on the
     /// wings (`on_wings`: collocation and load points) use half the opening angle: a wing's
     /// drag is a small difference of large Kutta-Joukowski terms, and the far wake's error
-    /// enters it directly (at the full angle U5's drag moved 0.9 %, at half 0.003 %).
+    /// enters it directly (at the full angle U5's drag moved 0.9 %, at half 0.005 %).
     fn induced_by_wakes(
         &mut self,
         segs: &[VortexSegment],
         targets: &[DVec3],
         on_wings: bool,
     ) -> Result<Vec<DVec3>, EngineError> {
-        let Some(theta) = self.far_field_theta.filter(|_| self.engine.gpu().is_none()) else {
+        let Some(theta) = self
+            .far_field_theta
+            .filter(|_| self.engine.evaluates_trees())
+        else {
             // (a GPU sums directly: no tree is built for it)
             return self.induced(segs, targets);
         };
@@ -559,9 +562,7 @@ impl VortexSolver {
                 .segment_velocities_treecode(sources, targets, self.settings.core, theta)?;
         self.timings.engine += start.elapsed().as_secs_f64();
         if let Some(st) = stats {
-            self.tree_stats.near_pairs += st.near_pairs;
-            self.tree_stats.far_evaluations += st.far_evaluations;
-            self.tree_stats.direct_pairs += st.direct_pairs;
+            self.tree_stats += st;
         }
         Ok(u)
     }
@@ -704,22 +705,21 @@ impl VortexSolver {
                 b[offsets[t] + i] = -v_rel.dot(nrm);
             }
         }
+        // the factors kept from an earlier step while the key still matches, else new ones,
+        // kept for later steps when the key allows
         let key = FactorKey::new(frames, self.deformation.is_none(), s.interaction)
             .filter(|_| self.reuse_factors);
-        let valid = matches!((&self.factors, &key), (Some((k, _)), Some(now)) if k.matches(now));
-        let reusable = key.is_some();
-        if !valid {
-            let a = self.influence_matrix(&world, &offsets, n);
-            self.factorizations += 1;
-            self.factors = Some((key.unwrap_or(FactorKey(Vec::new())), a.lu()));
-        }
-        let lu = &self.factors.as_ref().expect("factorised above").1;
+        let lu = match self.factors.take() {
+            Some((kept, lu)) if key.as_ref().is_some_and(|now| kept.matches(now)) => lu,
+            _ => {
+                self.factorizations += 1;
+                self.influence_matrix(&world, &offsets, n).lu()
+            }
+        };
         let sol = lu.solve(&b).ok_or_else(|| {
             EngineError::Validation("singular vortex-lattice influence matrix".into())
         })?;
-        if !reusable {
-            self.factors = None;
-        }
+        self.factors = key.map(|k| (k, lu));
         let solved: Vec<Vec<f64>> = (0..nw)
             .map(|w| {
                 sol.rows(offsets[w], self.lattices[w].len())

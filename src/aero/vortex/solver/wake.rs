@@ -91,24 +91,20 @@ impl VortexSolver {
                 .flat_map(|w| w.particle_rows.iter().flatten().map(|p| p.position)),
         );
         let engine_before = self.timings.engine;
+        let (mut bound, mut wakes) = (Vec::new(), Vec::new());
+        for (w, wing) in world.iter().enumerate() {
+            self.bound_segments(w, wing, true, &mut bound);
+            self.wake_segments(w, wing, true, &mut wakes);
+        }
         let mut u = if self.far_field_theta.is_some() {
             // the wakes through the tree the wings' solve and loads used this step, the bound
             // rings summed directly
-            let (mut bound, mut wakes) = (Vec::new(), Vec::new());
-            for (w, wing) in world.iter().enumerate() {
-                self.bound_segments(w, wing, true, &mut bound);
-                self.wake_segments(w, wing, true, &mut wakes);
-            }
             let mut u = self.induced_by_wakes(&wakes, &targets, false)?;
             add_into(&mut u, self.induced(&bound, &targets)?);
             u
         } else {
-            let mut segs = Vec::new();
-            for (w, wing) in world.iter().enumerate() {
-                self.bound_segments(w, wing, true, &mut segs);
-                self.wake_segments(w, wing, true, &mut segs);
-            }
-            self.induced(&segs, &targets)?
+            bound.append(&mut wakes);
+            self.induced(&bound, &targets)?
         };
         add_into(
             &mut u,
