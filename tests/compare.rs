@@ -160,3 +160,61 @@ fn compare_on_the_command_line_reports_and_rejects_bad_files() {
         "{err}"
     );
 }
+
+/// The sidecar's `[rig]`: the flow speed (the scene's direction kept) and the tethered thorax
+/// angle drive the model; the balance moment is taken about the rig's reference point, which
+/// through the linear instrument is the tether point's moment plus `d_z F_x - d_x F_z` of the
+/// instrumented forces; declared sampling rates are checked against the files.
+#[test]
+fn the_rig_sets_flow_speed_thorax_angle_and_moment_reference() {
+    let dir = temp("rig");
+    let spec = synthesize(&dir, 3.0);
+    let base = std::fs::read_to_string(&spec).unwrap();
+    let with_rig = dir.join("rig.toml");
+    std::fs::write(
+        &with_rig,
+        format!(
+            "{base}\n[rig]\nflow_speed_m_s = 2.5\nthorax_angle_deg = 12.0\nmoment_reference_m = [0.01, -0.005]\nkinematics_hz = 125.0\n"
+        ),
+    )
+    .unwrap();
+    let m = flapsim::measure::spec::load(&with_rig).unwrap();
+    let scene = common::scene(&common::butterfly_text());
+    let p = flapsim::compare::prepare(&scene, &m).unwrap();
+    let air = p.scene.air_velocity;
+    assert!((air.length() - 2.5).abs() < 1e-12, "{air}");
+    if scene.air_velocity.length() > 0.0 {
+        assert!(air.normalize().dot(scene.air_velocity.normalize()) > 1.0 - 1e-12);
+    }
+    // the synthetic kinematics have no theta_t: the rig's angle holds the thorax
+    assert_eq!(
+        p.scene.motions[2],
+        flapsim::kinematics::Motion::Constant(12f64.to_radians())
+    );
+    let (moved, _) = flapsim::compare::instrumented(&p, &p.scene, &m);
+    let mut at_tether = m.clone();
+    at_tether.rig.moment_reference = None;
+    let (tether, _) = flapsim::compare::instrumented(&p, &p.scene, &at_tether);
+    assert_eq!(&p.channels[..3], ["lift", "drag", "moment"]);
+    let (lift_dir, drag_dir) = flapsim::sim::run::lift_drag_axes(air);
+    let scale = tether[2].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    for k in 0..tether[2].len() {
+        let f = tether[0][k] * lift_dir + tether[1][k] * drag_dir;
+        let expected = tether[2][k] + (-0.005) * f.x - 0.01 * f.z;
+        assert!(
+            (moved[2][k] - expected).abs() <= 1e-9 * scale,
+            "sample {k}: {} vs {expected}",
+            moved[2][k]
+        );
+    }
+    assert!(moved[2] != tether[2], "the reference moved the moment");
+    // a declared rate the file does not have
+    std::fs::write(&with_rig, format!("{base}\n[rig]\nforces_hz = 250.0\n")).unwrap();
+    let e = flapsim::measure::spec::load(&with_rig)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("forces.csv") && e.contains("rig.forces_hz") && e.contains("250"),
+        "{e}"
+    );
+}

@@ -179,6 +179,15 @@ pub fn prepare(scene: &Scene, m: &Measurement) -> Result<Prepared, CompareError>
     let mut s = scene.clone();
     s.mode = RunMode::Tethered;
     s.frequency_hz = frequency;
+    // the rig's conditions: its flow speed (the scene's direction kept, -x if it has none) and
+    // the thorax angle it held, unless the kinematics measured it
+    if let Some(speed) = m.rig.flow_speed {
+        let dir = s.air_velocity.try_normalize().unwrap_or(glam::DVec3::NEG_X);
+        s.air_velocity = speed * dir;
+    }
+    if let (Some(angle), None) = (m.rig.thorax_angle, kin.channel("theta_t")) {
+        s.motions[2] = crate::kinematics::Motion::Constant(angle);
+    }
     let mut fits = Vec::new();
     for (i, name) in ["x", "z", "theta_t", "theta_a", "beta", "eta", "theta"]
         .iter()
@@ -335,6 +344,16 @@ pub fn instrumented(p: &Prepared, scene: &Scene, m: &Measurement) -> (Vec<Vec<f6
                 f.t.iter()
                     .map(|&t| model_at(&out.rows, t, ch, *element))
                     .collect();
+            if let (Some([dx, dz]), "moment") = (m.rig.moment_reference, ch.as_str()) {
+                // the moment about the rig's reference d (from the tether point o):
+                // M_q = M_o + (o - q) x F, nose-up = -y: M_nu + d_z F_x - d_x F_z
+                let (lift_dir, drag_dir) = crate::sim::run::lift_drag_axes(scene.air_velocity);
+                for (vk, &t) in v.iter_mut().zip(&f.t) {
+                    let force = model_at(&out.rows, t, "lift", None) * lift_dir
+                        + model_at(&out.rows, t, "drag", None) * drag_dir;
+                    *vk += dz * force.x - dx * force.z;
+                }
+            }
             if element.is_some() {
                 // pressure ports: no balance in their path
                 return p.samples.iter().map(|&i| v[i]).collect();

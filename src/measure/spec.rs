@@ -26,6 +26,8 @@ struct SpecFile {
     instrument: InstrumentFile,
     #[serde(default)]
     fit: FitFile,
+    #[serde(default)]
+    rig: RigFile,
     /// Pressure ports: `name = { x_from_leading_edge_m = ..., y_m = ... }` for columns `p_<name>`.
     #[serde(default)]
     ports: std::collections::BTreeMap<String, PortFile>,
@@ -66,6 +68,29 @@ struct InstrumentFile {
 
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
+struct RigFile {
+    flow_speed_m_s: Option<f64>,
+    thorax_angle_deg: Option<f64>,
+    moment_reference_m: Option<[f64; 2]>,
+    kinematics_hz: Option<f64>,
+    forces_hz: Option<f64>,
+}
+
+/// What the rig was, beyond its instrument: the conditions the model is run at, and where the
+/// balance's moment is taken. Absent entries leave the scene's own.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RigConditions {
+    /// Flow speed of the tunnel, m/s (the scene's flow direction is kept).
+    pub flow_speed: Option<f64>,
+    /// Thorax pitch held by the tether, rad (used when the kinematics have no `theta_t`).
+    pub thorax_angle: Option<f64>,
+    /// The balance's moment reference relative to the model's tether point (the thorax frame's
+    /// origin), world x (forward) and z (up), m.
+    pub moment_reference: Option<[f64; 2]>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct FitFile {
     fourier_order: Option<i64>,
 }
@@ -96,6 +121,8 @@ pub struct Measurement {
     pub fourier_order: usize,
     /// Pressure ports (compared with the vortex method's element pressures).
     pub ports: Vec<Port>,
+    /// The rig's conditions (`[rig]`).
+    pub rig: RigConditions,
 }
 
 /// Reads the sidecar and the files it names (relative to the sidecar's folder).
@@ -139,17 +166,20 @@ pub fn load(path: &Path) -> Result<Measurement, MeasureError> {
     }
     let positive = |v: Option<f64>, name: &str| -> Result<Option<f64>, MeasureError> {
         match v {
-            Some(x) if !(x.is_finite() && x > 0.0) => Err(err(format!(
-                "instrument.{name} = {x}; expected a positive number"
-            ))),
+            Some(x) if !(x.is_finite() && x > 0.0) => {
+                Err(err(format!("{name} = {x}; expected a positive number")))
+            }
             other => Ok(other),
         }
     };
     let instrument = Instrument {
-        lowpass_hz: positive(spec.instrument.lowpass_hz, "lowpass_hz")?,
-        balance_hz: positive(spec.instrument.balance_hz, "balance_hz")?,
-        balance_damping: positive(spec.instrument.balance_damping, "balance_damping")?
-            .unwrap_or(0.05),
+        lowpass_hz: positive(spec.instrument.lowpass_hz, "instrument.lowpass_hz")?,
+        balance_hz: positive(spec.instrument.balance_hz, "instrument.balance_hz")?,
+        balance_damping: positive(
+            spec.instrument.balance_damping,
+            "instrument.balance_damping",
+        )?
+        .unwrap_or(0.05),
     };
     let fourier_order = match spec.fit.fourier_order {
         None => 8,
@@ -159,6 +189,53 @@ pub fn load(path: &Path) -> Result<Measurement, MeasureError> {
                 "fit.fourier_order = {n}; expected an integer in [1, 50]"
             )));
         }
+    };
+    // declared sampling rates must be the files' own (their mean rate, within 1 %)
+    for (declared, series, name) in [
+        (spec.rig.kinematics_hz, &kinematics, "rig.kinematics_hz"),
+        (spec.rig.forces_hz, &forces, "rig.forces_hz"),
+    ] {
+        let Some(hz) = positive(declared, name)? else {
+            continue;
+        };
+        let n = series.t.len();
+        let actual = (n - 1) as f64 / (series.t[n - 1] - series.t[0]);
+        if (actual - hz).abs() > 0.01 * hz {
+            return Err(MeasureError {
+                file: series.path.clone(),
+                row: None,
+                column: Some("t".into()),
+                message: format!(
+                    "sampled at {actual:.4} Hz, but the sidecar's {name} says {hz} Hz"
+                ),
+            });
+        }
+    }
+    let rig = RigConditions {
+        flow_speed: match spec.rig.flow_speed_m_s {
+            Some(v) if !(v.is_finite() && v >= 0.0) => {
+                return Err(err(format!(
+                    "rig.flow_speed_m_s = {v}; expected a speed >= 0"
+                )));
+            }
+            other => other,
+        },
+        thorax_angle: match spec.rig.thorax_angle_deg {
+            Some(a) if !a.is_finite() => {
+                return Err(err(format!(
+                    "rig.thorax_angle_deg = {a}; expected an angle"
+                )));
+            }
+            other => other.map(f64::to_radians),
+        },
+        moment_reference: match spec.rig.moment_reference_m {
+            Some(d) if !d.iter().all(|x| x.is_finite()) => {
+                return Err(err(format!(
+                    "rig.moment_reference_m = {d:?}; expected [x, z] in metres"
+                )));
+            }
+            other => other,
+        },
     };
     let ports = spec
         .ports
@@ -176,5 +253,6 @@ pub fn load(path: &Path) -> Result<Measurement, MeasureError> {
         instrument,
         fourier_order,
         ports,
+        rig,
     })
 }
