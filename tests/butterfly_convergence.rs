@@ -99,13 +99,14 @@ fn butterfly_convergence_study() {
     }
 }
 
-/// The criterion from the resolution where it holds (docs/VORTEX.md): from 40 strips and
-/// 160 steps a wingbeat, halving the step and doubling the strips changes the cycle-mean lift by
-/// less than 2 % (measured 2026-12-15 with the lattice's nodes on the outline: 1.5868 ->
-/// 1.5566 mN, -1.9 %; from the shipped 20 x 80 it is -4.4 %). The free wake goes through the
-/// treecode at opening angle 0.5 (at 40 x 160 its lift is the direct sums' 1.5866 mN to 0.014 %);
-/// about seven minutes on two cores (403 s) (`cargo test --release --test butterfly_convergence --
-/// --ignored two_percent`).
+/// The criterion at the doubling from 40 strips and 160 steps a wingbeat: halving the
+/// step and doubling the strips changes the cycle-mean lift by less than 2 %. KNOWN TO FAIL
+/// since the trailing-edge fix and the square tip (2026-12-17, docs/VORTEX.md): 1.6319 ->
+/// 1.5980 mN, -2.08 %; from the shipped 20 x 80 it is -3.4 %, and the changes fall at first
+/// order (ratio 0.61), so the next doubling should meet it. Before the fix the same test passed
+/// with -1.9 %, with the two errors the fix removed. The free wake goes through the treecode at
+/// opening angle 0.5; about seven minutes on two cores (415 s) (`cargo test --release --test
+/// butterfly_convergence -- --ignored two_percent`).
 #[test]
 #[ignore]
 fn butterfly_lift_moves_under_two_percent_from_40_strips_and_160_steps() {

@@ -1025,18 +1025,14 @@ fn the_steady_ellipse_scene_matches_helmbold_and_its_induced_drag() {
     assert!((cd / ideal - 1.0).abs() < 0.05, "C_D {cd} vs {ideal}");
 }
 
-/// KNOWN TO FAIL (a bug found 2026-12-15, not fixed in this version; docs/VORTEX.md, "The
-/// trailing-edge line's core"): a wake core as large as the elements should leave a steady
-/// wing's lift as it is (`steady_rectangle.toml` at 16 x 8, a quarter element of air a step, 10
-/// chords, Lamb-Oseen wake cores of 0 and 0.1 chord). The trailing-edge line is two coincident
-/// segments, the last bound rings' rear legs (singular) and the wake's front legs (with the
-/// wake's core), which cancel where the wake is steady only if their cores match. Measured:
-/// C_L 0.3272 without a core, 0.1529 with it. One core for the whole line (the lattice's or the
-/// wake's) passes this test (0.3273), but both versions moved the flapping butterfly's lift by a
-/// third and broke its convergence, so neither was kept. Ignored until fixed:
-/// `cargo test --release --test vortex_anchors -- --ignored a_wake_core`.
+/// A wake core as large as the elements leaves a steady wing's lift as it is
+/// (`steady_rectangle.toml` at 16 x 8, a quarter element of air a step, 10 chords, Lamb-Oseen
+/// wake cores of 0 and 0.1 chord). The trailing-edge line is two coincident segments, the last
+/// bound rings' rear legs and the newest wake row's front legs, which cancel where the wake is
+/// steady only if their cores match: the line has the wake's core on both (docs/VORTEX.md, "The
+/// trailing-edge line's core"). Before that fix (2026-12-17) the bound leg was singular and
+/// this case gave C_L 0.1529 against 0.3272 without a core; with it, 0.3273.
 #[test]
-#[ignore]
 fn a_wake_core_as_large_as_the_elements_leaves_the_steady_lift_as_it_is() {
     let lift = |core: f64| {
         let (rows, _) = run_validation_scene(
@@ -1054,6 +1050,7 @@ fn a_wake_core_as_large_as_the_elements_leaves_the_steady_lift_as_it_is() {
         rows.last().unwrap().1
     };
     let (singular, cored) = (lift(0.0), lift(0.1));
+    eprintln!("C_L {singular:.5} without a wake core, {cored:.5} with 0.1 chord");
     assert!(
         (cored / singular - 1.0).abs() < 0.005,
         "C_L {cored} with a 0.1-chord wake core against {singular} without"

@@ -2,6 +2,8 @@
 //! Kelvin's theorem, mirror symmetry of a wing pair, fast vs f64 engine. The peer comparisons
 //! themselves run from the shipped scenes in `tests/peer_cases.rs`.
 
+mod common;
+
 use flapsim::aero::vortex::{
     Lattice, TrailingEdgeClosure, VortexSettings, VortexSolver, WingFrame,
 };
@@ -441,4 +443,46 @@ fn the_treecode_free_wake_gives_the_direct_loads() {
         worst / scale
     );
     assert!(worst < 1e-3 * scale);
+}
+
+/// A tip sliver inside the wake core is reported (docs/VORTEX.md, "The trailing-edge line's
+/// core"). The butterfly outline whose chord falls from 10 mm to nothing over its last 2 % of
+/// span makes its tip strip at 20 strips a triangle whose collocation point lies 0.53 mm from
+/// its trailing-edge line, inside the 1 mm wake core: the run's manifest warns about strip 19
+/// of both wings. The same outline with its tip cut square (a finite tip chord) does not warn.
+#[test]
+fn a_collocation_point_inside_the_wake_core_of_its_trailing_edge_is_warned_about() {
+    let warnings = |tip_trailing_y: f64| {
+        let mut doc = common::cheap_vortex_butterfly();
+        doc["wing"]["strips"] = toml_edit::value(20);
+        doc["run"]["cycles"] = toml_edit::value(0.05);
+        let points = doc["wing"]["planform"]["points_m"]
+            .as_array_mut()
+            .expect("an outline");
+        // the trailing corner of the tip, [-0.10, 0.98] as shipped
+        let corner = points
+            .iter_mut()
+            .find(|p| {
+                p.as_array()
+                    .is_some_and(|a| a.get(0).and_then(|x| x.as_float()) == Some(-0.10))
+            })
+            .expect("the tip's trailing corner");
+        *corner = toml_edit::Array::from_iter([-0.10, tip_trailing_y]).into();
+        let scene = common::scene(&doc.to_string());
+        let model = flapsim::sim::Model::from_scene(&scene);
+        let out = flapsim::sim::run::run(&model, &scene, &mut |_| {});
+        assert!(out.error.is_none(), "{:?}", out.error);
+        out.engine.expect("a vortex run").warnings
+    };
+    let sliver = warnings(0.98);
+    assert_eq!(sliver.len(), 2, "{sliver:?}");
+    for (w, line) in sliver.iter().enumerate() {
+        assert!(
+            line.starts_with(&format!(
+                "wing {w}: the last collocation point of strip(s) 19 "
+            )),
+            "{line}"
+        );
+    }
+    assert!(warnings(1.0).is_empty(), "{:?}", warnings(1.0));
 }

@@ -623,6 +623,9 @@ fn run_command(
         csv_path.display(),
         manifest_path.display()
     );
+    for warning in &manifest.warnings {
+        eprintln!("warning: {warning}");
+    }
     match result.error {
         Some(e) => Err(Failure {
             code: EXIT_RUN_FAILED,

@@ -219,7 +219,13 @@ fn engine_info(v: &Option<VortexSolver>) -> Option<EngineInfo> {
     v.as_ref().map(|v| EngineInfo {
         description: v.engine().describe(),
         adapter: v.engine().adapter(),
-        warnings: v.engine().warnings.clone(),
+        warnings: v
+            .engine()
+            .warnings
+            .iter()
+            .cloned()
+            .chain(v.lattice_warnings())
+            .collect(),
         stages: v.timings,
         tree: Some(v.tree_stats()).filter(|t| t.direct_pairs > 0),
     })

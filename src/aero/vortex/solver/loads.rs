@@ -168,9 +168,14 @@ impl VortexSolver {
             let l = &self.lattices[t];
             if self.own_bound[t]
                 .as_ref()
-                .is_none_or(|o| !o.matches(l, node_pairs))
+                .is_none_or(|o| !o.matches(l, node_pairs, self.trailing_edge_core()))
             {
-                self.own_bound[t] = Some(OwnBoundInfluence::new(l, node_pairs, s.core));
+                self.own_bound[t] = Some(OwnBoundInfluence::new(
+                    l,
+                    node_pairs,
+                    s.core,
+                    self.trailing_edge_core(),
+                ));
             }
             self.own_bound[t].as_ref()
         } else {
@@ -211,10 +216,17 @@ pub(super) struct OwnBoundInfluence {
     /// `A_ke`, load point major (`k * rings + e`).
     per_unit_strength: Vec<DVec3>,
     rings: usize,
+    /// The trailing-edge line's core radius it was built with.
+    trailing_edge_core: f64,
 }
 
 impl OwnBoundInfluence {
-    fn new(l: &Lattice, node_pairs: &[(usize, usize)], core: CoreModel) -> Self {
+    fn new(
+        l: &Lattice,
+        node_pairs: &[(usize, usize)],
+        core: CoreModel,
+        trailing_edge_core: f64,
+    ) -> Self {
         let n = &l.ring_nodes;
         let rings = l.len();
         let per_unit_strength = node_pairs
@@ -233,7 +245,8 @@ impl OwnBoundInfluence {
                         (0..4)
                             .map(|c| {
                                 let (p, q) = (corners[c], corners[(c + 1) % 4]);
-                                kernels::segment_pair(m, p, q, 0.0, 1.0, core)
+                                let rc = ring_side_core(l, i, c, trailing_edge_core);
+                                kernels::segment_pair(m, p, q, rc, 1.0, core)
                             })
                             .sum::<DVec3>()
                     })
@@ -245,11 +258,14 @@ impl OwnBoundInfluence {
             node_pairs: node_pairs.to_vec(),
             per_unit_strength,
             rings,
+            trailing_edge_core,
         }
     }
 
-    fn matches(&self, l: &Lattice, node_pairs: &[(usize, usize)]) -> bool {
-        self.ring_nodes == l.ring_nodes && self.node_pairs == node_pairs
+    fn matches(&self, l: &Lattice, node_pairs: &[(usize, usize)], trailing_edge_core: f64) -> bool {
+        self.ring_nodes == l.ring_nodes
+            && self.node_pairs == node_pairs
+            && self.trailing_edge_core == trailing_edge_core
     }
 
     /// World velocities at the load points for ring strengths `gamma` and body rotation `r`.

@@ -259,7 +259,9 @@ pub struct Divergence {
 /// `gamma` `rows - 1` rows of `cols - 1` strengths. Spanwise segment at node row r: net
 /// `g[r] - g[r-1]`; chordwise segment at column j between rows r and r+1: `g[r][j-1] - g[r][j]`.
 /// `strips` picks the columns of ring strips whose spanwise segments are wanted (all of them:
-/// `0..cols - 1`; one strip of the 2-D mode: `j..j + 1`, with `legs` off).
+/// `0..cols - 1`; one strip of the 2-D mode: `j..j + 1`, with `legs` off). Every segment gets
+/// `core_radius`, except the spanwise segments of the last node row, which get `last_row_core`
+/// where it is given (a bound lattice's trailing-edge line: see [`VortexSolver::trailing_edge_core`]).
 #[expect(
     clippy::too_many_arguments,
     reason = "the grid, its strengths and what to take from it"
@@ -272,6 +274,7 @@ fn grid_segments(
     legs: bool,
     strips: std::ops::Range<usize>,
     core_radius: f64,
+    last_row_core: Option<f64>,
     out: &mut Vec<VortexSegment>,
 ) {
     let g = |r: isize, j: isize| -> f64 {
@@ -289,7 +292,9 @@ fn grid_segments(
                     start: node(r, j),
                     end: node(r, j + 1),
                     circulation: net,
-                    core_radius,
+                    core_radius: last_row_core
+                        .filter(|_| r == rows - 1)
+                        .unwrap_or(core_radius),
                 });
             }
         }
@@ -309,6 +314,28 @@ fn grid_segments(
             }
         }
     }
+}
+
+/// The core radius of side `k` (0 leading, 1 tip-side leg, 2 trailing, 3 root-side leg, in
+/// the ring's circulation sense) of ring row `ri` of lattice `l`: `trailing_edge_core` for the
+/// last row's trailing side (see [`VortexSolver::trailing_edge_core`]), none elsewhere.
+fn ring_side_core(l: &Lattice, ri: usize, k: usize, trailing_edge_core: f64) -> f64 {
+    if ri + 1 == l.nc && k == 2 {
+        trailing_edge_core
+    } else {
+        0.0
+    }
+}
+
+/// Distance from `p` to the segment `a`-`b`.
+fn distance_to_segment(p: DVec3, a: DVec3, b: DVec3) -> f64 {
+    let ab = b - a;
+    let t = if ab.length_squared() > 0.0 {
+        ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + t * ab)).length()
 }
 
 /// A particle engine call, its wall time added to `timings.engine` (no sources cost nothing).
@@ -378,6 +405,47 @@ impl VortexSolver {
             relative_closure: false,
             step_motion: None,
         }
+    }
+
+    /// Warnings about strips whose last element lies partly inside the wake core, one line per
+    /// wing naming the strips and the closest approach: the last element's collocation point
+    /// lies within `wake_core_radius` of its trailing-edge line, where the newest shed vortices
+    /// leave (the line has the wake's core, [`Self::trailing_edge_core`]), so the core takes in
+    /// part of the element. A tip whose chord falls to zero within a strip does this: the strip
+    /// is a triangle whose closing segment runs nearly chordwise to the tip point, its
+    /// collocation point about a fifth of the strip's width from it. On the butterfly's slanted
+    /// tip (chord 10 mm to nothing over the last 2 % of the span, 20 strips, 1 mm core: 0.53 mm)
+    /// the tip strip carried 2.6 times its neighbour's load and the lift fell 11 % and 7 % with
+    /// each halving of the step (docs/VORTEX.md, the trailing-edge line's core).
+    pub fn lattice_warnings(&self) -> Vec<String> {
+        let rc = self.trailing_edge_core();
+        let mut out = Vec::new();
+        for (w, l) in self.lattices.iter().enumerate() {
+            let i = l.nc - 1;
+            let node = |r: usize, c: usize| l.ring_nodes[l.node_index(r, c)];
+            let in_core: Vec<(usize, f64)> = (0..l.ns)
+                .map(|j| {
+                    let p = l.collocation[i * l.ns + j];
+                    (j, distance_to_segment(p, node(l.nc, j), node(l.nc, j + 1)))
+                })
+                .filter(|&(_, d)| d < rc)
+                .collect();
+            if !in_core.is_empty() {
+                let strips: Vec<String> = in_core.iter().map(|(j, _)| j.to_string()).collect();
+                let nearest = in_core.iter().map(|f| f.1).fold(f64::INFINITY, f64::min);
+                out.push(format!(
+                    "wing {w}: the last collocation point of strip(s) {} lies within the wake \
+                     core radius ({:.3} mm) of its trailing-edge line (closest {:.3} mm): the \
+                     core takes in part of those elements, and their loads and the run's \
+                     convergence in the step are not to be trusted; use a smaller wake core or \
+                     larger elements there (docs/VORTEX.md, the trailing-edge line's core)",
+                    strips.join(", "),
+                    1e3 * rc,
+                    1e3 * nearest
+                ));
+            }
+        }
+        out
     }
 
     /// Whether the influence matrix's LU factors are reused while the wings keep their shape and
@@ -538,6 +606,7 @@ impl VortexSolver {
             legs,
             strips,
             0.0,
+            Some(self.trailing_edge_core()),
             out,
         );
     }
@@ -625,6 +694,7 @@ impl VortexSolver {
             legs,
             strips,
             self.settings.wake_core_radius,
+            None,
             out,
         );
     }
@@ -703,6 +773,17 @@ impl VortexSolver {
             .collect()
     }
 
+    /// The core radius of the trailing-edge line, the last ring row's closing segment: the
+    /// wake's. That line is two coincident segments, the bound rings' rear legs and the newest
+    /// wake row's front legs; where the wake is steady their strengths cancel, and they cancel
+    /// in the field only if both have the same core. With a singular bound leg and a cored
+    /// wake leg, the singular line's field is left over within a core radius of the edge (a
+    /// steady AR 4 rectangle at 16 x 8 with a 0.1-chord core lost half its lift that way:
+    /// docs/VORTEX.md). The rest of the lattice stays singular, as in Katz & Plotkin 13.12.
+    pub fn trailing_edge_core(&self) -> f64 {
+        self.settings.wake_core_radius
+    }
+
     fn sees(&self, target: usize, source: usize) -> bool {
         target == source || self.settings.interaction
     }
@@ -739,10 +820,11 @@ impl VortexSolver {
                             for k in 0..4 {
                                 let (a, b) = (c[k], c[(k + 1) % 4]);
                                 let spanwise = k % 2 == 0;
+                                let rc = ring_side_core(l, ri, k, self.trailing_edge_core());
                                 if two_d && w == t && spanwise {
-                                    u += kernels::line_pair(p, a, b, 0.0, 1.0, s.core);
+                                    u += kernels::line_pair(p, a, b, rc, 1.0, s.core);
                                 } else if spanwise || !two_d {
-                                    u += kernels::segment_pair(p, a, b, 0.0, 1.0, s.core);
+                                    u += kernels::segment_pair(p, a, b, rc, 1.0, s.core);
                                 }
                             }
                             a[(row, offsets[w] + ri * l.ns + rj)] = u.dot(nrm);
