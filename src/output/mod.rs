@@ -96,7 +96,7 @@ pub struct Manifest {
     pub backend_used: String,
     /// Adapter name and type, when a GPU was used.
     pub adapter: Option<String>,
-    /// Engine fallback warnings.
+    /// Engine fallback warnings, then the vortex lattice's (elements inside the wake core).
     pub warnings: Vec<String>,
     /// Vortex method: wall time per stage (geometry, engine, solve, loads, wake), s.
     pub vortex_stages: Option<crate::aero::vortex::StageTimings>,

@@ -133,7 +133,7 @@ pub struct EngineInfo {
     pub description: String,
     /// Adapter name and type when a GPU evaluated.
     pub adapter: Option<(String, String)>,
-    /// Fallback warnings.
+    /// Fallback warnings of the engine, then the lattice's (`VortexSolver::lattice_warnings`).
     pub warnings: Vec<String>,
     /// Wall time per stage of the vortex method.
     pub stages: crate::aero::vortex::StageTimings,
