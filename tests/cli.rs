@@ -328,3 +328,30 @@ fn bench_quick_prints_a_table_and_writes_json() {
     }
     assert!(table.contains("runs/s/core"), "{table}");
 }
+
+/// `flapsim check` warns, on stderr and without failing, of a vortex lattice whose tip strip's
+/// last collocation point lies inside the wake core of its trailing edge (the butterfly outline
+/// with its slanted tip: docs/VORTEX.md, the trailing-edge line's core); the shipped vortex
+/// butterfly, its tip cut square, gets no warning.
+#[test]
+fn check_warns_of_a_tip_strip_inside_the_wake_core() {
+    let shipped = common::repo().join("scenes/butterfly_vortex.toml");
+    let o = flapsim(&["check", shipped.to_str().unwrap()], &common::repo());
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(!err.contains("warning:"), "{err}");
+    let text = std::fs::read_to_string(&shipped).unwrap();
+    let slanted = text.replace("  [-0.10, 1.00],", "  [-0.10, 0.98],");
+    assert_ne!(slanted, text, "the outline's trailing tip corner");
+    let dir = temp_dir("slanted-tip");
+    let file = dir.join("slanted.toml");
+    std::fs::write(&file, slanted).unwrap();
+    let o = flapsim(&["check", file.to_str().unwrap()], &dir);
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(err.matches("warning: wing ").count(), 2, "{err}");
+    assert!(
+        err.contains("strip(s) 19 lies within the wake core"),
+        "{err}"
+    );
+}

@@ -283,6 +283,9 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
             let s = Scene::load(&scene)?;
             // a closed pipe (`flapsim check s.toml | head`) is not an error of the scene
             let _ = writeln!(std::io::stdout(), "{}: valid\n{s:#?}", scene.display());
+            for warning in flapsim::sim::Model::from_scene(&s).lattice_warnings() {
+                eprintln!("warning: {warning}");
+            }
             Ok(())
         }
         Command::Run {

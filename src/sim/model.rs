@@ -302,6 +302,14 @@ impl Model {
             .collect()
     }
 
+    /// What a vortex run of this model would warn of about its lattices
+    /// ([`crate::aero::vortex::lattice_warnings`]); none for the strip models.
+    pub fn lattice_warnings(&self) -> Vec<String> {
+        self.vortex.map_or_else(Vec::new, |settings| {
+            crate::aero::vortex::lattice_warnings(&self.lattices, settings.wake_core_radius)
+        })
+    }
+
     /// A vortex solver at rest for this model, when it uses the vortex method.
     pub fn vortex_solver(&self, engine: Engine) -> Option<VortexSolver> {
         self.vortex

@@ -7,4 +7,6 @@ pub mod lattice;
 pub mod solver;
 
 pub use lattice::{Deformation, Lattice, TrailingEdgeClosure, WingFrame};
-pub use solver::{Divergence, StageTimings, VortexLoads, VortexSettings, VortexSolver};
+pub use solver::{
+    Divergence, StageTimings, VortexLoads, VortexSettings, VortexSolver, lattice_warnings,
+};

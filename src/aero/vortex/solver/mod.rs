@@ -327,6 +327,40 @@ fn ring_side_core(l: &Lattice, ri: usize, k: usize, trailing_edge_core: f64) -> 
     }
 }
 
+/// [`VortexSolver::lattice_warnings`] for `lattices` whose trailing-edge lines have the core
+/// radius `trailing_edge_core` (the wake's): what a run would warn of, before it runs
+/// (`flapsim check`).
+pub fn lattice_warnings(lattices: &[Lattice], trailing_edge_core: f64) -> Vec<String> {
+    let rc = trailing_edge_core;
+    let mut out = Vec::new();
+    for (w, l) in lattices.iter().enumerate() {
+        let i = l.nc - 1;
+        let node = |r: usize, c: usize| l.ring_nodes[l.node_index(r, c)];
+        let in_core: Vec<(usize, f64)> = (0..l.ns)
+            .map(|j| {
+                let p = l.collocation[i * l.ns + j];
+                (j, distance_to_segment(p, node(l.nc, j), node(l.nc, j + 1)))
+            })
+            .filter(|&(_, d)| d < rc)
+            .collect();
+        if !in_core.is_empty() {
+            let strips: Vec<String> = in_core.iter().map(|(j, _)| j.to_string()).collect();
+            let nearest = in_core.iter().map(|f| f.1).fold(f64::INFINITY, f64::min);
+            out.push(format!(
+                "wing {w}: the last collocation point of strip(s) {} lies within the wake \
+                     core radius ({:.3} mm) of its trailing-edge line (closest {:.3} mm): the \
+                     core takes in part of those elements, and their loads and the run's \
+                     convergence in the step are not to be trusted; use a smaller wake core or \
+                     larger elements there (docs/VORTEX.md, the trailing-edge line's core)",
+                strips.join(", "),
+                1e3 * rc,
+                1e3 * nearest
+            ));
+        }
+    }
+    out
+}
+
 /// Distance from `p` to the segment `a`-`b`.
 fn distance_to_segment(p: DVec3, a: DVec3, b: DVec3) -> f64 {
     let ab = b - a;
@@ -418,34 +452,7 @@ impl VortexSolver {
     /// the tip strip carried 2.6 times its neighbour's load and the lift fell 11 % and 7 % with
     /// each halving of the step (docs/VORTEX.md, the trailing-edge line's core).
     pub fn lattice_warnings(&self) -> Vec<String> {
-        let rc = self.trailing_edge_core();
-        let mut out = Vec::new();
-        for (w, l) in self.lattices.iter().enumerate() {
-            let i = l.nc - 1;
-            let node = |r: usize, c: usize| l.ring_nodes[l.node_index(r, c)];
-            let in_core: Vec<(usize, f64)> = (0..l.ns)
-                .map(|j| {
-                    let p = l.collocation[i * l.ns + j];
-                    (j, distance_to_segment(p, node(l.nc, j), node(l.nc, j + 1)))
-                })
-                .filter(|&(_, d)| d < rc)
-                .collect();
-            if !in_core.is_empty() {
-                let strips: Vec<String> = in_core.iter().map(|(j, _)| j.to_string()).collect();
-                let nearest = in_core.iter().map(|f| f.1).fold(f64::INFINITY, f64::min);
-                out.push(format!(
-                    "wing {w}: the last collocation point of strip(s) {} lies within the wake \
-                     core radius ({:.3} mm) of its trailing-edge line (closest {:.3} mm): the \
-                     core takes in part of those elements, and their loads and the run's \
-                     convergence in the step are not to be trusted; use a smaller wake core or \
-                     larger elements there (docs/VORTEX.md, the trailing-edge line's core)",
-                    strips.join(", "),
-                    1e3 * rc,
-                    1e3 * nearest
-                ));
-            }
-        }
-        out
+        lattice_warnings(&self.lattices, self.trailing_edge_core())
     }
 
     /// Whether the influence matrix's LU factors are reused while the wings keep their shape and
