@@ -306,7 +306,7 @@ impl Model {
     /// ([`crate::aero::vortex::lattice_warnings`]); none for the strip models.
     pub fn lattice_warnings(&self) -> Vec<String> {
         self.vortex.map_or_else(Vec::new, |settings| {
-            crate::aero::vortex::lattice_warnings(&self.lattices, settings.wake_core_radius)
+            crate::aero::vortex::lattice_warnings(&self.lattices, settings.trailing_edge_core())
         })
     }
 

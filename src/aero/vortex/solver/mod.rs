@@ -42,6 +42,19 @@ pub struct VortexSettings {
     pub density: f64,
 }
 
+impl VortexSettings {
+    /// The core radius of the trailing-edge line, the last ring row's closing segment: the
+    /// wake's. That line is two coincident segments, the bound rings' rear legs and the newest
+    /// wake row's front legs; where the wake is steady their strengths cancel, and they cancel
+    /// in the field only if both have the same core. With a singular bound leg and a cored
+    /// wake leg, the singular line's field is left over within a core radius of the edge (a
+    /// steady AR 4 rectangle at 16 x 8 with a 0.1-chord core lost half its lift that way:
+    /// docs/VORTEX.md). The rest of the lattice stays singular, as in Katz & Plotkin 13.12.
+    pub fn trailing_edge_core(&self) -> f64 {
+        self.wake_core_radius
+    }
+}
+
 /// The wake of one wing: rows of rings behind the trailing edge. Ring row `r` lies between node
 /// row `r` and `r + 1`, where node row 0 is the current trailing-edge line of the lattice and node
 /// row `r + 1` is `free_nodes[r]`.
@@ -261,7 +274,7 @@ pub struct Divergence {
 /// `strips` picks the columns of ring strips whose spanwise segments are wanted (all of them:
 /// `0..cols - 1`; one strip of the 2-D mode: `j..j + 1`, with `legs` off). Every segment gets
 /// `core_radius`, except the spanwise segments of the last node row, which get `last_row_core`
-/// where it is given (a bound lattice's trailing-edge line: see [`VortexSolver::trailing_edge_core`]).
+/// where it is given (a bound lattice's trailing-edge line: see [`VortexSettings::trailing_edge_core`]).
 #[expect(
     clippy::too_many_arguments,
     reason = "the grid, its strengths and what to take from it"
@@ -318,7 +331,7 @@ fn grid_segments(
 
 /// The core radius of side `k` (0 leading, 1 tip-side leg, 2 trailing, 3 root-side leg, in
 /// the ring's circulation sense) of ring row `ri` of lattice `l`: `trailing_edge_core` for the
-/// last row's trailing side (see [`VortexSolver::trailing_edge_core`]), none elsewhere.
+/// last row's trailing side (see [`VortexSettings::trailing_edge_core`]), none elsewhere.
 fn ring_side_core(l: &Lattice, ri: usize, k: usize, trailing_edge_core: f64) -> f64 {
     if ri + 1 == l.nc && k == 2 {
         trailing_edge_core
@@ -780,15 +793,9 @@ impl VortexSolver {
             .collect()
     }
 
-    /// The core radius of the trailing-edge line, the last ring row's closing segment: the
-    /// wake's. That line is two coincident segments, the bound rings' rear legs and the newest
-    /// wake row's front legs; where the wake is steady their strengths cancel, and they cancel
-    /// in the field only if both have the same core. With a singular bound leg and a cored
-    /// wake leg, the singular line's field is left over within a core radius of the edge (a
-    /// steady AR 4 rectangle at 16 x 8 with a 0.1-chord core lost half its lift that way:
-    /// docs/VORTEX.md). The rest of the lattice stays singular, as in Katz & Plotkin 13.12.
+    /// The core radius of the trailing-edge line ([`VortexSettings::trailing_edge_core`]).
     pub fn trailing_edge_core(&self) -> f64 {
-        self.settings.wake_core_radius
+        self.settings.trailing_edge_core()
     }
 
     fn sees(&self, target: usize, source: usize) -> bool {
