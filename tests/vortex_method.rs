@@ -459,7 +459,7 @@ fn a_collocation_point_inside_the_wake_core_of_its_trailing_edge_is_warned_about
         let points = doc["wing"]["planform"]["points_m"]
             .as_array_mut()
             .expect("an outline");
-        // the trailing corner of the tip, [-0.10, 0.98] as shipped
+        // the trailing corner of the tip ([-0.10, 1.00] as shipped, [-0.10, 0.98] slanted)
         let corner = points
             .iter_mut()
             .find(|p| {

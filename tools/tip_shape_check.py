@@ -17,23 +17,24 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+from peer_steady_wings import segment  # noqa: E402  (the project's numpy Biot-Savart segment)
 
-OUTLINE = """[wing.planform]
-shape = "outline"
-points_m = [
-  [0.20, 0.00], [0.25, 0.30], [0.25, 0.60], [0.20, 0.85], [0.10, 1.00],
-  [-0.10, TIP_Y], [-0.25, 0.80], [-0.40, 0.55], [-0.50, 0.30], [-0.45, 0.10], [-0.30, 0.00],
-]
-span_m = 0.049
-area_m2 = 0.118e-2
 
-"""
+def outline(tip_y):
+    """The [wing.planform] table of scenes/butterfly_vortex.toml, its trailing tip corner
+    [-0.10, 1.00] moved to [-0.10, tip_y]."""
+    text = open(os.path.join(REPO, "scenes/butterfly_vortex.toml")).read()
+    table = text[text.index("[wing.planform]") : text.index("[kinematics]")]
+    corner = "  [-0.10, 1.00],"
+    assert corner in table, "the shipped outline's trailing tip corner"
+    return table.replace(corner, f"  [-0.10, {tip_y}],")
 
 
 def scene(tip_y, alpha_deg):
     text = open(os.path.join(REPO, "scenes/validation/steady_rectangle.toml")).read()
     i, j = text.index("[wing.planform]"), text.index("[kinematics]")
-    text = text[:i] + OUTLINE.replace("TIP_Y", tip_y) + text[j:]
+    text = text[:i] + outline(tip_y) + text[j:]
     a = np.radians(alpha_deg)
     for key, value in [
         ("strips", "20"),
@@ -55,25 +56,6 @@ def flapsim_loads(out, ns):
     return force.sum(), force / width, elements[:ns]
 
 
-def segment(p, a, b):
-    """Biot-Savart of the unit segment a -> b at the points p (Katz & Plotkin Eq. 10.115)."""
-    r1, r2 = p - a, p - b
-    c = np.cross(r1, r2)
-    c2 = (c * c).sum(1)
-    n1, n2 = np.linalg.norm(r1, axis=1), np.linalg.norm(r2, axis=1)
-    k = ((b - a) @ (r1 / n1[:, None] - r2 / n2[:, None]).T) / (4 * np.pi * np.maximum(c2, 1e-30))
-    return c * np.where(c2 > 1e-20, k, 0.0)[:, None]
-
-
-def semi_infinite(p, a, d):
-    """The unit vortex from a to infinity along the unit vector d at the points p."""
-    r = p - a
-    c = np.cross(d, r)
-    c2 = (c * c).sum(1)
-    k = (1 + (r @ d) / np.linalg.norm(r, axis=1)) / (4 * np.pi * np.maximum(c2, 1e-30))
-    return c * np.where(c2 > 1e-20, k, 0.0)[:, None]
-
-
 def horseshoe_loads(elements, alpha_deg, density=1.0):
     """Total normal force (N) and load per span of each strip, horseshoes on the strips' nodes."""
     ns = len(elements)
@@ -82,15 +64,16 @@ def horseshoe_loads(elements, alpha_deg, density=1.0):
     te = np.vstack([xy([10, 11]), xy([8, 9])[-1:]])
     quarter, three_quarter = le + 0.25 * (te - le), le + 0.75 * (te - le)
     colloc = 0.5 * (three_quarter[:-1] + three_quarter[1:])
-    down = np.array([-1.0, 0.0, 0.0])
+    far = np.array([-1e5, 0.0, 0.0])  # the legs' far ends, along -x
     a = np.radians(alpha_deg)
     air = np.array([-np.cos(a), 0.0, np.sin(a)])
     influence = np.zeros((ns, ns))
     for j in range(ns):
+        a_far, b_far = quarter[j] * [0, 1, 1] + far, quarter[j + 1] * [0, 1, 1] + far
         u = (
-            segment(colloc, quarter[j], quarter[j + 1])
-            + semi_infinite(colloc, quarter[j + 1], down)
-            - semi_infinite(colloc, quarter[j], down)
+            segment(colloc, a_far, quarter[j])
+            + segment(colloc, quarter[j], quarter[j + 1])
+            + segment(colloc, quarter[j + 1], b_far)
         )
         influence[:, j] = u[:, 2]
     gamma = np.linalg.solve(influence, -np.full(ns, air[2]))
