@@ -7,13 +7,16 @@
 pub mod aero;
 pub mod bench;
 pub mod compare;
+pub mod control;
 pub mod diagnose;
 pub mod dynamics;
 pub mod flight;
 pub mod geometry;
+pub mod gpu;
 pub mod induced;
 pub mod kinematics;
 pub mod measure;
+pub mod optimise;
 pub mod output;
 pub mod render;
 pub mod rng;

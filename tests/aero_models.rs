@@ -5,7 +5,7 @@
 mod common;
 
 use flapsim::aero::{
-    AeroModel, Flow, QuasiSteady, SimpleMethod, StripKinematics, TranslationalFit,
+    AeroModel, Flow, QuasiSteady, SimpleMethod, StripKinematics, StripModel, TranslationalFit,
 };
 use flapsim::sim::{Model, run::run};
 use glam::DVec3;
@@ -162,5 +162,8 @@ fn rotational_force_opposes_leading_edge_down_pitching() {
     s.omega_world = -s.omega_world;
     assert!((model.strip_force(&s, &flow).z + expected_z).abs() < 1e-12 * expected_z.abs());
     // and the model's name round-trips for the manifest
-    assert_eq!(AeroModel::QuasiSteady(model).name(), "wang2004");
+    assert_eq!(
+        AeroModel::Strips(StripModel::QuasiSteady(model)).name(),
+        "wang2004"
+    );
 }

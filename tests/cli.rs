@@ -103,10 +103,17 @@ fn check_prints_the_resolved_scene_and_help_exists_everywhere() {
     let o = flapsim(&["check", "scenes/butterfly_senda.toml"], &common::repo());
     assert!(o.status.success());
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        text.contains("valid") && text.contains("frequency_hz: 6.0"),
-        "{text}"
-    );
+    let (first, resolved) = text.split_once('\n').unwrap();
+    assert!(first.ends_with("valid"), "{text}");
+    // the resolved scene is TOML in SI units, with the derived quantities
+    let doc: toml::Table = resolved.parse().unwrap_or_else(|e| panic!("{e}\n{text}"));
+    assert_eq!(doc["kinematics"]["frequency_hz"].as_float(), Some(6.0));
+    let derived = &doc["derived"];
+    // Table 1 of seed 000: 0.095 + 0.105 + 2 x 0.019 g
+    let mass = derived["total_mass_kg"].as_float().unwrap();
+    assert!((mass - 0.238e-3).abs() < 1e-12, "{mass}");
+    assert_eq!(derived["strips_per_wing"].as_integer(), Some(20));
+    assert!((derived["wing_area_m2"].as_float().unwrap() - 0.118e-2).abs() < 1e-5);
     for args in [
         vec!["--help"],
         vec!["run", "--help"],
@@ -188,8 +195,9 @@ fn wrong_type_is_named() {
 #[test]
 fn out_of_range_values_name_field_line_and_range() {
     let cases: [(&str, &str, &str, &str); 7] = [
-        ("negmass", "body.thorax.mass_kg", "-1.0", "greater than 0"),
-        ("zeromass", "wing.mass_kg", "0.0", "greater than 0"),
+        // a mass has a physical upper bound too (scene::validate's limits)
+        ("negmass", "body.thorax.mass_kg", "-1.0", "in (0, 1000]"),
+        ("zeromass", "wing.mass_kg", "0.0", "in (0, 1000]"),
         ("nanmass", "body.abdomen.mass_kg", "nan", "finite"),
         ("infspeed", "flow.speed_m_s", "inf", "finite"),
         ("zerostrips", "wing.strips", "0", "[1, 10000]"),
@@ -384,4 +392,34 @@ fn check_warns_of_a_tip_strip_inside_the_wake_core() {
     assert!(err.find("warning: wing ").unwrap() < summary, "{err}");
     let manifest = std::fs::read_to_string(out.join("manifest.json")).unwrap();
     assert_eq!(manifest.matches("lies within the wake core").count(), 2);
+}
+
+#[test]
+fn a_successful_vortex_run_prints_no_error_lines_without_a_runtime_directory() {
+    // the engine probes the GPU adapters (backend "auto"); without XDG_RUNTIME_DIR the Wayland
+    // client library behind the Vulkan loader used to print an `error:` line on each probe
+    let dir = temp_dir("no-runtime-dir");
+    let mut doc = common::cheap_vortex_butterfly();
+    doc["run"]["cycles"] = toml_edit::value(0.25);
+    doc["run"]["backend"] = toml_edit::value("auto");
+    let scene = dir.join("vortex.toml");
+    std::fs::write(&scene, doc.to_string()).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_flapsim"))
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            dir.join("out").to_str().unwrap(),
+        ])
+        .env_remove("XDG_RUNTIME_DIR")
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    let errors: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.to_ascii_lowercase().contains("error"))
+        .collect();
+    assert!(errors.is_empty(), "a successful run printed: {errors:?}");
 }

@@ -7,7 +7,7 @@
 mod common;
 
 use flapsim::compare::synth::{Rig, synthesize};
-use flapsim::diagnose::diagnose;
+use flapsim::diagnose::{Finding, diagnose};
 
 fn dir(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join(format!("flapsim-diagnose-{}-{name}", std::process::id()))
@@ -161,14 +161,23 @@ fn data_with_no_hidden_effect_give_nothing_significant() {
     eprintln!("{}", flapsim::diagnose::table(&d));
     assert_nothing_significant(&d);
     assert!(
-        d.verdict.starts_with("no candidate explains the residual"),
+        matches!(d.verdict.finding, Finding::Unexplained { .. }),
+        "{}",
+        d.verdict
+    );
+    assert!(
+        d.verdict
+            .to_string()
+            .starts_with("no candidate explains the residual"),
         "{}",
         d.verdict
     );
     // and the residual of a model that is the truth is what its fitted kinematics and the
     // rig leave: the verdict says so
+    assert!(d.verdict.floor.above.is_empty(), "{}", d.verdict);
     assert!(
         d.verdict
+            .to_string()
             .contains("within the floor the fitted kinematics set in every channel"),
         "{}",
         d.verdict

@@ -7,7 +7,7 @@ mod common;
 use flapsim::dynamics::integrate::dopri5_advance;
 use flapsim::dynamics::solve;
 use flapsim::sim::Model;
-use flapsim::sim::run::FreeFlight;
+use flapsim::sim::free::FreeFlight;
 use nalgebra::DVector;
 
 /// The butterfly in vacuum (no aerodynamics, no added mass), gravity as given.
@@ -34,14 +34,14 @@ fn coast(model: &Model, duration: f64) -> Vec<(Vec<f64>, Vec<f64>)> {
     let ff = FreeFlight {
         model,
         free: (0..7).collect(),
-        held: None,
         control: None,
         springs: Vec::new(),
     };
+    let aero = model.strip_backend().expect("a strip model");
     let mut y = initial_state();
     let mut h = 1e-4;
     let mut out = vec![(y[..7].to_vec(), y[7..].to_vec())];
-    let mut f = |t: f64, y: &[f64]| ff.derivative(t, y);
+    let mut f = |t: f64, y: &[f64]| ff.derivative(t, y, &aero);
     for i in 0..10 {
         let (t0, t1) = (duration * i as f64 / 10.0, duration * (i + 1) as f64 / 10.0);
         dopri5_advance(&mut f, t0, t1, &mut y, &mut h, 1e-12, 1e-14).unwrap();
@@ -214,16 +214,17 @@ fn forward_dynamics_driven_by_inverse_dynamics_torques_recovers_the_trajectory()
     ]);
     let model = Model::from_scene(&common::scene(&text));
     let mb = &model.multibody;
+    let aero = model.strip_backend().expect("a strip model");
     let torque = |t: f64| -> DVector<f64> {
         let (q, qd, qdd) = model.prescribed(t);
         let s = mb.body_states(&q, &qd);
-        let eval = model.evaluate_aero(&s, &qd);
+        let eval = model.evaluate_aero(&s, &qd, &aero);
         solve::inverse_dynamics(mb, &s, &qd, &qdd, &eval.loads)
     };
     let mut rhs = |t: f64, y: &[f64]| -> Result<Vec<f64>, String> {
         let (q, qd) = (&y[..7], &y[7..]);
         let s = mb.body_states(q, qd);
-        let eval = model.evaluate_aero(&s, qd);
+        let eval = model.evaluate_aero(&s, qd, &aero);
         let tau = torque(t);
         let all: Vec<usize> = (0..7).collect();
         let acc =

@@ -420,7 +420,7 @@ fn a_bad_trim_table_names_its_field() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("no [trim] table"));
 }
 
-use flapsim::flight::control::{ControlSettings, Controller, quintic};
+use flapsim::control::{ControlSettings, Controller, quintic};
 
 /// The quintic of seed 002 Eq. 22 goes from 0 to 1 with zero rate and acceleration at both ends
 /// (C2), and its derivatives are the derivatives of its value.
@@ -497,7 +497,7 @@ fn fly_scene(scene: &str, edits: &[(&str, toml::Value)], wingbeats: f64) -> (f64
     let mut all: Vec<(&str, toml::Value)> = edits.to_vec();
     all.push(("run.cycles", toml::Value::Float(wingbeats)));
     let refs: Vec<(&str, &toml::Value)> = all.iter().map(|(p, v)| (*p, v)).collect();
-    let text = flapsim::sweep::edit::apply(&src, &refs).unwrap();
+    let text = flapsim::scene::edit::apply(&src, &refs).unwrap();
     let scene = flapsim::scene::Scene::parse(&path, &text).unwrap();
     let out = flapsim::sim::run::run(
         &flapsim::sim::Model::from_scene(&scene),

@@ -325,7 +325,7 @@ fn frames_end_to_end_writes_images_vtk_and_a_manifest() {
     assert_eq!(manifest["frames"].as_array().unwrap().len(), 6);
     for (args, want) in [
         (vec!["--size", "8x8"], "--size"),
-        (vec!["--view", "below"], "--view below"),
+        (vec!["--view", "below"], "'below' for '--view"),
         (vec!["--extent", "0"], "--extent"),
         (vec!["--every", "0"], "--every"),
     ] {

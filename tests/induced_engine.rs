@@ -2,11 +2,11 @@
 //! the fast CPU path agree on seeded random inputs and edge cases; the kernels meet analytic
 //! anchors (straight segment, ring centre, ring self-induced speed) and physical properties.
 
+use flapsim::induced::Backend;
 use flapsim::induced::fast;
 use flapsim::induced::kernels::{self, CoreModel};
 use flapsim::induced::layout::{GpuParams, GpuParticle, GpuSegment};
 use flapsim::induced::{Engine, ParticleSources, SegmentSources, VortexParticle, VortexSegment};
-use flapsim::scene::Backend;
 use glam::{DMat3, DQuat, DVec3};
 
 /// SplitMix64: a seeded generator so every run sees the same inputs.

@@ -4,8 +4,9 @@
 
 mod common;
 
+use flapsim::scene::edit;
 use flapsim::sweep::spec::{SweepSpec, latin_hypercube};
-use flapsim::sweep::{Shard, Sweep, edit};
+use flapsim::sweep::{Shard, Sweep};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
@@ -547,7 +548,7 @@ fn every_shipped_sweep_runs() {
 /// sweep did put more than one call in some dispatch.
 #[test]
 fn gpu_runs_batched_or_not_give_the_rows_of_runs_one_at_a_time() {
-    if flapsim::induced::Engine::new(flapsim::scene::Backend::GpuSoftware).is_err() {
+    if flapsim::induced::Engine::new(flapsim::induced::Backend::GpuSoftware).is_err() {
         if std::env::var("FLAPSIM_REQUIRE_GPU").is_ok_and(|v| v == "1") {
             panic!("FLAPSIM_REQUIRE_GPU=1 but no software adapter");
         }

@@ -2,11 +2,11 @@
 //! has the order it claims, and the whole tree agrees with direct summation on a wake-like sheet
 //! within an error that falls with the opening angle, on the f64 and the fast f32 path.
 
+use flapsim::induced::Backend;
 use flapsim::induced::kernels::{self, CoreModel};
 use flapsim::induced::tree::{self, Moments, Precision};
 use flapsim::induced::{Engine, SegmentSources, VortexSegment};
 use flapsim::rng::SplitMix64;
-use flapsim::scene::Backend;
 use glam::DVec3;
 
 fn random_vec(rng: &mut SplitMix64) -> DVec3 {

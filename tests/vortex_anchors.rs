@@ -5,7 +5,7 @@
 mod common;
 
 use flapsim::aero::vortex::{
-    Lattice, TrailingEdgeClosure, VortexSettings, VortexSolver, WingFrame,
+    Lattice, StepMotion, TrailingEdgeClosure, VortexSettings, VortexSolver, WingFrame,
 };
 use flapsim::geometry::{Planform, StripSpacing};
 use flapsim::induced::{CoreModel, Engine};
@@ -77,9 +77,9 @@ fn wagner(
         if s > s_max {
             break;
         }
-        let loads = solver.solve(&[frame], air, dt).unwrap();
+        let loads = solver.solve(&StepMotion::rigid(&[frame], air, dt)).unwrap();
         out.push((s, loads.wing_force[0].z / (0.5 * u * u * SPAN)));
-        solver.shed(&[frame], air, dt).unwrap();
+        solver.shed(&StepMotion::rigid(&[frame], air, dt)).unwrap();
         k += 1;
     }
     out
@@ -173,7 +173,7 @@ fn plunge_stepped(
             omega: DVec3::ZERO,
             velocity: DVec3::new(0.0, 0.0, -hdot),
         };
-        let loads = solver.solve(&[frame], air, dt).unwrap();
+        let loads = solver.solve(&StepMotion::rigid(&[frame], air, dt)).unwrap();
         let f = loads.wing_force[0];
         if step >= total - steps_per_cycle {
             let e = num_complex_lite::C::expi(-w * t);
@@ -181,7 +181,7 @@ fn plunge_stepped(
             h_hat = h_hat + e.scale(h);
             thrust += f.x / q; // thrust is along +X (the plate's forward direction)
         }
-        solver.shed(&[frame], air, dt).unwrap();
+        solver.shed(&StepMotion::rigid(&[frame], air, dt)).unwrap();
     }
     (cl_hat.div(h_hat), thrust / steps_per_cycle as f64)
 }
@@ -212,13 +212,13 @@ fn pitch(k: f64, amp: f64, nc: usize, cycles: usize) -> num_complex_lite::C {
             omega: DVec3::NEG_Y * rate,
             velocity: DVec3::ZERO,
         };
-        let loads = solver.solve(&[frame], air, dt).unwrap();
+        let loads = solver.solve(&StepMotion::rigid(&[frame], air, dt)).unwrap();
         if step >= total - steps_per_cycle {
             let e = num_complex_lite::C::expi(-w * t);
             cl_hat = cl_hat + e.scale(loads.wing_force[0].z / q);
             a_hat = a_hat + e.scale(alpha);
         }
-        solver.shed(&[frame], air, dt).unwrap();
+        solver.shed(&StepMotion::rigid(&[frame], air, dt)).unwrap();
     }
     cl_hat.div(a_hat)
 }
@@ -235,37 +235,37 @@ fn theodorsen_cl_per_alpha(k: f64) -> num_complex_lite::C {
 /// A minimal complex number for the phasors of these tests.
 mod num_complex_lite {
     #[derive(Debug, Clone, Copy, Default, PartialEq)]
-    pub struct C {
+    pub(crate) struct C {
         pub re: f64,
         pub im: f64,
     }
     impl C {
-        pub fn new(re: f64, im: f64) -> Self {
+        pub(crate) fn new(re: f64, im: f64) -> Self {
             Self { re, im }
         }
-        pub fn expi(x: f64) -> Self {
+        pub(crate) fn expi(x: f64) -> Self {
             Self::new(x.cos(), x.sin())
         }
-        pub fn scale(self, s: f64) -> Self {
+        pub(crate) fn scale(self, s: f64) -> Self {
             Self::new(self.re * s, self.im * s)
         }
-        pub fn mul(self, o: Self) -> Self {
+        pub(crate) fn mul(self, o: Self) -> Self {
             Self::new(
                 self.re * o.re - self.im * o.im,
                 self.re * o.im + self.im * o.re,
             )
         }
-        pub fn div(self, o: Self) -> Self {
+        pub(crate) fn div(self, o: Self) -> Self {
             let d = o.re * o.re + o.im * o.im;
             Self::new(
                 (self.re * o.re + self.im * o.im) / d,
                 (self.im * o.re - self.re * o.im) / d,
             )
         }
-        pub fn abs(self) -> f64 {
+        pub(crate) fn abs(self) -> f64 {
             self.re.hypot(self.im)
         }
-        pub fn arg(self) -> f64 {
+        pub(crate) fn arg(self) -> f64 {
             self.im.atan2(self.re)
         }
     }
@@ -532,14 +532,14 @@ fn steady_wing_spaced(
     let steps = (40.0 / (u * dt) * root_chord).round() as usize;
     let mut loads = None;
     for _ in 0..steps {
-        loads = Some(solver.solve(&[frame], air, dt).unwrap());
-        solver.shed(&[frame], air, dt).unwrap();
+        loads = Some(solver.solve(&StepMotion::rigid(&[frame], air, dt)).unwrap());
+        solver.shed(&StepMotion::rigid(&[frame], air, dt)).unwrap();
     }
     let f = loads.unwrap().wing_force[0];
     let (lift, drag) = flapsim::sim::run::lift_drag_axes(air);
     let q = 0.5 * u * u * planform.moments().area;
     let te: Vec<f64> = (0..lattice.ns)
-        .map(|j| solver.gamma[0][(nc - 1) * lattice.ns + j])
+        .map(|j| solver.gamma()[0][(nc - 1) * lattice.ns + j])
         .collect();
     let edges: Vec<f64> = (0..=lattice.ns)
         .map(|j| lattice.ring_nodes[lattice.node_index(0, j)].y)
@@ -777,7 +777,7 @@ fn narrow_2d_strips_each_carry_the_lift_of_one_2d_section() {
         let dt = 1.0 / (steps_per_chord as f64 * u);
         let mut per_strip = Vec::new(); // C_L of every strip, per step
         for _ in 0..section.len() {
-            let loads = solver.solve(&[frame], air, dt).unwrap();
+            let loads = solver.solve(&StepMotion::rigid(&[frame], air, dt)).unwrap();
             let width = span / ns as f64;
             per_strip.push(
                 loads.element_forces[0]
@@ -785,7 +785,7 @@ fn narrow_2d_strips_each_carry_the_lift_of_one_2d_section() {
                     .map(|f| f.z / (0.5 * u * u * width))
                     .collect::<Vec<f64>>(),
             );
-            solver.shed(&[frame], air, dt).unwrap();
+            solver.shed(&StepMotion::rigid(&[frame], air, dt)).unwrap();
         }
         per_strip
     };

@@ -5,7 +5,7 @@
 mod common;
 
 use flapsim::aero::vortex::{
-    Lattice, TrailingEdgeClosure, VortexSettings, VortexSolver, WingFrame,
+    Deformation, Lattice, StepMotion, TrailingEdgeClosure, VortexSettings, VortexSolver, WingFrame,
 };
 use flapsim::geometry::Planform;
 use flapsim::induced::{CoreModel, Engine};
@@ -112,9 +112,8 @@ fn flap_case_on(engine: Engine, case: Flap) -> (Vec<(f64, f64)>, VortexSolver, V
     solver.set_mirror_shortcut(mirror_shortcut);
     solver.set_far_field_theta(far_field_theta);
     solver.set_reuse_factors(reuse_factors);
-    if identity_deformation {
-        solver.set_deformation(Some(Box::new(|_, _, _| None)));
-    }
+    let identity: Deformation = Box::new(|_, _, _| None);
+    let deformation = identity_deformation.then_some(&identity);
     solver.set_relative_closure(relative_closure);
     let (lift_dir, drag_dir) = lift_drag_axes(air);
     let amp = amplitude_deg.to_radians();
@@ -146,11 +145,17 @@ fn flap_case_on(engine: Engine, case: Flap) -> (Vec<(f64, f64)>, VortexSolver, V
     for k in 0..steps {
         let t = k as f64 * dt;
         frames = frames_at(t);
-        let loads = solver.solve(&frames, air, dt).unwrap();
+        let motion = StepMotion {
+            frames: &frames,
+            air_velocity: air,
+            dt,
+            deformation,
+        };
+        let loads = solver.solve(&motion).unwrap();
         let f: DVec3 = loads.wing_force.iter().copied().sum();
         coeffs.push((f.dot(lift_dir) / q, f.dot(drag_dir) / q));
         if k + 1 < steps {
-            solver.shed(&frames, air, dt).unwrap();
+            solver.shed(&motion).unwrap();
         }
     }
     (coeffs, solver, frames)
@@ -184,7 +189,8 @@ fn kelvin_theorem_holds_and_a_mirrored_pair_gives_mirror_image_loads() {
         },
     );
     for w in 0..2 {
-        let (sum, scale) = solver.circulation_balance(&frames, w);
+        let (sum, scale) =
+            solver.circulation_balance(&StepMotion::rigid(&frames, DVec3::ZERO, 0.0), w);
         assert!(
             scale > 1.0 && sum.abs() < 1e-12 * scale,
             "wing {w}: {sum:e} of {scale:e}"
@@ -192,7 +198,7 @@ fn kelvin_theorem_holds_and_a_mirrored_pair_gives_mirror_image_loads() {
     }
     // both wings in one system, mirror images: the rings are traversed in mirrored order, so
     // the strengths are opposite; the wakes are mirror images node by node
-    let (gl, gr) = (&solver.gamma[0], &solver.gamma[1]);
+    let (gl, gr) = (&solver.gamma()[0], &solver.gamma()[1]);
     let scale = gl.iter().fold(0.0f64, |m, g| m.max(g.abs()));
     for (a, b) in gl.iter().zip(gr) {
         assert!((a + b).abs() < 1e-10 * scale, "{a} vs {b}");
@@ -334,7 +340,7 @@ fn old_wake_rows_as_particles_keep_the_loads() {
     let (mixed, solver, frames) = flap_case_on(Engine::fast_cpu(), case(Some(20)));
     assert_eq!(solver.wakes()[0].gamma.len(), 20);
     assert!(solver.wakes()[0].particle_rows.len() > 50);
-    let (sum, scale) = solver.circulation_balance(&frames, 0);
+    let (sum, scale) = solver.circulation_balance(&StepMotion::rigid(&frames, DVec3::ZERO, 0.0), 0);
     assert!(sum.abs() < 1e-12 * scale);
     let mean = |c: &[(f64, f64)]| {
         let last = &c[c.len() - 40..];

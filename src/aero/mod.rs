@@ -6,6 +6,7 @@
 //! free stream and the full rigid-body velocity of each strip (thorax motion included).
 
 pub mod added_mass;
+pub mod backend;
 pub mod effects;
 pub mod quasi_steady;
 pub mod simple;
@@ -60,40 +61,56 @@ impl StripKinematics {
     }
 }
 
-/// The aerodynamic force model of the strips (the scene's `aero.model`).
+/// A force formula evaluated strip by strip from the strip's instantaneous kinematics.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum AeroModel {
+pub enum StripModel {
     /// No aerodynamic force (vacuum): for invariant tests and inertia-only studies.
     None,
     /// Senda et al.'s simple method (seed 000, Eqs. 2-4).
     Simple(SimpleMethod),
     /// Quasi-steady blade-element coefficients (PHYSICS.md section 3).
     QuasiSteady(QuasiSteady),
-    /// The vortex method ([`vortex`]): its loads come from the stateful solver stepped by the
-    /// run, not from a per-strip formula; its settings are `Scene::vortex`.
-    Vortex,
 }
 
-impl AeroModel {
+impl StripModel {
     /// Aerodynamic force on one strip (applied at its centroid), world frame.
     pub fn strip_force(&self, strip: &StripKinematics, flow: &Flow) -> DVec3 {
         match self {
-            AeroModel::None | AeroModel::Vortex => DVec3::ZERO,
-            AeroModel::Simple(m) => m.strip_force(strip, flow),
-            AeroModel::QuasiSteady(m) => m.strip_force(strip, flow),
+            StripModel::None => DVec3::ZERO,
+            StripModel::Simple(m) => m.strip_force(strip, flow),
+            StripModel::QuasiSteady(m) => m.strip_force(strip, flow),
         }
     }
 
     /// Name as written in scene files.
     pub fn name(&self) -> &'static str {
         match self {
-            AeroModel::None => "none",
-            AeroModel::Simple(_) => "simple",
-            AeroModel::Vortex => "vortex",
-            AeroModel::QuasiSteady(q) => match q.fit {
+            StripModel::None => "none",
+            StripModel::Simple(_) => "simple",
+            StripModel::QuasiSteady(q) => match q.fit {
                 TranslationalFit::Wang2004 => "wang2004",
                 TranslationalFit::Dickinson1999 => "dickinson1999",
             },
+        }
+    }
+}
+
+/// The aerodynamic model of a scene (`aero.model`): a strip formula, or the vortex method
+/// (whose settings are `Scene::vortex` and whose state lives in [`backend::VortexBackend`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AeroModel {
+    /// A strip formula ([`backend::StripBackend`]).
+    Strips(StripModel),
+    /// The vortex method ([`vortex`]).
+    Vortex,
+}
+
+impl AeroModel {
+    /// Name as written in scene files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            AeroModel::Strips(m) => m.name(),
+            AeroModel::Vortex => "vortex",
         }
     }
 }

@@ -2,11 +2,11 @@
 //! throughput of every backend for N sources = N targets, and the cost of one engine call inside
 //! a time step. Prints a table and writes JSON; never asserts a time.
 
+use crate::induced::Backend;
 use crate::induced::fast::{PARTICLE_FLOPS_PER_PAIR, SEGMENT_FLOPS_PER_PAIR, SimdLevel};
 use crate::induced::{
     CoreModel, Engine, EngineError, ParticleSources, SegmentSources, VortexParticle, VortexSegment,
 };
-use crate::scene::Backend;
 use glam::DVec3;
 use serde::Serialize;
 use std::time::Instant;
@@ -185,10 +185,12 @@ pub fn fma_peak() -> Peak {
 fn fma_chains(level: SimdLevel, iters: u64) -> f64 {
     #[cfg(target_arch = "x86_64")]
     {
-        if level == SimdLevel::Avx512 {
+        if level == SimdLevel::Avx512 && level.available() {
+            // SAFETY: the CPU reported AVX-512F (the guard), which the kernel enables.
             return unsafe { peak_x86::avx512(iters) };
         }
-        if level == SimdLevel::Avx2Fma {
+        if level == SimdLevel::Avx2Fma && level.available() {
+            // SAFETY: the CPU reported AVX2 and FMA (the guard), which the kernel enables.
             return unsafe { peak_x86::avx2(iters) };
         }
     }
@@ -224,7 +226,9 @@ mod peak_x86 {
         }};
     }
     #[target_feature(enable = "avx512f")]
-    pub unsafe fn avx512(iters: u64) -> f64 {
+    pub(super) unsafe fn avx512(iters: u64) -> f64 {
+        // SAFETY: the function enables AVX-512F and its caller checked the CPU has it; the
+        // stores write 16 f32s into `out`, which holds 16.
         unsafe {
             chains!(
                 _mm512_set1_ps,
@@ -237,7 +241,9 @@ mod peak_x86 {
         }
     }
     #[target_feature(enable = "avx2,fma")]
-    pub unsafe fn avx2(iters: u64) -> f64 {
+    pub(super) unsafe fn avx2(iters: u64) -> f64 {
+        // SAFETY: the function enables AVX2 and FMA and its caller checked the CPU has them;
+        // the stores write 8 f32s into `out`, which holds 8.
         unsafe {
             chains!(
                 _mm256_set1_ps,
@@ -804,7 +810,7 @@ fn base_scene(case: &SweepCase, dir: &std::path::Path) -> Result<std::path::Path
         return Ok(path);
     };
     let src = std::fs::read_to_string(&path).map_err(|e| e.to_string())?;
-    let edited = crate::sweep::edit::apply(
+    let edited = crate::scene::edit::apply(
         &src,
         &[
             ("run.backend", &toml::Value::String(backend.name().into())),

@@ -4,7 +4,7 @@ use std::io::{IsTerminal, Write};
 use std::time::Instant;
 
 /// Progress of one run.
-pub struct Progress {
+pub(crate) struct Progress {
     enabled: bool,
     start: Instant,
     last_draw: Option<Instant>,
@@ -13,7 +13,7 @@ pub struct Progress {
 
 impl Progress {
     /// A bar that draws when `wanted` and stderr is a terminal.
-    pub fn new(wanted: bool) -> Self {
+    pub(crate) fn new(wanted: bool) -> Self {
         Self {
             enabled: wanted && std::io::stderr().is_terminal(),
             start: Instant::now(),
@@ -23,12 +23,12 @@ impl Progress {
     }
 
     /// Reports the fraction done.
-    pub fn update(&mut self, fraction: f64) {
+    pub(crate) fn update(&mut self, fraction: f64) {
         self.update_with(fraction, "");
     }
 
     /// Reports the fraction done with a note after the bar (`12/40 runs, 1 failed`).
-    pub fn update_with(&mut self, fraction: f64, note: &str) {
+    pub(crate) fn update_with(&mut self, fraction: f64, note: &str) {
         if !self.enabled || self.start.elapsed().as_secs_f64() < 1.0 {
             return;
         }
@@ -59,7 +59,7 @@ impl Progress {
     }
 
     /// Ends the bar's line.
-    pub fn finish(&mut self) {
+    pub(crate) fn finish(&mut self) {
         if self.drawn {
             eprintln!();
         }

@@ -6,6 +6,7 @@
 //!
 //! Part of issue 5 (`flapsim compare`); the diagnosis is in `crate::diagnose`.
 
+use crate::dynamics::winged::{COORDINATES, coordinate};
 use crate::measure::filter::{balance, filtfilt_lowpass};
 use crate::measure::process::{
     Cycles, FitUncertainty, ProcessError, fourier_fit_with_uncertainty, phase_average,
@@ -186,13 +187,10 @@ pub fn prepare(scene: &Scene, m: &Measurement) -> Result<Prepared, CompareError>
         s.air_velocity = speed * dir;
     }
     if let (Some(angle), None) = (m.rig.thorax_angle, kin.channel("theta_t")) {
-        s.motions[2] = crate::kinematics::Motion::Constant(angle);
+        s.motions[coordinate::THETA_T] = crate::kinematics::Motion::Constant(angle);
     }
     let mut fits = Vec::new();
-    for (i, name) in ["x", "z", "theta_t", "theta_a", "beta", "eta", "theta"]
-        .iter()
-        .enumerate()
-    {
+    for (i, name) in COORDINATES.iter().enumerate() {
         if let Some(c) = kin.channel(name) {
             let (motion, uncertainty) =
                 fourier_fit_with_uncertainty(&kin.t, &c.values, frequency, m.fourier_order);
@@ -381,25 +379,122 @@ pub fn measured(p: &Prepared, m: &Measurement) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// Runs the scene on the measured kinematics and compares its balance channels.
-pub fn compare(scene: &Scene, m: &Measurement) -> Result<(Comparison, RunOutput), CompareError> {
-    let p = prepare(scene, m)?;
-    let (model_channels, out) = instrumented(&p, &p.scene, m);
-    let measured_channels = measured(&p, m);
-    let floor = kinematics_floor(&p, &p.scene, m, &model_channels, KINEMATICS_FLOOR_DRAWS);
-    let kin = &m.kinematics;
-    let beta = kin.channel("beta").expect("checked when loading");
-    let beta_profile: Vec<f64> = phase_average(&p.cycles, &kin.t, &beta.values, BINS)
-        .into_iter()
-        .map(|b| b.0)
+/// The model on a measurement, computed once: the prepared scene, the instrumented base run,
+/// the measured channels, the residual, the floors' inputs and the stroke windows. A
+/// comparison ([`Baseline::comparison`]), a diagnosis (`crate::diagnose`) and the error ladder
+/// all start from it, so none of them re-runs the base model.
+#[derive(Debug, Clone)]
+pub struct Baseline {
+    /// The scene on the measured kinematics, and which samples and channels are compared.
+    pub prepared: Prepared,
+    /// The base run on the prepared scene.
+    pub run: RunOutput,
+    /// The model's channels at the compared samples, through the instrument.
+    pub model: Vec<Vec<f64>>,
+    /// The measured channels at the compared samples.
+    pub measured: Vec<Vec<f64>>,
+    /// Model minus measurement, per channel.
+    pub residual: Vec<Vec<f64>>,
+    /// One over each channel's measured RMS (the weight of a normalised error).
+    pub weights: Vec<f64>,
+    /// The floor the fitted kinematics set on each channel's normalised error
+    /// ([`kinematics_floor`]).
+    pub kinematics_floor: Vec<f64>,
+    /// Times of the compared samples, s.
+    pub times: Vec<f64>,
+    /// The stroke window of each phase bin ([`BINS`] of them).
+    pub bin_windows: Vec<&'static str>,
+    /// The stroke window of each compared sample (`outside` beyond the wingbeats found).
+    pub sample_windows: Vec<&'static str>,
+}
+
+/// Runs the scene on the measured kinematics through the instrument: the [`Baseline`].
+pub fn baseline(scene: &Scene, m: &Measurement) -> Result<Baseline, CompareError> {
+    let prepared = prepare(scene, m)?;
+    let (model, run) = instrumented(&prepared, &prepared.scene, m);
+    let measured = measured(&prepared, m);
+    let kinematics_floor = kinematics_floor(
+        &prepared,
+        &prepared.scene,
+        m,
+        &model,
+        KINEMATICS_FLOOR_DRAWS,
+    );
+    let residual = model
+        .iter()
+        .zip(&measured)
+        .map(|(a, b)| a.iter().zip(b).map(|(x, y)| x - y).collect())
         .collect();
-    let names = window_names(&beta_profile);
-    let t_sel: Vec<f64> = p.samples.iter().map(|&i| m.forces.t[i]).collect();
-    let mut reports = Vec::new();
-    for (k, ch) in p.channels.iter().enumerate() {
-        let (mm, dd) = (&model_channels[k], &measured_channels[k]);
+    let weights = measured
+        .iter()
+        .map(|d| 1.0 / rms(d).max(f64::MIN_POSITIVE))
+        .collect();
+    let beta = m.kinematics.channel("beta").expect("checked when loading");
+    let beta_profile: Vec<f64> =
+        phase_average(&prepared.cycles, &m.kinematics.t, &beta.values, BINS)
+            .into_iter()
+            .map(|b| b.0)
+            .collect();
+    let bin_windows = window_names(&beta_profile);
+    let times: Vec<f64> = prepared.samples.iter().map(|&i| m.forces.t[i]).collect();
+    let sample_windows = times
+        .iter()
+        .map(|&t| {
+            prepared.cycles.phase(t).map_or("outside", |ph| {
+                bin_windows[((ph * BINS as f64) as usize).min(BINS - 1)]
+            })
+        })
+        .collect();
+    Ok(Baseline {
+        prepared,
+        run,
+        model,
+        measured,
+        residual,
+        weights,
+        kinematics_floor,
+        times,
+        bin_windows,
+        sample_windows,
+    })
+}
+
+impl Baseline {
+    /// Each channel's normalised RMS error (RMS of the residual over the measured RMS).
+    pub fn normalized_errors(&self) -> Vec<(String, f64)> {
+        self.prepared
+            .channels
+            .iter()
+            .zip(&self.residual)
+            .zip(&self.weights)
+            .map(|((ch, r), w)| (ch.clone(), rms(r) * w))
+            .collect()
+    }
+
+    /// The comparison of the model with the measurement: per channel its errors, correlation
+    /// and phase profile.
+    pub fn comparison(&self) -> Comparison {
+        let p = &self.prepared;
+        let reports = p
+            .channels
+            .iter()
+            .enumerate()
+            .map(|(k, ch)| self.channel_report(k, ch))
+            .collect();
+        Comparison {
+            period: p.cycles.period,
+            cycles: p.cycles.count(),
+            channels: reports,
+            run_error: self.run.error.as_ref().map(|e| e.to_string()),
+        }
+    }
+
+    /// The report of channel `k`.
+    fn channel_report(&self, k: usize, channel: &str) -> ChannelReport {
+        let p = &self.prepared;
+        let (mm, dd) = (&self.model[k], &self.measured[k]);
         let n = mm.len().max(1) as f64;
-        let res: Vec<f64> = mm.iter().zip(dd).map(|(a, b)| a - b).collect();
+        let res = &self.residual[k];
         let mean = |v: &[f64]| v.iter().sum::<f64>() / n;
         let (m_mean, d_mean) = (mean(mm), mean(dd));
         let cov: f64 = mm
@@ -408,12 +503,12 @@ pub fn compare(scene: &Scene, m: &Measurement) -> Result<(Comparison, RunOutput)
             .map(|(a, b)| (a - m_mean) * (b - d_mean))
             .sum();
         let var = |v: &[f64], c: f64| v.iter().map(|x| (x - c).powi(2)).sum::<f64>();
-        let meas_bins = phase_average(&p.cycles, &t_sel, dd, BINS);
-        let model_bins = phase_average(&p.cycles, &t_sel, mm, BINS);
+        let meas_bins = phase_average(&p.cycles, &self.times, dd, BINS);
+        let model_bins = phase_average(&p.cycles, &self.times, mm, BINS);
         let profile: Vec<PhaseBin> = (0..BINS)
             .map(|b| PhaseBin {
                 phase: (b as f64 + 0.5) / BINS as f64,
-                window: names[b],
+                window: self.bin_windows[b],
                 measured: meas_bins[b].0,
                 spread: meas_bins[b].1,
                 model: model_bins[b].0,
@@ -430,16 +525,16 @@ pub fn compare(scene: &Scene, m: &Measurement) -> Result<(Comparison, RunOutput)
                 .total_cmp(&profile[a].residual.abs())
         });
         let measured_rms = rms(dd);
-        reports.push(ChannelReport {
-            channel: ch.to_string(),
-            rms_error: rms(&res),
-            normalized_rms_error: rms(&res) / measured_rms.max(f64::MIN_POSITIVE),
-            kinematics_floor: floor[k],
+        ChannelReport {
+            channel: channel.to_string(),
+            rms_error: rms(res),
+            normalized_rms_error: rms(res) / measured_rms.max(f64::MIN_POSITIVE),
+            kinematics_floor: self.kinematics_floor[k],
             correlation: cov
                 / (var(mm, m_mean) * var(dd, d_mean))
                     .sqrt()
                     .max(f64::MIN_POSITIVE),
-            mean_error: mean(&res),
+            mean_error: mean(res),
             measured_rms,
             worst: order
                 .iter()
@@ -447,18 +542,15 @@ pub fn compare(scene: &Scene, m: &Measurement) -> Result<(Comparison, RunOutput)
                 .map(|&b| (profile[b].phase, profile[b].window, profile[b].residual))
                 .collect(),
             profile,
-        });
+        }
     }
-    let run_error = out.error.as_ref().map(|e| e.to_string());
-    Ok((
-        Comparison {
-            period: p.cycles.period,
-            cycles: p.cycles.count(),
-            channels: reports,
-            run_error,
-        },
-        out,
-    ))
+}
+
+/// Runs the scene on the measured kinematics and compares its balance channels
+/// ([`baseline`], then [`Baseline::comparison`]).
+pub fn compare(scene: &Scene, m: &Measurement) -> Result<(Comparison, RunOutput), CompareError> {
+    let b = baseline(scene, m)?;
+    Ok((b.comparison(), b.run))
 }
 
 /// Writes `compare.csv` (per channel and phase bin: measured mean and spread, model, residual),
@@ -511,37 +603,64 @@ pub fn write_report(dir: &std::path::Path, c: &Comparison) -> std::io::Result<()
     html.push_str("</table>\n<p>Kinematics floor: how far the normalised error moves when the model's kinematics move within the uncertainty of their Fourier fits (eight seeded draws); an error near it is what the kinematics' measurement leaves, not a missing effect.</p>\n");
     for ch in &c.channels {
         let half = 0.5 / BINS as f64;
+        // the channel in the unit people quote (mN, uN m, Pa)
+        let unit = match ch.channel.as_str() {
+            "lift" | "drag" => "N",
+            "moment" => "N m",
+            _ => "Pa",
+        };
+        let largest = ch
+            .profile
+            .iter()
+            .map(|b| b.measured.abs().max(b.model.abs()))
+            .filter(|v| v.is_finite())
+            .fold(0.0, f64::max);
+        let (k, unit) = crate::render::plot::prefixed(largest, unit);
         let plot = crate::render::plot::Plot {
             title: format!(
                 "{}: model against measurement over the wingbeat",
                 ch.channel
             ),
             x_label: "phase (from the flapping angle's upward mean crossing)".into(),
-            y_label: format!("{} (SI)", ch.channel),
+            y_label: format!("{} [{unit}]", ch.channel),
             lines: vec![
                 crate::render::plot::Line {
                     label: "measured (mean; band: +- cycle-to-cycle spread)",
                     colour: "#1f77b4",
-                    points: ch.profile.iter().map(|b| (b.phase, b.measured)).collect(),
+                    points: ch
+                        .profile
+                        .iter()
+                        .map(|b| (b.phase, k * b.measured))
+                        .collect(),
                     dashed: false,
                 },
                 crate::render::plot::Line {
                     label: "model (through the instrument)",
                     colour: "#d62728",
-                    points: ch.profile.iter().map(|b| (b.phase, b.model)).collect(),
+                    points: ch.profile.iter().map(|b| (b.phase, k * b.model)).collect(),
                     dashed: false,
                 },
                 crate::render::plot::Line {
                     label: "residual (model - measured)",
                     colour: "#555",
-                    points: ch.profile.iter().map(|b| (b.phase, b.residual)).collect(),
+                    points: ch
+                        .profile
+                        .iter()
+                        .map(|b| (b.phase, k * b.residual))
+                        .collect(),
                     dashed: true,
                 },
             ],
             band: ch
                 .profile
                 .iter()
-                .map(|b| (b.phase, b.measured - b.spread, b.measured + b.spread))
+                .map(|b| {
+                    (
+                        b.phase,
+                        k * (b.measured - b.spread),
+                        k * (b.measured + b.spread),
+                    )
+                })
                 .collect(),
             shaded: ch
                 .worst

@@ -61,7 +61,7 @@ pub fn synthesize(scene: &Scene, rig: &Rig, dir: &Path) -> std::io::Result<PathB
         let scales: Vec<f64> = (0..rig.wingbeats.ceil() as usize + 1)
             .map(|_| 1.0 + rig.amplitude_variation * noise.symmetric())
             .collect();
-        let beta = s.motions[4].clone();
+        let beta = s.motions[crate::dynamics::winged::coordinate::BETA].clone();
         let mean = (0..per_cycle)
             .map(|i| beta.sample(period * i as f64 / per_cycle as f64).value)
             .sum::<f64>()
@@ -77,7 +77,7 @@ pub fn synthesize(scene: &Scene, rig: &Rig, dir: &Path) -> std::io::Result<PathB
                     * scales[((ti / period) as usize).min(scales.len() - 1)]
             })
             .collect();
-        s.motions[4] =
+        s.motions[crate::dynamics::winged::coordinate::BETA] =
             crate::kinematics::Motion::Spline(crate::kinematics::CubicSpline::new(t, y, None));
     }
     let model = Model::from_scene(&s);

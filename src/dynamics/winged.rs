@@ -23,8 +23,31 @@ use super::tree::{Body, Joint, JointKind, RigidBodyTree};
 use glam::{DMat3, DVec3};
 use nalgebra::DMatrix;
 
-/// Names of the generalized coordinates, in order.
+/// Names of the generalized coordinates, in order (the one place they are written; the indices
+/// below name the same order).
 pub const COORDINATES: [&str; 7] = ["x", "z", "theta_t", "theta_a", "beta", "eta", "theta"];
+
+/// Indices of the generalized coordinates in [`COORDINATES`] order.
+pub mod coordinate {
+    /// The thorax's horizontal position, m.
+    pub const X: usize = 0;
+    /// The thorax's vertical position, m.
+    pub const Z: usize = 1;
+    /// The thorax's pitch, rad (positive nose up).
+    pub const THETA_T: usize = 2;
+    /// The abdomen's angle, rad.
+    pub const THETA_A: usize = 3;
+    /// The flapping angle, rad.
+    pub const BETA: usize = 4;
+    /// The lead-lag angle, rad.
+    pub const ETA: usize = 5;
+    /// The feathering angle, rad.
+    pub const THETA: usize = 6;
+    /// The thorax coordinates (free in free flight).
+    pub const BASE: [usize; 3] = [X, Z, THETA_T];
+    /// The joint coordinates (prescribed, or passive).
+    pub const JOINTS: [usize; 4] = [THETA_A, BETA, ETA, THETA];
+}
 
 /// Mass properties of one rigid link.
 #[derive(Debug, Clone, Copy, PartialEq)]

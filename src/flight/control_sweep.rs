@@ -12,9 +12,9 @@
 //! non-monotonic islands too) are listed separately.
 
 use crate::scene::Scene;
+use crate::scene::edit;
 use crate::sim::Model;
 use crate::sim::run::run;
-use crate::sweep::edit;
 use rayon::prelude::*;
 
 /// One case of the scan.

@@ -3,7 +3,6 @@
 //! multipliers, `averaged` the time-averaged hover model of seed 002 (Eq. 16).
 
 pub mod averaged;
-pub mod control;
 pub mod control_sweep;
 pub mod floquet;
 pub mod orbit;

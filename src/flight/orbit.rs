@@ -3,10 +3,9 @@
 //! `E = sum_i K_i (q_i(T) - q_i(0))^2` (seed 000, Eq. 5) with Levenberg-Marquardt (Levenberg
 //! 1944, Marquardt 1963; Nocedal & Wright, *Numerical Optimization*, 2nd ed., section 10.3) on
 //! the residuals `r_i = sqrt(K_i) (q_i(T) - q_i(0))`, the Jacobian by forward differences
-//! evaluated in parallel.
+//! evaluated in parallel (`crate::optimise`).
 
-use nalgebra::{DMatrix, DVector};
-use rayon::prelude::*;
+use crate::optimise::{self, Stop};
 
 /// The residuals `r(p)` whose squares sum to `E`, or why they could not be computed.
 pub type Residuals<'a> = dyn Fn(&[f64]) -> Result<Vec<f64>, String> + Sync + 'a;
@@ -41,114 +40,50 @@ pub struct SearchResult {
     pub message: String,
 }
 
-fn sum_sq(r: &[f64]) -> f64 {
-    r.iter().map(|x| x * x).sum()
-}
-
-/// Forward-difference Jacobian of the residuals, columns in parallel.
-fn jacobian(f: &Residuals, p: &[f64], r0: &[f64], steps: &[f64]) -> Result<DMatrix<f64>, String> {
-    let cols: Vec<Result<Vec<f64>, String>> = (0..p.len())
-        .into_par_iter()
-        .map(|j| {
-            let mut q = p.to_vec();
-            q[j] += steps[j];
-            let r = f(&q)?;
-            Ok(r.iter().zip(r0).map(|(a, b)| (a - b) / steps[j]).collect())
-        })
-        .collect();
-    let mut jac = DMatrix::zeros(r0.len(), p.len());
-    for (j, c) in cols.into_iter().enumerate() {
-        let c = c.map_err(|e| format!("parameter {j} perturbed: {e}"))?;
-        for (i, v) in c.iter().enumerate().take(r0.len()) {
-            jac[(i, j)] = *v;
-        }
-    }
-    Ok(jac)
-}
-
-/// Minimises `sum r_i(p)^2` from `p0`.
+/// Minimises `sum r_i(p)^2` from `p0` ([`crate::optimise::levenberg_marquardt`], unbounded:
+/// λ from 1e-3, tenfold up after a rejected step, a third down after an accepted one, twelve
+/// tries per iteration).
 pub fn levenberg_marquardt(f: &Residuals, p0: &[f64], opts: &SearchOptions) -> SearchResult {
-    let mut p = p0.to_vec();
-    let mut r = match f(&p) {
-        Ok(r) => r,
-        Err(e) => {
-            return SearchResult {
-                parameters: p,
-                residuals: Vec::new(),
-                error: f64::INFINITY,
-                initial_error: f64::INFINITY,
-                iterations: 0,
-                converged: false,
-                message: format!("the starting point cannot be evaluated: {e}"),
-            };
-        }
+    let settings = optimise::LevenbergMarquardt {
+        max_iterations: opts.max_iterations,
+        tolerance: opts.tolerance,
+        steps: opts.steps.clone(),
+        bounds: None,
+        initial_damping: 1e-3,
+        damping_up: 10.0,
+        damping_down: 3.0,
+        min_damping: 1e-12,
+        curvature_floor: 1e-12,
+        tries: 12,
+        min_relative_gain: 0.0,
     };
-    let mut e = sum_sq(&r);
-    let initial_error = e;
-    let mut lambda = 1e-3;
-    let mut message = format!(
-        "{} iterations without reaching the tolerance",
-        opts.max_iterations
-    );
-    let mut iterations = 0;
-    while iterations < opts.max_iterations {
-        if e < opts.tolerance {
-            message = "converged".into();
-            break;
-        }
-        iterations += 1;
-        let jac = match jacobian(f, &p, &r, &opts.steps) {
-            Ok(j) => j,
-            Err(err) => {
-                message = format!("the Jacobian failed: {err}");
-                break;
-            }
-        };
-        let jt = jac.transpose();
-        let jtj = &jt * &jac;
-        let g = &jt * DVector::from_column_slice(&r);
-        let mut improved = false;
-        for _ in 0..12 {
-            // Marquardt's scaling: damp each direction by its own curvature
-            let mut a = jtj.clone();
-            for k in 0..p.len() {
-                a[(k, k)] += lambda * jtj[(k, k)].max(1e-12);
-            }
-            let Some(dp) = a.lu().solve(&(-&g)) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let trial: Vec<f64> = p.iter().zip(dp.iter()).map(|(x, d)| x + d).collect();
-            match f(&trial) {
-                Ok(rt) if sum_sq(&rt) < e => {
-                    p = trial;
-                    e = sum_sq(&rt);
-                    r = rt;
-                    lambda = (lambda / 3.0).max(1e-12);
-                    improved = true;
-                    break;
-                }
-                _ => lambda *= 10.0,
-            }
-        }
-        if !improved {
-            message = format!(
-                "stalled at E = {e:.3e}: no step lowers the error (a local minimum or a flat valley)"
-            );
-            break;
-        }
-    }
-    let converged = e < opts.tolerance;
-    if converged {
-        message = "converged".into();
-    }
+    let evaluate = |p: &[f64]| {
+        f(p).map(|residuals| optimise::Evaluation {
+            residuals,
+            payload: (),
+        })
+    };
+    let found = optimise::levenberg_marquardt(&evaluate, p0, &settings);
+    let message = match &found.stop {
+        Stop::Converged => "converged".to_string(),
+        Stop::Iterations => format!(
+            "{} iterations without reaching the tolerance",
+            opts.max_iterations
+        ),
+        Stop::Stalled | Stop::SmallGain => format!(
+            "stalled at E = {:.3e}: no step lowers the error (a local minimum or a flat valley)",
+            found.error
+        ),
+        Stop::BadStart(e) => format!("the starting point cannot be evaluated: {e}"),
+        Stop::Jacobian(j, e) => format!("the Jacobian failed: parameter {j} perturbed: {e}"),
+    };
     SearchResult {
-        parameters: p,
-        residuals: r,
-        error: e,
-        initial_error,
-        iterations,
-        converged,
+        converged: found.stop == Stop::Converged,
+        residuals: found.best.map_or_else(Vec::new, |b| b.residuals),
+        parameters: found.parameters,
+        error: found.error,
+        initial_error: found.initial_error,
+        iterations: found.iterations,
         message,
     }
 }

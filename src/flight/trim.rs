@@ -10,11 +10,11 @@
 
 use super::floquet::{self, Multiplier};
 use super::orbit::{SearchOptions, SearchResult, levenberg_marquardt};
+use crate::scene::edit;
 use crate::scene::error::split_index;
 use crate::scene::{RunMode, Scene, TRIM_STATES, TrimSpec};
 use crate::sim::Model;
 use crate::sim::run::{Row, run};
-use crate::sweep::edit;
 
 /// A state of the thorax from a row, SI (`TRIM_STATES` names).
 pub fn state(row: &Row, name: &str) -> f64 {
@@ -136,7 +136,7 @@ impl<'a> PeriodicProblem<'a> {
                         format!("`{path}` is not in the scene; write its starting value there")
                     })?;
                 // the state the run starts from: TRIM_STATES[k] is thorax entry k + 1
-                let start = crate::sim::run::initial_thorax_state(
+                let start = crate::sim::free::initial_thorax_state(
                     &Model::from_scene(self.scene),
                     self.scene,
                 );

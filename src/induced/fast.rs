@@ -40,6 +40,23 @@ impl SimdLevel {
         }
         SimdLevel::Portable
     }
+    /// Whether this CPU has the instructions of this level (a level the CPU lacks falls back
+    /// to the portable kernels, whose lanes give the same layout one at a time).
+    pub fn available(self) -> bool {
+        match self {
+            #[cfg(target_arch = "x86_64")]
+            SimdLevel::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            #[cfg(target_arch = "x86_64")]
+            SimdLevel::Avx2Fma => {
+                std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+            }
+            SimdLevel::Portable => true,
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
     /// Lanes per vector.
     pub fn lanes(self) -> usize {
         match self {
@@ -197,7 +214,15 @@ trait Simd: Copy {
     const LANES: usize;
     /// A lane mask (a bit per lane, a vector of all-ones lanes, or a bool).
     type Mask: Copy;
+    /// `LANES` consecutive f32s from `p`.
+    ///
+    /// # Safety
+    /// `p` must point to `LANES` readable f32s.
     unsafe fn load(p: *const f32) -> Self;
+    /// The lanes written to `LANES` consecutive f32s at `p`.
+    ///
+    /// # Safety
+    /// `p` must point to `LANES` writable f32s.
     unsafe fn store(self, p: *mut f32);
     fn splat(v: f32) -> Self;
     fn add(self, o: Self) -> Self;
@@ -231,10 +256,12 @@ impl Simd for f32 {
     type Mask = bool;
     #[inline(always)]
     unsafe fn load(p: *const f32) -> Self {
+        // SAFETY: `p` points to one readable f32 (the caller's part of the contract).
         unsafe { *p }
     }
     #[inline(always)]
     unsafe fn store(self, p: *mut f32) {
+        // SAFETY: `p` points to one writable f32 (the caller's part of the contract).
         unsafe { *p = self }
     }
     #[inline(always)]
@@ -306,7 +333,10 @@ mod x86;
 /// closure: closures do not inherit the caller's target features, and an intrinsic that cannot
 /// be inlined becomes a call per operation.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the target lanes and accumulators stay in registers as separate arguments"
+)]
 fn particle_pair<V: Simd>(src: [V; 7], tx: V, ty: V, tz: V, ux: &mut V, uy: &mut V, uz: &mut V) {
     let [xj, yj, zj, s2, ax, ay, az] = src;
     let (dx, dy, dz) = (tx.sub(xj), ty.sub(yj), tz.sub(zj));
@@ -323,7 +353,8 @@ fn particle_pair<V: Simd>(src: [V; 7], tx: V, ty: V, tz: V, ux: &mut V, uy: &mut
 
 #[inline(always)]
 fn load_at<V: Simd>(v: &[f32], k: usize) -> V {
-    debug_assert!(k + V::LANES <= v.len());
+    assert!(k + V::LANES <= v.len(), "a lane block past the padded end");
+    // SAFETY: lanes `k..k + LANES` lie inside `v` (asserted above).
     unsafe { V::load(v.as_ptr().add(k)) }
 }
 
@@ -384,6 +415,7 @@ fn particle_block<V: Simd>(
 fn write_lanes<V: Simd>(out: &mut [[f32; 3]], offset: usize, valid: usize, u: [V; 3]) {
     let mut buf = [[0f32; 16]; 3];
     for (c, v) in u.iter().enumerate() {
+        // SAFETY: `buf[c]` holds 16 f32s, at least `LANES` of any vector type.
         unsafe { v.store(buf[c].as_mut_ptr()) };
     }
     for k in 0..V::LANES.min(valid) {
@@ -490,9 +522,15 @@ fn run_chunks(
 pub fn particle_velocities(s: &ParticlesSoa, t: &TargetsSoa, level: SimdLevel) -> Vec<[f32; 3]> {
     run_chunks(t.x.len(), t.len, |start, end, out| match level {
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx512 => unsafe { x86::particles_avx512(s, t, start, end, out) },
+        SimdLevel::Avx512 if level.available() => {
+            // SAFETY: the CPU reported AVX-512F (the guard), which the kernel enables.
+            unsafe { x86::particles_avx512(s, t, start, end, out) }
+        }
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx2Fma => unsafe { x86::particles_avx2(s, t, start, end, out) },
+        SimdLevel::Avx2Fma if level.available() => {
+            // SAFETY: the CPU reported AVX2 and FMA (the guard), which the kernel enables.
+            unsafe { x86::particles_avx2(s, t, start, end, out) }
+        }
         _ => particle_block::<f32>(s, t, start, end, out),
     })
 }
@@ -506,9 +544,15 @@ pub fn segment_velocities(
 ) -> Vec<[f32; 3]> {
     run_chunks(t.x.len(), t.len, |start, end, out| match level {
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx512 => unsafe { x86::segments_avx512(s, t, model, start, end, out) },
+        SimdLevel::Avx512 if level.available() => {
+            // SAFETY: the CPU reported AVX-512F (the guard), which the kernel enables.
+            unsafe { x86::segments_avx512(s, t, model, start, end, out) }
+        }
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx2Fma => unsafe { x86::segments_avx2(s, t, model, start, end, out) },
+        SimdLevel::Avx2Fma if level.available() => {
+            // SAFETY: the CPU reported AVX2 and FMA (the guard), which the kernel enables.
+            unsafe { x86::segments_avx2(s, t, model, start, end, out) }
+        }
         _ => segment_block::<f32>(s, t, model, start, end, out),
     })
 }
@@ -613,9 +657,15 @@ pub fn multipole_velocities(
     let end = t.lane_end(level);
     match level {
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx512 => unsafe { x86::multipole_avx512(clusters, t, 0, end, out) },
+        SimdLevel::Avx512 if level.available() => {
+            // SAFETY: the CPU reported AVX-512F (the guard), which the kernel enables.
+            unsafe { x86::multipole_avx512(clusters, t, 0, end, out) }
+        }
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx2Fma => unsafe { x86::multipole_avx2(clusters, t, 0, end, out) },
+        SimdLevel::Avx2Fma if level.available() => {
+            // SAFETY: the CPU reported AVX2 and FMA (the guard), which the kernel enables.
+            unsafe { x86::multipole_avx2(clusters, t, 0, end, out) }
+        }
         _ => multipole_block::<f32>(clusters, t, 0, end, out),
     }
 }
@@ -634,9 +684,15 @@ pub fn segment_velocities_serial(
     let end = t.lane_end(level);
     match level {
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx512 => unsafe { x86::segments_avx512(s, t, model, 0, end, out) },
+        SimdLevel::Avx512 if level.available() => {
+            // SAFETY: the CPU reported AVX-512F (the guard), which the kernel enables.
+            unsafe { x86::segments_avx512(s, t, model, 0, end, out) }
+        }
         #[cfg(target_arch = "x86_64")]
-        SimdLevel::Avx2Fma => unsafe { x86::segments_avx2(s, t, model, 0, end, out) },
+        SimdLevel::Avx2Fma if level.available() => {
+            // SAFETY: the CPU reported AVX2 and FMA (the guard), which the kernel enables.
+            unsafe { x86::segments_avx2(s, t, model, 0, end, out) }
+        }
         _ => segment_block::<f32>(s, t, model, 0, end, out),
     }
 }

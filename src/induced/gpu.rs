@@ -7,19 +7,11 @@ use super::layout::{
     GpuBatchBlock, GpuParams, GpuParticle, GpuSegment, GpuVelocityGradient, SHADER_SOURCE,
     WORKGROUP_SIZE,
 };
+pub use crate::gpu::AdapterChoice;
+use crate::gpu::{map_for_reading, open_device};
 use bytemuck::Zeroable;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
-
-/// Which adapter to ask wgpu for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum AdapterChoice {
-    /// A hardware GPU (discrete or integrated); an error if there is none.
-    Hardware,
-    /// The software fallback adapter (lavapipe on Linux).
-    Software,
-}
 
 /// The three kernels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -118,75 +110,6 @@ fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
             min_binding_size: None,
         },
         count: None,
-    }
-}
-
-/// Opens an adapter of the chosen kind (a hardware one refuses a CPU adapter, a software one
-/// anything else) and a device on it with the adapter's limits. Shared by the induced-velocity
-/// engine and the frame renderer.
-pub fn open_device(
-    choice: AdapterChoice,
-    label: &str,
-) -> Result<(wgpu::Device, wgpu::Queue, wgpu::AdapterInfo), EngineError> {
-    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
-    let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-        power_preference: wgpu::PowerPreference::HighPerformance,
-        force_fallback_adapter: choice == AdapterChoice::Software,
-        compatible_surface: None,
-        apply_limit_buckets: false,
-    }))
-    .map_err(|e| EngineError::NoAdapter(e.to_string()))?;
-    let info = adapter.get_info();
-    let is_cpu = info.device_type == wgpu::DeviceType::Cpu;
-    match choice {
-        AdapterChoice::Hardware if is_cpu => {
-            return Err(EngineError::NoAdapter(format!(
-                "only a software adapter is present ({})",
-                info.name
-            )));
-        }
-        AdapterChoice::Software if !is_cpu => {
-            return Err(EngineError::NoAdapter(format!(
-                "no software adapter; wgpu offered {} ({:?})",
-                info.name, info.device_type
-            )));
-        }
-        _ => {}
-    }
-    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-        label: Some(label),
-        required_features: wgpu::Features::empty(),
-        required_limits: adapter.limits(),
-        experimental_features: wgpu::ExperimentalFeatures::disabled(),
-        memory_hints: wgpu::MemoryHints::Performance,
-        trace: wgpu::Trace::Off,
-    }))
-    .map_err(|e| EngineError::RequestDevice(e.to_string()))?;
-    Ok((device, queue, info))
-}
-
-/// Maps a readback buffer slice and waits (up to ten minutes of GPU work, then five seconds for
-/// the callback) until it can be read; a failure is a lost device.
-pub fn map_for_reading(
-    device: &wgpu::Device,
-    slice: &wgpu::BufferSlice,
-) -> Result<(), EngineError> {
-    let (tx, rx) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |r| {
-        let _ = tx.send(r);
-    });
-    device
-        .poll(wgpu::PollType::Wait {
-            submission_index: None,
-            timeout: Some(Duration::from_secs(600)),
-        })
-        .map_err(|e| EngineError::DeviceLost(e.to_string()))?;
-    match rx.recv_timeout(Duration::from_secs(5)) {
-        Ok(Ok(())) => Ok(()),
-        Ok(Err(e)) => Err(EngineError::DeviceLost(e.to_string())),
-        Err(_) => Err(EngineError::DeviceLost(
-            "the readback never completed".into(),
-        )),
     }
 }
 

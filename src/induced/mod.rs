@@ -19,7 +19,6 @@ pub mod kernels;
 pub mod layout;
 pub mod tree;
 
-use crate::scene::Backend;
 use fast::{ParticlesSoa, SegmentsSoa, SimdLevel, TargetsSoa};
 use glam::{DMat3, DVec3};
 use gpu::{AdapterChoice, DeviceArray, GpuContext, Kernel, PARTICLE_BYTES, SEGMENT_BYTES};
@@ -64,24 +63,46 @@ pub struct VortexParticle {
     pub smoothing_radius: f64,
 }
 
-/// What the engine could not do.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum EngineError {
-    /// No adapter of the requested kind.
-    #[error("no suitable GPU adapter: {0}")]
-    NoAdapter(String),
-    /// The adapter refused a device.
-    #[error("the GPU refused a device: {0}")]
-    RequestDevice(String),
-    /// The device ran out of memory.
-    #[error("the GPU is out of memory: {0}")]
-    OutOfMemory(String),
-    /// wgpu rejected a shader, pipeline or command (a bug in flapsim).
-    #[error("GPU validation error: {0}")]
-    Validation(String),
-    /// The device was lost or stopped answering.
-    #[error("the GPU device was lost: {0}")]
-    DeviceLost(String),
+/// What the engine can fail with: the errors of its GPU device ([`crate::gpu`]).
+pub use crate::gpu::DeviceError as EngineError;
+
+/// Where induced velocities are evaluated (used by the vortex models).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Backend {
+    /// A hardware GPU when present, else the fast CPU path.
+    Auto,
+    /// The CPU.
+    Cpu,
+    /// A hardware GPU (error if none).
+    Gpu,
+    /// wgpu's software fallback adapter (lavapipe).
+    GpuSoftware,
+    /// The f64 reference twins on the CPU (slow; the ground truth).
+    CpuReference,
+}
+
+impl Backend {
+    /// Name as written in scenes and on the command line.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Backend::Auto => "auto",
+            Backend::Cpu => "cpu",
+            Backend::Gpu => "gpu",
+            Backend::GpuSoftware => "gpu-software",
+            Backend::CpuReference => "cpu-reference",
+        }
+    }
+    /// Parses a name.
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "auto" => Backend::Auto,
+            "cpu" => Backend::Cpu,
+            "gpu" => Backend::Gpu,
+            "gpu-software" => Backend::GpuSoftware,
+            "cpu-reference" => Backend::CpuReference,
+            _ => return None,
+        })
+    }
 }
 
 fn f4(v: DVec3, w: f64) -> [f32; 4] {

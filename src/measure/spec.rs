@@ -127,15 +127,25 @@ pub struct Measurement {
 
 /// Reads the sidecar and the files it names (relative to the sidecar's folder).
 pub fn load(path: &Path) -> Result<Measurement, MeasureError> {
+    let text = std::fs::read_to_string(path).map_err(|e| MeasureError {
+        file: path.to_path_buf(),
+        row: None,
+        column: None,
+        message: format!("cannot read the file: {e}"),
+    })?;
+    parse(path, &text)
+}
+
+/// The sidecar's text `text` as if read from `path` (which names it in messages and anchors the
+/// files it names), with those files read.
+pub fn parse(path: &Path, text: &str) -> Result<Measurement, MeasureError> {
     let err = |message: String| MeasureError {
         file: path.to_path_buf(),
         row: None,
         column: None,
         message,
     };
-    let text =
-        std::fs::read_to_string(path).map_err(|e| err(format!("cannot read the file: {e}")))?;
-    let spec: SpecFile = toml::from_str(&text).map_err(|e| {
+    let spec: SpecFile = toml::from_str(text).map_err(|e| {
         let row = e
             .span()
             .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);

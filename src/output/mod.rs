@@ -1,5 +1,6 @@
 //! Run outputs: the time-series CSV and the JSON manifest written next to it.
 
+use crate::dynamics::winged::{COORDINATES, coordinate};
 use crate::scene::Scene;
 use crate::sim::{Row, RunOutput};
 use serde::Serialize;
@@ -9,11 +10,12 @@ use std::path::Path;
 /// Column header of the time series (units in brackets, angles in degrees).
 pub fn csv_header() -> Vec<String> {
     let mut h = vec!["t [s]".to_string(), "x [m]".into(), "z [m]".into()];
-    for a in ["theta_t", "theta_a", "beta", "eta", "theta"] {
+    let angles = &COORDINATES[coordinate::THETA_T..];
+    for a in angles {
         h.push(format!("{a} [deg]"));
     }
     h.extend(["x_dot [m/s]".into(), "z_dot [m/s]".into()]);
-    for a in ["theta_t", "theta_a", "beta", "eta", "theta"] {
+    for a in angles {
         h.push(format!("{a}_dot [deg/s]"));
     }
     h.extend(["lift [N]".into(), "drag [N]".into(), "moment [N m]".into()]);
@@ -26,7 +28,7 @@ pub fn csv_header() -> Vec<String> {
         }
     }
     h.push("aero_power [W]".into());
-    for a in ["theta_a", "beta", "eta", "theta"] {
+    for a in coordinate::JOINTS.map(|j| COORDINATES[j]) {
         h.push(format!("tau_{a} [N m]"));
     }
     h

@@ -9,7 +9,7 @@
 use super::geometry::{self, FrameGeometry};
 use super::gpu::GpuRenderer;
 use super::raster::{self, Camera, Colouring, Image, Scales};
-use crate::induced::gpu::AdapterChoice;
+use crate::gpu::AdapterChoice;
 use crate::scene::Scene;
 use crate::sim::Model;
 use std::path::{Path, PathBuf};

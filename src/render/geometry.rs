@@ -149,7 +149,7 @@ pub fn frame(
     for (w, (lattice, frame)) in lattices.iter().zip(view.frames).enumerate() {
         // the mirrored (right) wing's rings turn the other way
         let sense = if w == 0 { 1.0 } else { -1.0 };
-        let gamma = view.vortex.map(|v| &v.gamma[w]);
+        let gamma = view.vortex.map(|v| &v.gamma()[w]);
         for (k, corners) in lattice.element_corners.iter().enumerate() {
             g.panels.push(Panel {
                 corners: corners.map(|c| frame.point(c)),
@@ -167,7 +167,7 @@ pub fn frame(
             wake_filaments(
                 lattice,
                 frame,
-                &v.gamma[w],
+                &v.gamma()[w],
                 &v.wakes()[w],
                 v.settings.trailing_legs,
                 &mut g,

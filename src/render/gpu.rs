@@ -4,8 +4,7 @@
 //! adapter (lavapipe).
 
 use super::raster::{BACKGROUND, Image, Vertex};
-use crate::induced::EngineError;
-use crate::induced::gpu::{AdapterChoice, map_for_reading, open_device};
+use crate::gpu::{AdapterChoice, DeviceError, map_for_reading, open_device};
 
 /// The frame shader (`shaders/frame.wgsl`).
 pub const FRAME_SHADER: &str = include_str!("../../shaders/frame.wgsl");
@@ -32,7 +31,7 @@ impl std::fmt::Debug for GpuRenderer {
 
 impl GpuRenderer {
     /// Opens an adapter of the chosen kind and builds the pipeline.
-    pub fn new(choice: AdapterChoice) -> Result<Self, EngineError> {
+    pub fn new(choice: AdapterChoice) -> Result<Self, DeviceError> {
         let (device, queue, info) = open_device(choice, "flapsim frames")?;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -85,7 +84,7 @@ impl GpuRenderer {
             cache: None,
         });
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(EngineError::Validation(e.to_string()));
+            return Err(DeviceError::Validation(e.to_string()));
         }
         Ok(Self {
             device,
@@ -109,7 +108,7 @@ impl GpuRenderer {
         vertices: &[Vertex],
         width: u32,
         height: u32,
-    ) -> Result<Image, EngineError> {
+    ) -> Result<Image, DeviceError> {
         let dev = &self.device;
         let scope = dev.push_error_scope(wgpu::ErrorFilter::Validation);
         let size = wgpu::Extent3d {
@@ -214,7 +213,7 @@ impl GpuRenderer {
         );
         self.queue.submit([enc.finish()]);
         if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(EngineError::Validation(e.to_string()));
+            return Err(DeviceError::Validation(e.to_string()));
         }
         let slice = readback.slice(..);
         map_for_reading(dev, &slice)?;
@@ -222,7 +221,7 @@ impl GpuRenderer {
         {
             let view = slice
                 .get_mapped_range()
-                .map_err(|e| EngineError::DeviceLost(e.to_string()))?;
+                .map_err(|e| DeviceError::DeviceLost(e.to_string()))?;
             for y in 0..height as usize {
                 let start = y * row as usize;
                 rgba.extend_from_slice(&view[start..start + 4 * width as usize]);

@@ -33,6 +33,68 @@ pub struct Plot<'a> {
     pub shaded: Vec<(f64, f64, String)>,
 }
 
+/// The round number nearest to `x > 0`: 1, 2 or 5 times a power of ten (Heckbert, "Nice
+/// numbers for graph labels", Graphics Gems, 1990, its rounding variant).
+fn nice_number(x: f64) -> f64 {
+    let exponent = x.log10().floor();
+    let fraction = x / 10f64.powf(exponent);
+    let nice = if fraction < 1.5 {
+        1.0
+    } else if fraction < 3.0 {
+        2.0
+    } else if fraction < 7.0 {
+        5.0
+    } else {
+        10.0
+    };
+    nice * 10f64.powf(exponent)
+}
+
+/// The tick step for an axis from `lo` to `hi` with about `n` intervals: the round number
+/// (1, 2 or 5 times a power of ten) nearest to the range over `n`.
+pub fn nice_ticks(lo: f64, hi: f64, n: usize) -> f64 {
+    let span = (hi - lo).abs();
+    if !(span.is_finite() && span > 0.0) {
+        return 1.0;
+    }
+    nice_number(span / n as f64)
+}
+
+/// The multiples of `step` within `[lo, hi]`.
+fn ticks_within(lo: f64, hi: f64, step: f64) -> impl Iterator<Item = f64> {
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last.max(first - 1)).map(move |k| k as f64 * step)
+}
+
+/// A tick value with as many decimals as its step needs (so `0.25` and `1500`, not `2.500e-1`).
+pub fn tick_label(v: f64, step: f64) -> String {
+    let decimals = (-(step.log10().floor())).max(0.0) as usize;
+    let text = format!("{v:.decimals$}");
+    // -0.0 rounds to "-0": a tick at zero reads 0
+    if text
+        .trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        return text.trim_start_matches('-').to_string();
+    }
+    text
+}
+
+/// The SI prefix that puts values of magnitude up to `largest` between 1 and 1000 (n, µ, m or
+/// none; none above 1000 as well): the factor to multiply the values by and the prefixed unit
+/// (`unit` is `N`, `N m`, `Pa`, ...).
+pub fn prefixed(largest: f64, unit: &str) -> (f64, String) {
+    let prefixes = [(1e-9, "n"), (1e-6, "\u{b5}"), (1e-3, "m")];
+    for (size, prefix) in prefixes {
+        if largest.is_finite() && largest > 0.0 && largest < 1000.0 * size {
+            return (1.0 / size, format!("{prefix}{unit}"));
+        }
+    }
+    (1.0, unit.to_string())
+}
+
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -133,22 +195,25 @@ impl Plot<'_> {
             }
             let _ = writeln!(s, "<path d=\"{d}Z\" fill=\"#9ecae1\" opacity=\"0.5\"/>");
         }
-        // axes and ticks
+        // axes and ticks: round values (nice_ticks) inside the plotted range
         frame(&mut s, (w, h), (l, r, t, b));
-        for k in 0..=5 {
-            let x = x0 + (x1 - x0) * k as f64 / 5.0;
-            let y = y0 + (y1 - y0) * k as f64 / 5.0;
+        let (xstep, ystep) = (nice_ticks(x0, x1, 6), nice_ticks(y0, y1, 6));
+        for x in ticks_within(x0, x1, xstep) {
             let _ = writeln!(
                 s,
-                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{x:.2}</text>",
+                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
                 px(x),
-                h - b + 15.0
+                h - b + 15.0,
+                tick_label(x, xstep)
             );
+        }
+        for y in ticks_within(y0, y1, ystep) {
             let _ = writeln!(
                 s,
-                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{y:.3e}</text>",
+                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>",
                 l - 5.0,
-                py(y) + 4.0
+                py(y) + 4.0,
+                tick_label(y, ystep)
             );
             let _ = writeln!(
                 s,
@@ -368,5 +433,33 @@ impl HeatMap {
             [&self.title, &self.x_label, &self.y_label],
         );
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{nice_ticks, prefixed, tick_label, ticks_within};
+
+    #[test]
+    fn ticks_are_round_numbers_inside_the_range() {
+        // a lift of -0.4 to 1.9 mN over the wingbeat: steps of 0.5, ticks -0 .. 1.5
+        let step = nice_ticks(-0.4, 1.9, 6);
+        assert_eq!(step, 0.5);
+        let ticks: Vec<String> = ticks_within(-0.4, 1.9, step)
+            .map(|t| tick_label(t, step))
+            .collect();
+        assert_eq!(ticks, ["0.0", "0.5", "1.0", "1.5"]);
+        assert_eq!(nice_ticks(0.0, 3.0, 6), 0.5);
+        assert_eq!(nice_ticks(0.0, 1300.0, 6), 200.0);
+        assert_eq!(tick_label(-0.0001, 0.1), "0.0");
+        assert_eq!(tick_label(1400.0, 200.0), "1400");
+    }
+
+    #[test]
+    fn forces_get_the_prefix_people_quote() {
+        assert_eq!(prefixed(6.382e-3, "N"), (1e3, "mN".to_string()));
+        assert_eq!(prefixed(2.0e-5, "N m"), (1e6, "\u{b5}N m".to_string()));
+        assert_eq!(prefixed(12.0, "N"), (1.0, "N".to_string()));
+        assert_eq!(prefixed(0.0, "N"), (1.0, "N".to_string()));
     }
 }

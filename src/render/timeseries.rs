@@ -2,7 +2,7 @@
 //! aerodynamic) forces and the pitching moment over the wingbeat, and in free flight the path of
 //! the thorax in the vertical plane.
 
-use super::plot::{Line, Plot};
+use super::plot::{Line, Plot, prefixed};
 use crate::scene::{RunMode, Scene};
 use crate::sim::run::Row;
 use std::path::Path;
@@ -16,6 +16,10 @@ pub fn write(dir: &Path, scene: &Scene, rows: &[Row]) -> std::io::Result<Vec<Str
     }
     let f = scene.frequency_hz;
     let series = |g: &dyn Fn(&Row) -> f64| rows.iter().map(|r| (r.t * f, g(r))).collect();
+    // forces and moments in the unit people quote for them (mN for a butterfly, uN for a fly)
+    let largest = |g: &dyn Fn(&Row) -> f64| rows.iter().map(|r| g(r).abs()).fold(0.0, f64::max);
+    let (force_scale, force_unit) = prefixed(largest(&|r| r.lift.abs().max(r.drag.abs())), "N");
+    let (moment_scale, moment_unit) = prefixed(largest(&|r| r.moment), "N m");
     let what = match scene.mode {
         RunMode::Tethered => "balance reading",
         RunMode::Free => "aerodynamic force",
@@ -23,18 +27,18 @@ pub fn write(dir: &Path, scene: &Scene, rows: &[Row]) -> std::io::Result<Vec<Str
     let forces = Plot {
         title: format!("{}: {what}", scene.name),
         x_label: "t f (wingbeats)".into(),
-        y_label: "force [N]".into(),
+        y_label: format!("force [{force_unit}]"),
         lines: vec![
             Line {
                 label: "lift",
                 colour: "#1f77b4",
-                points: series(&|r| r.lift),
+                points: series(&|r| r.lift * force_scale),
                 dashed: false,
             },
             Line {
                 label: "drag",
                 colour: "#d62728",
-                points: series(&|r| r.drag),
+                points: series(&|r| r.drag * force_scale),
                 dashed: true,
             },
         ],
@@ -43,11 +47,11 @@ pub fn write(dir: &Path, scene: &Scene, rows: &[Row]) -> std::io::Result<Vec<Str
     let moment = Plot {
         title: format!("{}: pitching moment (nose up)", scene.name),
         x_label: "t f (wingbeats)".into(),
-        y_label: "moment [N m]".into(),
+        y_label: format!("moment [{moment_unit}]"),
         lines: vec![Line {
             label: "moment",
             colour: "#2ca02c",
-            points: series(&|r| r.moment),
+            points: series(&|r| r.moment * moment_scale),
             dashed: false,
         }],
         ..Default::default()
@@ -70,7 +74,7 @@ pub fn write(dir: &Path, scene: &Scene, rows: &[Row]) -> std::io::Result<Vec<Str
         let points: Vec<(f64, f64)> = rows
             .iter()
             .filter(|r| r.t >= t0 - 1e-12 && r.t <= t1 + 1e-12)
-            .map(|r| ((r.t - t0) / period, r.lift))
+            .map(|r| ((r.t - t0) / period, r.lift * force_scale))
             .collect();
         let shade = shades[(shades.len() - 1)
             .saturating_sub(cycles - 1 - c)
@@ -85,7 +89,7 @@ pub fn write(dir: &Path, scene: &Scene, rows: &[Row]) -> std::io::Result<Vec<Str
     let phase = Plot {
         title: format!("{}: lift over the stroke phase, each wingbeat", scene.name),
         x_label: "phase (t f - wingbeat), 0 = start of the wingbeat".into(),
-        y_label: "lift [N]".into(),
+        y_label: format!("lift [{force_unit}]"),
         lines: phase_lines,
         ..Default::default()
     };
@@ -99,14 +103,19 @@ pub fn write(dir: &Path, scene: &Scene, rows: &[Row]) -> std::io::Result<Vec<Str
         files.push(name.to_string());
     }
     if scene.mode == RunMode::Free {
+        let (length_scale, length_unit) =
+            prefixed(largest(&|r| r.q[0].abs().max(r.q[1].abs())), "m");
         let path = Plot {
             title: format!("{}: flight path of the thorax point", scene.name),
-            x_label: "x [m]".into(),
-            y_label: "z [m]".into(),
+            x_label: format!("x [{length_unit}]"),
+            y_label: format!("z [{length_unit}]"),
             lines: vec![Line {
                 label: "path",
                 colour: "#9467bd",
-                points: rows.iter().map(|r| (r.q[0], r.q[1])).collect(),
+                points: rows
+                    .iter()
+                    .map(|r| (r.q[0] * length_scale, r.q[1] * length_scale))
+                    .collect(),
                 dashed: false,
             }],
             ..Default::default()

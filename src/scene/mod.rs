@@ -2,6 +2,7 @@
 //! units. Every rejection is a [`SceneError`] naming the file, line and column where known, the
 //! field, and the allowed range.
 
+pub mod edit;
 pub mod error;
 pub mod schema;
 mod validate;
@@ -11,6 +12,7 @@ pub use error::SceneError;
 use crate::aero::AeroModel;
 use crate::dynamics::Integrator;
 use crate::geometry::Planform;
+use crate::induced::Backend;
 use crate::kinematics::Motion;
 use error::ErrorContext;
 use glam::DVec3;
@@ -25,45 +27,6 @@ pub enum RunMode {
     Tethered,
     /// x, z and theta_t are free; the joints follow their prescribed motion.
     Free,
-}
-
-/// Where induced velocities are evaluated (used by the vortex models).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Backend {
-    /// A hardware GPU when present, else the fast CPU path.
-    Auto,
-    /// The CPU.
-    Cpu,
-    /// A hardware GPU (error if none).
-    Gpu,
-    /// wgpu's software fallback adapter (lavapipe).
-    GpuSoftware,
-    /// The f64 reference twins on the CPU (slow; the ground truth).
-    CpuReference,
-}
-
-impl Backend {
-    /// Name as written in scenes and on the command line.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Backend::Auto => "auto",
-            Backend::Cpu => "cpu",
-            Backend::Gpu => "gpu",
-            Backend::GpuSoftware => "gpu-software",
-            Backend::CpuReference => "cpu-reference",
-        }
-    }
-    /// Parses a name.
-    pub fn parse(s: &str) -> Option<Self> {
-        Some(match s {
-            "auto" => Backend::Auto,
-            "cpu" => Backend::Cpu,
-            "gpu" => Backend::Gpu,
-            "gpu-software" => Backend::GpuSoftware,
-            "cpu-reference" => Backend::CpuReference,
-            _ => return None,
-        })
-    }
 }
 
 /// Solid-ellipsoid body description (SI).
@@ -163,7 +126,7 @@ pub struct Scene {
     /// Passive joints (free flight): coordinate index and its spring.
     pub passive: Vec<(usize, PassiveJoint)>,
     /// The pitch controller (`[control]`, free flight), when on.
-    pub control: Option<crate::flight::control::ControlSettings>,
+    pub control: Option<crate::control::ControlSettings>,
     /// Free flight initial thorax state `[x, z, theta_t, x', z', theta_t']` (SI); `None` entries
     /// take the kinematics at t = 0.
     pub initial: [Option<f64>; 6],

@@ -2,14 +2,14 @@
 //! against its range, every error located in the source.
 
 use super::*;
-use crate::aero::{QuasiSteady, SimpleMethod, TranslationalFit};
+use crate::aero::{QuasiSteady, SimpleMethod, StripModel, TranslationalFit};
 use crate::geometry::StripSpacing;
 use crate::kinematics::CubicSpline;
 use error::ErrorContext;
 use schema::{FourierFile, MotionFile, SceneFile, SplineFile};
 
 /// Names of the generalized coordinates in scene order; the first two are lengths.
-const COORDS: [&str; 7] = ["x", "z", "theta_t", "theta_a", "beta", "eta", "theta"];
+use crate::dynamics::winged::COORDINATES as COORDS;
 
 /// Checks a number is finite and within `[lo, hi]` (`lo_open`: strictly above `lo`).
 fn check(
@@ -37,6 +37,33 @@ fn positive(ctx: &ErrorContext, field: &str, v: f64) -> Result<f64, SceneError> 
     check(ctx, field, v, 0.0, f64::INFINITY, true)
 }
 
+/// Bounds past which a value cannot describe a flapping animal or vehicle in air or water (the
+/// scene is rejected instead of running into a non-finite state): generous by orders of
+/// magnitude, so that no real insect, bird, bat or MAV, nor any scaled test case, is near them.
+mod limits {
+    /// A mass, kg (the heaviest flying bird is about 20 kg).
+    pub(super) const MASS_KG: f64 = 1e3;
+    /// A length, m (the 2-D validation cases are strips 1000 chords long, in chords).
+    pub(super) const LENGTH_M: f64 = 1e5;
+    /// The fluid's density, kg/m^3 (water is 1000).
+    pub(super) const DENSITY_KG_M3: f64 = 2e3;
+    /// A wingbeat frequency, Hz (the fastest insects beat about 1 kHz).
+    pub(super) const FREQUENCY_HZ: f64 = 1e5;
+    /// A flow speed, m/s.
+    pub(super) const SPEED_M_S: f64 = 1e3;
+    /// Each component of gravity, m/s^2.
+    pub(super) const GRAVITY_M_S2: f64 = 1e3;
+    /// A run's duration, s.
+    pub(super) const DURATION_S: f64 = 1e6;
+    /// A run's number of time steps.
+    pub(super) const STEPS: f64 = 1e9;
+}
+
+/// A value that must be positive and at most `hi` ([`limits`]).
+fn physical(ctx: &ErrorContext, field: &str, v: f64, hi: f64) -> Result<f64, SceneError> {
+    check(ctx, field, v, 0.0, hi, true)
+}
+
 fn finite3(ctx: &ErrorContext, field: &str, v: [f64; 3]) -> Result<DVec3, SceneError> {
     if v.iter().any(|x| !x.is_finite()) {
         return Err(ctx.field(field, format!("got {v:?}, expected three finite numbers")));
@@ -55,147 +82,16 @@ fn finite_all(ctx: &ErrorContext, field: &str, v: &[f64]) -> Result<(), SceneErr
 }
 
 pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Scene, SceneError> {
-    let thorax = EllipsoidBody {
-        mass_kg: positive(ctx, "body.thorax.mass_kg", f.body.thorax.mass_kg)?,
-        length_m: positive(ctx, "body.thorax.length_m", f.body.thorax.length_m)?,
-        width_m: positive(ctx, "body.thorax.width_m", f.body.thorax.width_m)?,
-    };
-    let thorax_com = finite3(ctx, "body.thorax.com_offset_m", f.body.thorax.com_offset_m)?;
-    let (abdomen, abdomen_hinge) = match &f.body.abdomen {
-        Some(a) => (
-            EllipsoidBody {
-                mass_kg: positive(ctx, "body.abdomen.mass_kg", a.mass_kg)?,
-                length_m: positive(ctx, "body.abdomen.length_m", a.length_m)?,
-                width_m: positive(ctx, "body.abdomen.width_m", a.width_m)?,
-            },
-            match a.hinge_m {
-                Some(h) => finite3(ctx, "body.abdomen.hinge_m", h)?,
-                None => DVec3::new(-0.5 * thorax.length_m, 0.0, 0.0),
-            },
-        ),
-        None => (
-            EllipsoidBody {
-                mass_kg: 0.0,
-                length_m: 0.0,
-                width_m: 0.0,
-            },
-            DVec3::new(-0.5 * thorax.length_m, 0.0, 0.0),
-        ),
-    };
+    let (thorax, thorax_com, abdomen, abdomen_hinge) = build_bodies(ctx, &f)?;
     let wing = build_wing(ctx, &f, &thorax)?;
-    let frequency_hz = positive(ctx, "kinematics.frequency_hz", f.kinematics.frequency_hz)?;
-    let k = &f.kinematics;
-    let motion_files = [
-        &k.x, &k.z, &k.theta_t, &k.theta_a, &k.beta, &k.eta, &k.theta,
-    ];
-    let mut motions = Vec::with_capacity(7);
-    let mut passive = Vec::new();
-    let hinges = if wing.mirror { 2.0 } else { 1.0 };
-    for (i, m) in motion_files.iter().enumerate() {
-        let field = format!("kinematics.{}", COORDS[i]);
-        let default = MotionFile::default();
-        if let Some(p) = m.as_ref().and_then(|m| m.passive.as_ref()) {
-            let name = format!("{field}.passive");
-            if i < 3 {
-                return Err(ctx.field(&name, "the thorax coordinates are free in free flight already; only a joint can be passive"));
-            }
-            if f.run.mode != "free" {
-                return Err(ctx.field(
-                    &name,
-                    "a passive joint moves under its loads: set run.mode = \"free\"",
-                ));
-            }
-            let given = m.as_ref().map_or(0, |m| {
-                [
-                    m.constant_deg.is_some(),
-                    m.fourier_deg.is_some(),
-                    m.spline_deg.is_some(),
-                    m.oscillator_deg.is_some(),
-                ]
-                .iter()
-                .filter(|x| **x)
-                .count()
-            });
-            if given > 0 {
-                return Err(ctx.field(&name, "a passive joint has no prescribed motion; remove constant, fourier, spline or oscillator"));
-            }
-            let k = check(
-                ctx,
-                &format!("{name}.stiffness_n_m_per_rad"),
-                p.stiffness_n_m_per_rad,
-                0.0,
-                f64::INFINITY,
-                false,
-            )?;
-            let c = check(
-                ctx,
-                &format!("{name}.damping_n_m_s_per_rad"),
-                p.damping_n_m_s_per_rad,
-                0.0,
-                f64::INFINITY,
-                false,
-            )?;
-            let rest = check(
-                ctx,
-                &format!("{name}.rest_deg"),
-                p.rest_deg,
-                -360.0,
-                360.0,
-                false,
-            )?
-            .to_radians();
-            let per_joint = if i == 3 { 1.0 } else { hinges };
-            passive.push((
-                i,
-                crate::scene::PassiveJoint {
-                    stiffness: k * per_joint,
-                    rest,
-                    damping: c * per_joint,
-                },
-            ));
-            // the joint starts at its initial angle (default: at rest); its "motion" is that
-            // constant, which sets the t = 0 pose
-            let start = match p.initial_deg {
-                Some(v) => check(ctx, &format!("{name}.initial_deg"), v, -360.0, 360.0, false)?
-                    .to_radians(),
-                None => rest,
-            };
-            motions.push(Motion::Constant(start));
-            continue;
-        }
-        motions.push(build_motion(
-            ctx,
-            &field,
-            m.as_ref().unwrap_or(&default),
-            i < 2,
-            frequency_hz,
-        )?);
-    }
-
-    let speed = check(
+    let frequency_hz = physical(
         ctx,
-        "flow.speed_m_s",
-        f.flow.speed_m_s,
-        0.0,
-        f64::INFINITY,
-        false,
+        "kinematics.frequency_hz",
+        f.kinematics.frequency_hz,
+        limits::FREQUENCY_HZ,
     )?;
-    let dir = finite3(ctx, "flow.direction", f.flow.direction)?;
-    if dir.length() == 0.0 || dir.y != 0.0 {
-        return Err(ctx.field(
-            "flow.direction",
-            format!("got {:?}, expected a non-zero vector in the XZ plane (y = 0): the body moves in the vertical plane", f.flow.direction),
-        ));
-    }
-    let density = positive(ctx, "flow.density_kg_m3", f.flow.density_kg_m3)?;
-    let gravity = finite3(ctx, "flow.gravity_m_s2", f.flow.gravity_m_s2)?;
-    if gravity.y != 0.0 {
-        return Err(ctx.field(
-            "flow.gravity_m_s2",
-            "expected gravity in the XZ plane (y = 0)",
-        ));
-    }
-
+    let (motions, passive) = build_kinematics(ctx, &f, wing.mirror, frequency_hz)?;
+    let (speed, dir, density, gravity) = build_flow(ctx, &f)?;
     let aero = build_aero(ctx, &f)?;
     let effects = build_effects(ctx, &f)?;
     let mut config = crate::aero::effects::ModelConfig {
@@ -216,90 +112,14 @@ pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Sc
         ));
     }
 
-    let mode = match f.run.mode.as_str() {
-        "tethered" => RunMode::Tethered,
-        "free" => RunMode::Free,
-        other => {
-            return Err(ctx.field(
-                "run.mode",
-                format!("got \"{other}\", expected \"tethered\" or \"free\""),
-            ));
-        }
-    };
-    let duration_s = match (f.run.cycles, f.run.duration_s) {
-        (Some(c), None) => positive(ctx, "run.cycles", c)? / frequency_hz,
-        (None, Some(d)) => positive(ctx, "run.duration_s", d)?,
-        _ => {
-            return Err(ctx.field(
-                "run",
-                "give exactly one of `cycles` (wingbeats) and `duration_s` (s)",
-            ));
-        }
-    };
-    let dt_s = positive(ctx, "run.dt_s", f.run.dt_s)?;
-    if dt_s > duration_s {
-        return Err(ctx.field(
-            "run.dt_s",
-            format!("got {dt_s} s, expected a time step no larger than the run ({duration_s} s)"),
-        ));
-    }
-    let integrator = match f.run.integrator.as_str() {
-        "rk4" => Integrator::Rk4,
-        "adaptive" => Integrator::Adaptive {
-            rtol: check(ctx, "run.rtol", f.run.rtol, 0.0, 1.0, true)?,
-            atol: check(ctx, "run.atol", f.run.atol, 0.0, f64::INFINITY, true)?,
-        },
-        other => {
-            return Err(ctx.field(
-                "run.integrator",
-                format!("got \"{other}\", expected \"rk4\" or \"adaptive\""),
-            ));
-        }
-    };
-    let backend = Backend::parse(&f.run.backend).ok_or_else(|| {
-        ctx.field(
-            "run.backend",
-            format!(
-                "got \"{}\", expected \"auto\", \"cpu\", \"cpu-reference\", \"gpu\" or \"gpu-software\"",
-                f.run.backend
-            ),
-        )
-    })?;
-    if f.run.output_every < 1 {
-        return Err(ctx.field(
-            "run.output_every",
-            format!("got {}, expected an integer >= 1", f.run.output_every),
-        ));
-    }
-    let init = f.run.initial.clone().unwrap_or_default();
-    let deg = |v: Option<f64>| v.map(f64::to_radians);
-    let initial = [
-        init.x_m,
-        init.z_m,
-        deg(init.theta_t_deg),
-        init.x_dot_m_s,
-        init.z_dot_m_s,
-        deg(init.theta_t_dot_deg_s),
-    ];
-    for (v, name) in initial.iter().zip([
-        "x_m",
-        "z_m",
-        "theta_t_deg",
-        "x_dot_m_s",
-        "z_dot_m_s",
-        "theta_t_dot_deg_s",
-    ]) {
-        if let Some(x) = v {
-            check(
-                ctx,
-                &format!("run.initial.{name}"),
-                *x,
-                f64::NEG_INFINITY,
-                f64::INFINITY,
-                false,
-            )?;
-        }
-    }
+    let RunSettings {
+        mode,
+        duration_s,
+        dt_s,
+        integrator,
+        backend,
+        initial,
+    } = build_run(ctx, &f, frequency_hz)?;
     let trim = f.trim.as_ref().map(|t| build_trim(ctx, t)).transpose()?;
     let control = match &f.control {
         Some(c) if c.on => Some(build_control(ctx, c, frequency_hz, mode, dt_s)?),
@@ -371,6 +191,337 @@ pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Sc
     })
 }
 
+/// The thorax, its centre of mass, the abdomen (massless when absent) and its hinge.
+fn build_bodies(
+    ctx: &ErrorContext,
+    f: &SceneFile,
+) -> Result<(EllipsoidBody, DVec3, EllipsoidBody, DVec3), SceneError> {
+    let thorax = EllipsoidBody {
+        mass_kg: physical(
+            ctx,
+            "body.thorax.mass_kg",
+            f.body.thorax.mass_kg,
+            limits::MASS_KG,
+        )?,
+        length_m: physical(
+            ctx,
+            "body.thorax.length_m",
+            f.body.thorax.length_m,
+            limits::LENGTH_M,
+        )?,
+        width_m: physical(
+            ctx,
+            "body.thorax.width_m",
+            f.body.thorax.width_m,
+            limits::LENGTH_M,
+        )?,
+    };
+    let thorax_com = finite3(ctx, "body.thorax.com_offset_m", f.body.thorax.com_offset_m)?;
+    let (abdomen, abdomen_hinge) = match &f.body.abdomen {
+        Some(a) => (
+            EllipsoidBody {
+                mass_kg: physical(ctx, "body.abdomen.mass_kg", a.mass_kg, limits::MASS_KG)?,
+                length_m: physical(ctx, "body.abdomen.length_m", a.length_m, limits::LENGTH_M)?,
+                width_m: physical(ctx, "body.abdomen.width_m", a.width_m, limits::LENGTH_M)?,
+            },
+            match a.hinge_m {
+                Some(h) => finite3(ctx, "body.abdomen.hinge_m", h)?,
+                None => DVec3::new(-0.5 * thorax.length_m, 0.0, 0.0),
+            },
+        ),
+        None => (
+            EllipsoidBody {
+                mass_kg: 0.0,
+                length_m: 0.0,
+                width_m: 0.0,
+            },
+            DVec3::new(-0.5 * thorax.length_m, 0.0, 0.0),
+        ),
+    };
+    Ok((thorax, thorax_com, abdomen, abdomen_hinge))
+}
+
+/// The passive joints of a scene: coordinate index and spring.
+type PassiveJoints = Vec<(usize, crate::scene::PassiveJoint)>;
+
+/// The motion of each of the seven coordinates, and the passive joints among them.
+fn build_kinematics(
+    ctx: &ErrorContext,
+    f: &SceneFile,
+    mirror: bool,
+    frequency_hz: f64,
+) -> Result<(Vec<Motion>, PassiveJoints), SceneError> {
+    let k = &f.kinematics;
+    let motion_files = [
+        &k.x, &k.z, &k.theta_t, &k.theta_a, &k.beta, &k.eta, &k.theta,
+    ];
+    let mut motions = Vec::with_capacity(7);
+    let mut passive = Vec::new();
+    let hinges = if mirror { 2.0 } else { 1.0 };
+    for (i, m) in motion_files.iter().enumerate() {
+        let field = format!("kinematics.{}", COORDS[i]);
+        let default = MotionFile::default();
+        if let Some(p) = m.as_ref().and_then(|m| m.passive.as_ref()) {
+            let (joint, start) = build_passive(ctx, f, i, m.as_ref(), p, hinges)?;
+            passive.push((i, joint));
+            motions.push(Motion::Constant(start));
+            continue;
+        }
+        motions.push(build_motion(
+            ctx,
+            &field,
+            m.as_ref().unwrap_or(&default),
+            i < 2,
+            frequency_hz,
+        )?);
+    }
+    Ok((motions, passive))
+}
+
+/// A passive joint `i` (`kinematics.<name>.passive`): its spring for all the hinges on the
+/// coordinate (`hinges` of them on a mirrored wing pair), and its angle at t = 0.
+fn build_passive(
+    ctx: &ErrorContext,
+    f: &SceneFile,
+    i: usize,
+    m: Option<&MotionFile>,
+    p: &schema::PassiveFile,
+    hinges: f64,
+) -> Result<(crate::scene::PassiveJoint, f64), SceneError> {
+    let field = format!("kinematics.{}", COORDS[i]);
+    let name = format!("{field}.passive");
+    if i < 3 {
+        return Err(ctx.field(
+            &name,
+            "the thorax coordinates are free in free flight already; only a joint can be passive",
+        ));
+    }
+    if f.run.mode != "free" {
+        return Err(ctx.field(
+            &name,
+            "a passive joint moves under its loads: set run.mode = \"free\"",
+        ));
+    }
+    let given = m.map_or(0, |m| {
+        [
+            m.constant_deg.is_some(),
+            m.fourier_deg.is_some(),
+            m.spline_deg.is_some(),
+            m.oscillator_deg.is_some(),
+        ]
+        .iter()
+        .filter(|x| **x)
+        .count()
+    });
+    if given > 0 {
+        return Err(ctx.field(&name, "a passive joint has no prescribed motion; remove constant, fourier, spline or oscillator"));
+    }
+    let k = check(
+        ctx,
+        &format!("{name}.stiffness_n_m_per_rad"),
+        p.stiffness_n_m_per_rad,
+        0.0,
+        f64::INFINITY,
+        false,
+    )?;
+    let c = check(
+        ctx,
+        &format!("{name}.damping_n_m_s_per_rad"),
+        p.damping_n_m_s_per_rad,
+        0.0,
+        f64::INFINITY,
+        false,
+    )?;
+    let rest = check(
+        ctx,
+        &format!("{name}.rest_deg"),
+        p.rest_deg,
+        -360.0,
+        360.0,
+        false,
+    )?
+    .to_radians();
+    let per_joint = if i == 3 { 1.0 } else { hinges };
+    let joint = crate::scene::PassiveJoint {
+        stiffness: k * per_joint,
+        rest,
+        damping: c * per_joint,
+    };
+    // the joint starts at its initial angle (default: at rest); its "motion" is that
+    // constant, which sets the t = 0 pose
+    let start = match p.initial_deg {
+        Some(v) => {
+            check(ctx, &format!("{name}.initial_deg"), v, -360.0, 360.0, false)?.to_radians()
+        }
+        None => rest,
+    };
+    Ok((joint, start))
+}
+
+/// The flow: speed, direction, density and gravity.
+fn build_flow(ctx: &ErrorContext, f: &SceneFile) -> Result<(f64, DVec3, f64, DVec3), SceneError> {
+    let speed = check(
+        ctx,
+        "flow.speed_m_s",
+        f.flow.speed_m_s,
+        0.0,
+        limits::SPEED_M_S,
+        false,
+    )?;
+    let dir = finite3(ctx, "flow.direction", f.flow.direction)?;
+    if dir.length() == 0.0 || dir.y != 0.0 {
+        return Err(ctx.field(
+            "flow.direction",
+            format!("got {:?}, expected a non-zero vector in the XZ plane (y = 0): the body moves in the vertical plane", f.flow.direction),
+        ));
+    }
+    let density = physical(
+        ctx,
+        "flow.density_kg_m3",
+        f.flow.density_kg_m3,
+        limits::DENSITY_KG_M3,
+    )?;
+    let gravity = finite3(ctx, "flow.gravity_m_s2", f.flow.gravity_m_s2)?;
+    if gravity.abs().max_element() > limits::GRAVITY_M_S2 {
+        return Err(ctx.field(
+            "flow.gravity_m_s2",
+            format!(
+                "got {:?}, expected components of at most {} m/s^2",
+                f.flow.gravity_m_s2,
+                limits::GRAVITY_M_S2
+            ),
+        ));
+    }
+    if gravity.y != 0.0 {
+        return Err(ctx.field(
+            "flow.gravity_m_s2",
+            "expected gravity in the XZ plane (y = 0)",
+        ));
+    }
+    Ok((speed, dir, density, gravity))
+}
+
+/// `[run]` as validated.
+struct RunSettings {
+    mode: RunMode,
+    duration_s: f64,
+    dt_s: f64,
+    integrator: Integrator,
+    backend: Backend,
+    initial: [Option<f64>; 6],
+}
+
+/// `[run]`: mode, duration, step, integrator, backend, output and the initial state.
+fn build_run(
+    ctx: &ErrorContext,
+    f: &SceneFile,
+    frequency_hz: f64,
+) -> Result<RunSettings, SceneError> {
+    let mode = match f.run.mode.as_str() {
+        "tethered" => RunMode::Tethered,
+        "free" => RunMode::Free,
+        other => {
+            return Err(ctx.field(
+                "run.mode",
+                format!("got \"{other}\", expected \"tethered\" or \"free\""),
+            ));
+        }
+    };
+    let duration_s = match (f.run.cycles, f.run.duration_s) {
+        (Some(c), None) => positive(ctx, "run.cycles", c)? / frequency_hz,
+        (None, Some(d)) => physical(ctx, "run.duration_s", d, limits::DURATION_S)?,
+        _ => {
+            return Err(ctx.field(
+                "run",
+                "give exactly one of `cycles` (wingbeats) and `duration_s` (s)",
+            ));
+        }
+    };
+    let dt_s = positive(ctx, "run.dt_s", f.run.dt_s)?;
+    if dt_s > duration_s {
+        return Err(ctx.field(
+            "run.dt_s",
+            format!("got {dt_s} s, expected a time step no larger than the run ({duration_s} s)"),
+        ));
+    }
+    if duration_s / dt_s > limits::STEPS || duration_s > limits::DURATION_S {
+        return Err(ctx.field(
+            "run.dt_s",
+            format!(
+                "a run of {duration_s} s at {dt_s} s a step is {:.3e} steps; expected at most {:e} steps and {:e} s",
+                duration_s / dt_s,
+                limits::STEPS,
+                limits::DURATION_S
+            ),
+        ));
+    }
+    let integrator = match f.run.integrator.as_str() {
+        "rk4" => Integrator::Rk4,
+        "adaptive" => Integrator::Adaptive {
+            rtol: check(ctx, "run.rtol", f.run.rtol, 0.0, 1.0, true)?,
+            atol: check(ctx, "run.atol", f.run.atol, 0.0, f64::INFINITY, true)?,
+        },
+        other => {
+            return Err(ctx.field(
+                "run.integrator",
+                format!("got \"{other}\", expected \"rk4\" or \"adaptive\""),
+            ));
+        }
+    };
+    let backend = Backend::parse(&f.run.backend).ok_or_else(|| {
+        ctx.field(
+            "run.backend",
+            format!(
+                "got \"{}\", expected \"auto\", \"cpu\", \"cpu-reference\", \"gpu\" or \"gpu-software\"",
+                f.run.backend
+            ),
+        )
+    })?;
+    if f.run.output_every < 1 {
+        return Err(ctx.field(
+            "run.output_every",
+            format!("got {}, expected an integer >= 1", f.run.output_every),
+        ));
+    }
+    let init = f.run.initial.clone().unwrap_or_default();
+    let deg = |v: Option<f64>| v.map(f64::to_radians);
+    let initial = [
+        init.x_m,
+        init.z_m,
+        deg(init.theta_t_deg),
+        init.x_dot_m_s,
+        init.z_dot_m_s,
+        deg(init.theta_t_dot_deg_s),
+    ];
+    for (v, name) in initial.iter().zip([
+        "x_m",
+        "z_m",
+        "theta_t_deg",
+        "x_dot_m_s",
+        "z_dot_m_s",
+        "theta_t_dot_deg_s",
+    ]) {
+        if let Some(x) = v {
+            check(
+                ctx,
+                &format!("run.initial.{name}"),
+                *x,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                false,
+            )?;
+        }
+    }
+    Ok(RunSettings {
+        mode,
+        duration_s,
+        dt_s,
+        integrator,
+        backend,
+        initial,
+    })
+}
+
 /// Validates `[control]`: a free flight, a known joint, positive sampling, non-negative
 /// delays with the actuation shorter than the sampling interval (one move ends before the
 /// next begins, as in seed 002), finite gains.
@@ -380,7 +531,7 @@ fn build_control(
     frequency_hz: f64,
     mode: RunMode,
     dt_s: f64,
-) -> Result<crate::flight::control::ControlSettings, SceneError> {
+) -> Result<crate::control::ControlSettings, SceneError> {
     if mode != RunMode::Free {
         return Err(ctx.field(
             "control",
@@ -459,7 +610,7 @@ fn build_control(
         .theta_ref_deg
         .map(|v| check(ctx, "control.theta_ref_deg", v, -360.0, 360.0, false).map(f64::to_radians))
         .transpose()?;
-    Ok(crate::flight::control::ControlSettings {
+    Ok(crate::control::ControlSettings {
         joint,
         sample_s: ts * period,
         sensory_delay_s: td1 * period,
@@ -577,7 +728,7 @@ fn build_wing(
     thorax: &EllipsoidBody,
 ) -> Result<WingSpec, SceneError> {
     let w = &f.wing;
-    let mass_kg = positive(ctx, "wing.mass_kg", w.mass_kg)?;
+    let mass_kg = physical(ctx, "wing.mass_kg", w.mass_kg, limits::MASS_KG)?;
     let root_thorax = match w.root_m {
         Some(r) => finite3(ctx, "wing.root_m", r)?,
         None => DVec3::new(0.0, 0.5 * thorax.width_m, 0.0),
@@ -615,7 +766,7 @@ fn build_wing(
     )?;
     let need = |v: Option<f64>, name: &str| -> Result<f64, SceneError> {
         match v {
-            Some(x) => positive(ctx, &format!("wing.planform.{name}"), x),
+            Some(x) => physical(ctx, &format!("wing.planform.{name}"), x, limits::LENGTH_M),
             None => Err(ctx.field(
                 "wing.planform",
                 format!("shape \"{}\" needs `{name}`", p.shape),
@@ -636,15 +787,35 @@ fn build_wing(
         ),
         "outline" => {
             let pts = p.points_m.clone().unwrap_or_default();
+            if let Some(k) = pts.iter().position(|q| {
+                q.iter()
+                    .any(|c| !c.is_finite() || c.abs() > limits::LENGTH_M)
+            }) {
+                return Err(ctx.field(
+                    "wing.planform.points_m",
+                    format!(
+                        "point {k} is {:?}; expected finite coordinates within {} m",
+                        pts[k],
+                        limits::LENGTH_M
+                    ),
+                ));
+            }
             let raw = Planform { outline: pts };
             raw.validate().map_err(|d| ctx.field("wing.planform.points_m", format!("{d}; expected a simple (non-crossing) outline of at least 3 points at y >= 0")))?;
             let sy = match p.span_m {
-                Some(s) => positive(ctx, "wing.planform.span_m", s)? / raw.span(),
+                Some(s) => physical(ctx, "wing.planform.span_m", s, limits::LENGTH_M)? / raw.span(),
                 None => 1.0,
             };
             let spanned = raw.scaled(1.0, sy);
             let sx = match p.area_m2 {
-                Some(a) => positive(ctx, "wing.planform.area_m2", a)? / spanned.moments().area,
+                Some(a) => {
+                    physical(
+                        ctx,
+                        "wing.planform.area_m2",
+                        a,
+                        limits::LENGTH_M * limits::LENGTH_M,
+                    )? / spanned.moments().area
+                }
                 None => 1.0,
             };
             spanned.scaled(sx, 1.0)
@@ -689,18 +860,18 @@ fn build_aero(ctx: &ErrorContext, f: &SceneFile) -> Result<AeroModel, SceneError
             )?),
             None => None,
         };
-        Ok(AeroModel::QuasiSteady(QuasiSteady {
+        Ok(AeroModel::Strips(StripModel::QuasiSteady(QuasiSteady {
             fit,
             rotational: a.rotational,
             c_rot,
-        }))
+        })))
     };
     match a.model.as_str() {
-        "none" => Ok(AeroModel::None),
-        "simple" => Ok(AeroModel::Simple(SimpleMethod {
+        "none" => Ok(AeroModel::Strips(StripModel::None)),
+        "simple" => Ok(AeroModel::Strips(StripModel::Simple(SimpleMethod {
             c_n: check(ctx, "aero.c_n", a.c_n.unwrap_or(2.0), 0.0, 10.0, false)?,
             k: check(ctx, "aero.k", a.k.unwrap_or(0.0), -10.0, 10.0, false)?,
-        })),
+        }))),
         "wang2004" => qs(TranslationalFit::Wang2004),
         "dickinson1999" => qs(TranslationalFit::Dickinson1999),
         "vortex" => Ok(AeroModel::Vortex),

@@ -1,7 +1,10 @@
-//! Runs: the [`Model`] built from a scene and the time loop that records it ([`run`]).
+//! Runs: the [`Model`] built from a scene, its free-flight dynamics ([`free`]) and the time
+//! step that records it ([`run`]).
 
+pub mod free;
 pub mod model;
 pub mod run;
+pub mod summary;
 
 pub use model::{AeroSummary, Model};
 pub use run::{Row, RunOutput, SimError};

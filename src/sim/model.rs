@@ -1,14 +1,16 @@
 //! The runnable model built from a scene: the multibody, the wing strips, the prescribed
 //! motions and the aerodynamic model, and one evaluation of all loads at a state.
 
+use crate::aero::backend::{AeroBackend, ElementLoad, StripBackend, VortexBackend};
 use crate::aero::effects::{EffectContext, EffectSetting, StrokeContext};
 use crate::aero::vortex::{
-    Deformation, Lattice, TrailingEdgeClosure, VortexLoads, VortexSettings, VortexSolver, WingFrame,
+    Deformation, Lattice, TrailingEdgeClosure, VortexRunOptions, VortexSettings, VortexSolver,
+    WingFrame,
 };
 use crate::aero::{AeroModel, Flow, StripKinematics, added_mass};
 use crate::dynamics::solve::GeneralizedLoads;
 use crate::dynamics::winged::{self, MassProperties, WingedBodies, WingedBodyParams};
-use crate::dynamics::{BodyState, Multibody, Wrench};
+use crate::dynamics::{BodyState, Multibody};
 use crate::geometry::{Planform, Strip, strips_spaced};
 use crate::induced::Engine;
 use crate::kinematics::Motion;
@@ -41,6 +43,8 @@ pub struct Model {
     pub lattices: Vec<Lattice>,
     /// Vortex-method settings.
     pub vortex: Option<VortexSettings>,
+    /// How a run drives the vortex solver (shortcut, treecode, closure).
+    pub vortex_options: VortexRunOptions,
     /// The effects that are on (their load hooks run every evaluation).
     pub effects: Vec<EffectSetting>,
     /// Wingbeat period, s.
@@ -137,29 +141,15 @@ pub struct AeroEvaluation {
     pub loads: GeneralizedLoads,
     /// Strip kinematics, both wings.
     pub strips: Vec<StripKinematics>,
-    /// Velocity-dependent force on each strip.
-    pub strip_forces: Vec<DVec3>,
     /// Added mass of each strip (kg; zero when off).
     pub strip_added_mass: Vec<f64>,
     /// `n . J` of each strip centroid (generalized row).
     pub normal_jacobian: Vec<DVector<f64>>,
     /// `n . a_bias` of each strip centroid.
     pub normal_bias: Vec<f64>,
-    /// Loads of other models on wing elements (the vortex method's), already in `loads`.
+    /// The velocity-dependent forces on wing elements: the aerodynamic model's (strips or
+    /// vortex elements), then the effects' load hooks; all already in `loads`.
     pub element_loads: Vec<ElementLoad>,
-}
-
-/// A force on a wing element from a model other than the strips.
-#[derive(Debug, Clone, Copy)]
-pub struct ElementLoad {
-    /// 0 = left, 1 = right.
-    pub wing: usize,
-    /// Where it acts.
-    pub point_world: DVec3,
-    /// The force.
-    pub force_world: DVec3,
-    /// Velocity of the point.
-    pub velocity_world: DVec3,
 }
 
 /// Per-wing and total loads once the accelerations are known.
@@ -252,6 +242,12 @@ impl Model {
             wings,
             lattices,
             vortex: scene.vortex,
+            vortex_options: VortexRunOptions {
+                mirror_shortcut: scene.vortex_mirror_shortcut,
+                far_field_theta: scene.vortex_far_field_theta,
+                relative_closure: scene.vortex_trailing_edge_closure
+                    == TrailingEdgeClosure::QuarterRelativeStep,
+            },
             effects: scene.effects.iter().filter(|e| e.on).copied().collect(),
             period: 1.0 / scene.frequency_hz,
             downstroke_start: {
@@ -260,10 +256,10 @@ impl Model {
                 (0..n)
                     .map(|i| period * i as f64 / n as f64)
                     .max_by(|a, b| {
-                        scene.motions[4]
+                        scene.motions[winged::coordinate::BETA]
                             .sample(*a)
                             .value
-                            .total_cmp(&scene.motions[4].sample(*b).value)
+                            .total_cmp(&scene.motions[winged::coordinate::BETA].sample(*b).value)
                     })
                     .unwrap_or(0.0)
             },
@@ -310,42 +306,46 @@ impl Model {
         })
     }
 
-    /// A vortex solver at rest for this model, when it uses the vortex method.
+    /// A vortex solver at rest for this model with the run's options, when it uses the vortex
+    /// method.
     pub fn vortex_solver(&self, engine: Engine) -> Option<VortexSolver> {
-        self.vortex
-            .map(|settings| VortexSolver::new(self.lattices.clone(), settings, engine))
+        self.vortex.map(|settings| {
+            let mut solver = VortexSolver::new(self.lattices.clone(), settings, engine);
+            solver.configure(self.vortex_options);
+            solver
+        })
     }
 
-    /// Adds the vortex method's element forces to an evaluation: as wrenches on the wing bodies,
-    /// in the generalized forces, and in the per-wing summary.
-    pub fn add_vortex_loads(
-        &self,
-        states: &[BodyState],
-        eval: &mut AeroEvaluation,
-        loads: &VortexLoads,
-    ) {
-        let bodies = self.wing_bodies();
-        for (w, (forces, points)) in loads
-            .element_forces
-            .iter()
-            .zip(&loads.element_points)
-            .enumerate()
-        {
-            let body = bodies[w];
-            for (f, p) in forces.iter().zip(points) {
-                eval.loads.wrenches[body].add_force_at(*f, *p, states[body].origin_world);
-                let p_body = states[body].rotation.transpose() * (*p - states[body].origin_world);
-                eval.element_loads.push(ElementLoad {
-                    wing: w,
-                    point_world: *p,
-                    force_world: *f,
-                    velocity_world: states[body].point_velocity_world(p_body),
-                });
-            }
+    /// The strip backend of a model whose aerodynamic model is a strip formula.
+    pub fn strip_backend(&self) -> Option<StripBackend> {
+        match self.aero {
+            AeroModel::Strips(model) => Some(StripBackend {
+                model,
+                flow: self.flow,
+            }),
+            AeroModel::Vortex => None,
         }
-        eval.loads.aero = self
-            .multibody
-            .generalized_forces(states, &eval.loads.wrenches);
+    }
+
+    /// The model's aerodynamic backend: the strip formula, or the vortex method at rest on the
+    /// engine `engine` makes (called only for the vortex method, so a strip model never starts
+    /// an engine).
+    pub fn aero_backend(
+        &self,
+        engine: impl FnOnce() -> Result<Engine, crate::induced::EngineError>,
+    ) -> Result<Box<dyn AeroBackend>, crate::induced::EngineError> {
+        if let Some(strips) = self.strip_backend() {
+            return Ok(Box::new(strips));
+        }
+        let engine = engine()?;
+        Ok(match self.vortex_solver(engine) {
+            Some(solver) => Box::new(VortexBackend::new(solver)),
+            // validation gives every vortex scene its settings; without them there is no air
+            None => Box::new(StripBackend {
+                model: crate::aero::StripModel::None,
+                flow: self.flow,
+            }),
+        })
     }
 
     /// Prescribed `(q, q', q'')` of every coordinate at time `t`.
@@ -387,22 +387,21 @@ impl Model {
         out
     }
 
-    /// All aerodynamic loads at state `(q, q')` (states from [`Multibody::body_states`]).
-    pub fn evaluate_aero(&self, states: &[BodyState], qd: &[f64]) -> AeroEvaluation {
+    /// All aerodynamic loads at state `(q, q')` (states from [`Multibody::body_states`]): the
+    /// backend's, the effects' load hooks and the strips' added mass.
+    pub fn evaluate_aero(
+        &self,
+        states: &[BodyState],
+        qd: &[f64],
+        backend: &dyn AeroBackend,
+    ) -> AeroEvaluation {
         let mb = &self.multibody;
         let n = mb.dof();
         let strips = self.strip_kinematics(states);
-        let mut wrenches = vec![Wrench::default(); mb.tree.dof()];
-        let strip_forces: Vec<DVec3> = strips
-            .iter()
-            .map(|s| {
-                let f = self.aero.strip_force(s, &self.flow);
-                wrenches[s.body].add_force_at(f, s.point_world, states[s.body].origin_world);
-                f
-            })
-            .collect();
+        let model_loads = backend.loads(states, &strips, mb.tree.dof());
+        let mut wrenches = model_loads.wrenches;
+        let mut element_loads = model_loads.elements;
         // the effects' load hooks: forces on strips, at their centroids
-        let mut element_loads = Vec::new();
         let ctx = EffectContext {
             strips: &strips,
             flow: &self.flow,
@@ -457,7 +456,6 @@ impl Model {
                 added_mass_bias: added_bias,
             },
             strips,
-            strip_forces,
             strip_added_mass,
             normal_jacobian,
             normal_bias,
@@ -479,8 +477,11 @@ impl Model {
         ];
         let mut out = AeroSummary::default();
         for (i, s) in eval.strips.iter().enumerate() {
+            if eval.strip_added_mass[i] == 0.0 {
+                continue;
+            }
             let a_n = eval.normal_jacobian[i].dot(qdd) + eval.normal_bias[i];
-            let f = eval.strip_forces[i] - eval.strip_added_mass[i] * a_n * s.normal_world;
+            let f = -eval.strip_added_mass[i] * a_n * s.normal_world;
             out.wing_force[s.wing] += f;
             out.wing_moment[s.wing] += (s.point_world - roots[s.wing]).cross(f);
             out.total_force += f;

@@ -1,21 +1,32 @@
-//! The time loop: tethered runs (inverse dynamics at each output time) and free flight
-//! (the thorax integrated, the joints prescribed), recorded row by row. A failure keeps every row
-//! recorded before it.
+//! The time loop: one [`Stepper`] whose stages run once per step for tethered and free flight
+//! alike, recorded row by row; only the dynamics stage differs (tethered: inverse dynamics gives
+//! the balance reading; free: the thorax is integrated, [`super::free`]). A failure keeps every
+//! row recorded before it.
+//!
+//! The stages of step `i` at `t_i` ([`Stepper::step`]):
+//! 1. dynamics, integrate: free flight advances its state from `t_(i-1)` (the air's loads of
+//!    the last step held by a stateful backend); tethered does nothing;
+//! 2. kinematics: `q, q', q''` (prescribed; in free flight the integrated coordinates and the
+//!    controller's offset on top);
+//! 3. geometry: body poses and velocities, the wings' frames;
+//! 4. aerodynamic loads: the backend solves at the step's start ([`AeroBackend::solve_step`]:
+//!    the vortex rings; nothing for strips), the geometry effects' shape change included;
+//! 5. observers see the step (loads solved, wake not yet advanced);
+//! 6. dynamics, record: the loads at the state (backend, effects, added mass) through the
+//!    dynamics into a [`Row`];
+//! 7. wake: the backend advances what it carries ([`AeroBackend::advance_wake`]).
 
+use super::free::{FreeFlight, advance};
 use super::model::{AeroSummary, Model};
+use crate::aero::backend::{AeroBackend, AeroError, StepWings};
 use crate::aero::vortex::VortexSolver;
-use crate::dynamics::Integrator;
-use crate::dynamics::integrate::{IntegrationError, dopri5_advance, rk4_step};
 use crate::dynamics::solve::{self, SolveError};
 use crate::induced::Engine;
 use crate::scene::{RunMode, Scene};
 use glam::DVec3;
 use nalgebra::DVector;
 
-/// Indices of the thorax coordinates (free in free flight).
-pub const BASE: [usize; 3] = [0, 1, 2];
-/// Indices of the joint coordinates (always prescribed here).
-pub const JOINTS: [usize; 4] = [3, 4, 5, 6];
+pub use crate::dynamics::winged::coordinate::{BASE, JOINTS};
 
 /// One recorded instant.
 #[derive(Debug, Clone)]
@@ -90,13 +101,16 @@ pub enum SimError {
 }
 
 impl SimError {
-    /// The vortex solution's divergence found at time `time`.
-    fn diverged(time: f64, d: crate::aero::vortex::Divergence) -> Self {
-        SimError::Diverged {
-            time,
-            quantity: d.quantity,
-            largest: d.largest,
-            bound: d.bound,
+    /// The aerodynamic backend's failure at time `time`.
+    fn aero(time: f64, e: AeroError) -> Self {
+        match e {
+            AeroError::Engine(source) => SimError::Engine { time, source },
+            AeroError::Diverged(d) => SimError::Diverged {
+                time,
+                quantity: d.quantity,
+                largest: d.largest,
+                bound: d.bound,
+            },
         }
     }
 }
@@ -112,18 +126,6 @@ pub struct RunOutput {
     pub error: Option<SimError>,
     /// The induced-velocity engine used (`None` for strip models) and its adapter.
     pub engine: Option<EngineInfo>,
-}
-
-impl RunOutput {
-    /// A run that failed before its first step: no rows, no engine.
-    fn failed_at_start(error: SimError) -> Self {
-        RunOutput {
-            rows: Vec::new(),
-            steps: 0,
-            error: Some(error),
-            engine: None,
-        }
-    }
 }
 
 /// Which engine a run used.
@@ -182,11 +184,37 @@ pub fn run_observed(
     model: &Model,
     scene: &Scene,
     progress: &mut dyn FnMut(f64),
-    observer: Option<&mut dyn FnMut(&StepView)>,
+    mut observer: Option<&mut dyn FnMut(&StepView)>,
 ) -> RunOutput {
-    match scene.mode {
-        RunMode::Tethered => run_tethered(model, scene, progress, observer),
-        RunMode::Free => run_free(model, scene, progress, observer),
+    let mut stepper = match Stepper::new(model, scene) {
+        Ok(s) => s,
+        Err(error) => {
+            return RunOutput {
+                rows: Vec::new(),
+                steps: 0,
+                error: Some(error),
+                engine: None,
+            };
+        }
+    };
+    let mut rows = Vec::new();
+    let mut error = None;
+    for i in 0..=stepper.n_steps {
+        match stepper.step(i, observer.as_deref_mut()) {
+            Ok(Some(row)) => rows.push(row),
+            Ok(None) => {}
+            Err(e) => {
+                error = Some(e);
+                break;
+            }
+        }
+        progress(i as f64 / stepper.n_steps as f64);
+    }
+    RunOutput {
+        rows,
+        steps: stepper.steps_taken(),
+        error,
+        engine: engine_info(stepper.aero.vortex()),
     }
 }
 
@@ -194,29 +222,9 @@ fn step_count(scene: &Scene) -> usize {
     (scene.duration_s / scene.dt_s - 1e-9).ceil() as usize
 }
 
-/// The vortex solver of a model that uses the vortex method, on the scene's backend.
-fn start_vortex(model: &Model, scene: &Scene) -> Result<Option<VortexSolver>, SimError> {
-    match model.vortex {
-        None => Ok(None),
-        Some(_) => {
-            let engine = Engine::new(scene.backend)
-                .map_err(|source| SimError::Engine { time: 0.0, source })?;
-            Ok(model.vortex_solver(engine).map(|mut v| {
-                v.set_mirror_shortcut(scene.vortex_mirror_shortcut);
-                v.set_far_field_theta(scene.vortex_far_field_theta);
-                v.set_relative_closure(
-                    scene.vortex_trailing_edge_closure
-                        == crate::aero::vortex::TrailingEdgeClosure::QuarterRelativeStep,
-                );
-                v
-            }))
-        }
-    }
-}
-
 /// What the run's manifest says about the engine.
-fn engine_info(v: &Option<VortexSolver>) -> Option<EngineInfo> {
-    v.as_ref().map(|v| EngineInfo {
+fn engine_info(v: Option<&VortexSolver>) -> Option<EngineInfo> {
+    v.map(|v| EngineInfo {
         description: v.engine().describe(),
         adapter: v.engine().adapter(),
         warnings: v
@@ -226,128 +234,257 @@ fn engine_info(v: &Option<VortexSolver>) -> Option<EngineInfo> {
             .cloned()
             .chain(v.lattice_warnings())
             .collect(),
-        stages: v.timings,
+        stages: v.stats.timings,
         tree: Some(v.tree_stats()).filter(|t| t.direct_pairs > 0),
     })
 }
 
-fn run_tethered(
-    model: &Model,
-    scene: &Scene,
-    progress: &mut dyn FnMut(f64),
-    mut observer: Option<&mut dyn FnMut(&StepView)>,
-) -> RunOutput {
-    let mb = &model.multibody;
-    let n_steps = step_count(scene);
-    let (lift_dir, drag_dir) = lift_drag_axes(model.flow.air_velocity_world);
-    let air = model.flow.air_velocity_world;
-    let mut vortex = match start_vortex(model, scene) {
-        Ok(v) => v,
-        Err(error) => return RunOutput::failed_at_start(error),
-    };
+/// The dynamics stage: what differs between a tethered run and free flight.
+enum Dynamics<'a> {
+    /// The animal follows its kinematics; inverse dynamics gives what the balance reads.
+    Tethered {
+        /// The balance's reading of the animal at rest in its t = 0 posture in still air,
+        /// subtracted when the balance is tared (zero otherwise).
+        tare: DVector<f64>,
+        /// Steps whose dynamics stage ran.
+        steps: usize,
+    },
+    /// The free coordinates are integrated.
+    Free {
+        /// What is integrated and how.
+        flight: FreeFlight<'a>,
+        /// `[q_free, q'_free]`.
+        y: Vec<f64>,
+        /// The adaptive integrator's step, carried between steps.
+        h: f64,
+        /// Time of `y`, s.
+        t: f64,
+        /// Integrator steps taken.
+        steps: usize,
+    },
+}
 
-    // a tared balance reads zero with the animal at rest in its t = 0 posture, in still air
-    let tare = if scene.tare {
-        let (q0, _, _) = model.prescribed(0.0);
-        let zero = vec![0.0; mb.dof()];
-        let states = mb.body_states(&q0, &zero);
-        -mb.inverse_dynamics(&states, &zero, &zero, &[])
-    } else {
-        DVector::zeros(mb.dof())
-    };
-    let mut rows = Vec::new();
-    for i in 0..=n_steps {
-        let t = (i as f64 * scene.dt_s).min(scene.duration_s);
-        let (q, qd, qdd) = model.prescribed(t);
-        let states = mb.body_states(&q, &qd);
-        let mut eval = model.evaluate_aero(&states, &qd);
-        let frames = model.wing_frames(&states);
-        let mut element_pressure = Vec::new();
-        if let Some(v) = vortex.as_mut() {
-            v.set_deformation(model.deformation(t));
-            match v.solve(&frames, air, scene.dt_s) {
-                Ok(loads) => {
-                    if let Some(d) = v.divergence(&frames, air) {
-                        let error = Some(SimError::diverged(t, d));
-                        return RunOutput {
-                            rows,
-                            steps: i,
-                            error,
-                            engine: engine_info(&vortex),
-                        };
-                    }
-                    model.add_vortex_loads(&states, &mut eval, &loads);
-                    element_pressure = loads.element_pressure.concat();
-                }
-                Err(source) => {
-                    let error = Some(SimError::Engine { time: t, source });
-                    return RunOutput {
-                        rows,
-                        steps: i,
-                        error,
-                        engine: engine_info(&vortex),
-                    };
+/// One run's time step: the model, its aerodynamic backend and its dynamics, stepped by
+/// [`Stepper::step`] (stages in the module documentation).
+pub struct Stepper<'a> {
+    model: &'a Model,
+    scene: &'a Scene,
+    /// The aerodynamic model (stateless strips, or the vortex method with its wake).
+    aero: Box<dyn AeroBackend>,
+    dynamics: Dynamics<'a>,
+    /// Lift and drag directions.
+    axes: (DVec3, DVec3),
+    /// The last step's index (steps `0..=n_steps`).
+    pub n_steps: usize,
+}
+
+impl<'a> Stepper<'a> {
+    /// A stepper at t = 0: the backend at rest on the scene's engine, the dynamics of the
+    /// scene's mode.
+    pub fn new(model: &'a Model, scene: &'a Scene) -> Result<Self, SimError> {
+        let aero = model
+            .aero_backend(|| Engine::new(scene.backend))
+            .map_err(|source| SimError::Engine { time: 0.0, source })?;
+        let dynamics = match scene.mode {
+            RunMode::Tethered => Dynamics::Tethered {
+                tare: tare(model, scene),
+                steps: 0,
+            },
+            RunMode::Free => {
+                let flight = FreeFlight::new(model, scene);
+                let y = flight.initial_state(scene);
+                Dynamics::Free {
+                    flight,
+                    y,
+                    h: scene.dt_s,
+                    t: 0.0,
+                    steps: 0,
                 }
             }
+        };
+        Ok(Stepper {
+            model,
+            scene,
+            aero,
+            dynamics,
+            axes: lift_drag_axes(model.flow.air_velocity_world),
+            n_steps: step_count(scene),
+        })
+    }
+
+    /// Steps taken so far: tethered, the steps whose dynamics ran; free, the integrator's.
+    pub fn steps_taken(&self) -> usize {
+        match &self.dynamics {
+            Dynamics::Tethered { steps, .. } | Dynamics::Free { steps, .. } => *steps,
         }
-        if let Some(obs) = observer.as_mut() {
+    }
+
+    /// Runs step `i`'s stages; returns its row when the step is an output step.
+    pub fn step(
+        &mut self,
+        i: usize,
+        observer: Option<&mut (dyn FnMut(&StepView) + '_)>,
+    ) -> Result<Option<Row>, SimError> {
+        let (model, scene) = (self.model, self.scene);
+        let t = (i as f64 * scene.dt_s).min(scene.duration_s);
+        // 1. dynamics, integrate (free flight, with the last step's loads held)
+        if let Dynamics::Free {
+            flight,
+            y,
+            h,
+            t: t_y,
+            steps,
+        } = &mut self.dynamics
+            && i > 0
+        {
+            // the controller senses the body at the step's start (it samples every Ts); the
+            // thorax leads the integrated coordinates, so its pitch has its own index in `y`
+            let (k, pitch) = (
+                flight.free.len(),
+                crate::dynamics::winged::coordinate::THETA_T,
+            );
+            if let Some(c) = flight.control.as_mut() {
+                c.sense(*t_y, y[pitch], y[k + pitch]);
+            }
+            *steps += advance(flight, &*self.aero, scene.integrator, (*t_y, t), y, h)?;
+            *t_y = t;
+        }
+        // 2. kinematics, 3. geometry
+        let (q, qd, qdd) = match &self.dynamics {
+            Dynamics::Tethered { .. } => model.prescribed(t),
+            Dynamics::Free { flight, y, .. } => flight.coordinates(t, y),
+        };
+        let states = model.multibody.body_states(&q, &qd);
+        let frames = model.wing_frames(&states);
+        let wing_bodies = model.wing_bodies();
+        let wings = StepWings {
+            time: t,
+            states: &states,
+            frames: &frames,
+            wing_bodies: &wing_bodies,
+            air_velocity: model.flow.air_velocity_world,
+            dt: scene.dt_s,
+            deformation: model.deformation(t),
+        };
+        // 4. aerodynamic loads at the step's start
+        self.aero
+            .solve_step(&wings)
+            .map_err(|e| SimError::aero(t, e))?;
+        // 5. observers
+        if let Some(obs) = observer {
             obs(&StepView {
                 step: i,
                 t,
                 q: &q,
                 states: &states,
                 frames: &frames,
-                vortex: vortex.as_ref(),
-                element_pressure: &element_pressure,
+                vortex: self.aero.vortex(),
+                element_pressure: self.aero.element_pressure(),
             });
         }
-        let tau = solve::inverse_dynamics(mb, &states, &qd, &qdd, &eval.loads);
-        if let Some(e) = non_finite(mb, t, &q, &qd).or_else(|| check_vec(t, &tau, "balance")) {
-            return RunOutput {
-                rows,
-                steps: i,
-                error: Some(e),
-                engine: engine_info(&vortex),
-            };
+        // 6. dynamics, record
+        let output = i.is_multiple_of(scene.output_every) || i == self.n_steps;
+        let row = match &mut self.dynamics {
+            Dynamics::Tethered { tare, steps } => {
+                let row = tethered_row(
+                    model,
+                    &*self.aero,
+                    self.axes,
+                    tare,
+                    t,
+                    (q, qd, qdd),
+                    &states,
+                )?;
+                *steps = i + 1;
+                output.then_some(row)
+            }
+            Dynamics::Free { flight, y, .. } => match output {
+                true => Some(free_row(flight, t, y, &*self.aero, self.axes)?),
+                false => None,
+            },
+        };
+        // 7. wake
+        if i < self.n_steps {
+            self.aero
+                .advance_wake(&wings)
+                .map_err(|e| SimError::aero(t, e))?;
+            if let Dynamics::Tethered { steps, .. } = &mut self.dynamics {
+                *steps = i + 1;
+            }
         }
-        if i % scene.output_every == 0 || i == n_steps {
-            // the balance feels the opposite of what the tether gives the animal
-            let reading = -(&tau) - &tare;
-            let force = DVec3::new(reading[0], 0.0, reading[1]);
-            let summary = model.summarize(&states, &eval, &DVector::from_column_slice(&qdd));
-            rows.push(Row {
-                t,
-                lift: force.dot(lift_dir),
-                drag: force.dot(drag_dir),
-                moment: reading[2],
-                joint_torque: JOINTS.map(|j| tau[j]),
-                q,
-                qd,
-                aero: summary,
-                element_pressure,
-            });
-        }
-        // shed the trailing-edge circulation and convect the wake to the next step
-        if i < n_steps
-            && let Some(v) = vortex.as_mut()
-            && let Err(source) = v.shed(&frames, air, scene.dt_s)
-        {
-            let error = Some(SimError::Engine { time: t, source });
-            return RunOutput {
-                rows,
-                steps: i + 1,
-                error,
-                engine: engine_info(&vortex),
-            };
-        }
-        progress(i as f64 / n_steps as f64);
+        Ok(row)
     }
-    RunOutput {
-        rows,
-        steps: n_steps + 1,
-        error: None,
-        engine: engine_info(&vortex),
+}
+
+/// The tethered dynamics stage: the balance's reading and the muscle torques by inverse
+/// dynamics with the air's loads at the prescribed state.
+fn tethered_row(
+    model: &Model,
+    aero: &dyn AeroBackend,
+    (lift_dir, drag_dir): (DVec3, DVec3),
+    tare: &DVector<f64>,
+    t: f64,
+    (q, qd, qdd): (Vec<f64>, Vec<f64>, Vec<f64>),
+    states: &[crate::dynamics::BodyState],
+) -> Result<Row, SimError> {
+    let mb = &model.multibody;
+    let eval = model.evaluate_aero(states, &qd, aero);
+    let tau = solve::inverse_dynamics(mb, states, &qd, &qdd, &eval.loads);
+    if let Some(e) = non_finite(mb, t, &q, &qd).or_else(|| check_vec(t, &tau, "balance")) {
+        return Err(e);
     }
+    // the balance feels the opposite of what the tether gives the animal
+    let reading = -(&tau) - tare;
+    let force = DVec3::new(reading[0], 0.0, reading[1]);
+    Ok(Row {
+        t,
+        lift: force.dot(lift_dir),
+        drag: force.dot(drag_dir),
+        moment: reading[2],
+        joint_torque: JOINTS.map(|j| tau[j]),
+        aero: model.summarize(states, &eval, &DVector::from_column_slice(&qdd)),
+        q,
+        qd,
+        element_pressure: aero.element_pressure().to_vec(),
+    })
+}
+
+/// The free-flight dynamics stage: the state solved at `t` into a row.
+fn free_row(
+    flight: &FreeFlight,
+    t: f64,
+    y: &[f64],
+    aero: &dyn AeroBackend,
+    (lift_dir, drag_dir): (DVec3, DVec3),
+) -> Result<Row, SimError> {
+    let e = flight.evaluate(t, y, aero)?;
+    if let Some(err) = non_finite(&flight.model.multibody, t, &e.q, &e.qd) {
+        return Err(err);
+    }
+    Ok(Row {
+        t,
+        lift: e.aero.total_force.dot(lift_dir),
+        drag: e.aero.total_force.dot(drag_dir),
+        moment: e.air_generalized[2],
+        joint_torque: JOINTS.map(|j| e.acc.tau[j]),
+        q: e.q,
+        qd: e.qd,
+        aero: e.aero,
+        element_pressure: aero.element_pressure().to_vec(),
+    })
+}
+
+/// What a tared balance subtracts: its reading with the animal at rest in its t = 0 posture,
+/// in still air; zero when the balance is not tared.
+fn tare(model: &Model, scene: &Scene) -> DVector<f64> {
+    let mb = &model.multibody;
+    if !scene.tare {
+        return DVector::zeros(mb.dof());
+    }
+    let (q0, _, _) = model.prescribed(0.0);
+    let zero = vec![0.0; mb.dof()];
+    let states = mb.body_states(&q0, &zero);
+    -mb.inverse_dynamics(&states, &zero, &zero, &[])
 }
 
 fn check_vec(t: f64, v: &DVector<f64>, what: &str) -> Option<SimError> {
@@ -369,357 +506,4 @@ fn non_finite(mb: &crate::dynamics::Multibody, t: f64, q: &[f64], qd: &[f64]) ->
             })
     };
     bad(q, "").or_else(|| bad(qd, "_dot"))
-}
-
-/// Free-flight state: `[x, z, theta_t, x', z', theta_t']`; assembles the full `(q, q', q'')`
-/// with the joints prescribed and solves the thorax accelerations and the joint torques.
-pub struct FreeFlight<'a> {
-    /// The model.
-    pub model: &'a Model,
-    /// Coordinates integrated (the others prescribed).
-    pub free: Vec<usize>,
-    /// Vortex method: the element loads of the step's start, held over the step (the wake is
-    /// stepped once per time step, so the integrator's stages reuse them; loose coupling).
-    pub held: Option<HeldLoads>,
-    /// The delayed, sampled pitch controller moving a joint's stroke centre (`[control]`).
-    pub control: Option<crate::flight::control::Controller>,
-    /// Passive joints (each also in `free`): their springs' generalized force
-    /// `-k (q - rest) - c q'`.
-    pub springs: Vec<(usize, crate::scene::PassiveJoint)>,
-}
-
-/// Loads computed once per step and held while the integrator advances.
-#[derive(Debug, Clone, Default)]
-pub struct HeldLoads {
-    /// Wrenches on the tree bodies.
-    pub wrenches: Vec<crate::dynamics::Wrench>,
-    /// The element loads behind them (for the per-wing outputs).
-    pub elements: Vec<crate::sim::model::ElementLoad>,
-    /// Element pressures, for the outputs.
-    pub pressure: Vec<f64>,
-}
-
-/// The solved state at one instant.
-pub struct Evaluated {
-    /// Full q.
-    pub q: Vec<f64>,
-    /// Full q'.
-    pub qd: Vec<f64>,
-    /// Accelerations and generalized forces.
-    pub acc: solve::Accelerations,
-    /// Summary of the aerodynamic loads.
-    pub aero: AeroSummary,
-    /// Generalized force of the air, `Q_aero - A q'' - b` (its `theta_t` entry is the pitching
-    /// moment about the thorax point, nose up).
-    pub air_generalized: DVector<f64>,
-}
-
-impl FreeFlight<'_> {
-    /// Full state at time `t` from the integrated part `y = [q_free, q'_free]`.
-    pub fn evaluate(&self, t: f64, y: &[f64]) -> Result<Evaluated, SimError> {
-        let m = self.model;
-        let (mut q, mut qd, mut qdd_p) = m.prescribed(t);
-        if let Some(c) = &self.control {
-            let j = c.settings.joint;
-            let (v, r, a) = c.offset(t);
-            q[j] += v;
-            qd[j] += r;
-            qdd_p[j] += a;
-        }
-        let k = self.free.len();
-        for (a, &i) in self.free.iter().enumerate() {
-            q[i] = y[a];
-            qd[i] = y[k + a];
-        }
-        let states = m.multibody.body_states(&q, &qd);
-        let mut eval = m.evaluate_aero(&states, &qd);
-        if let Some(h) = &self.held {
-            for (w, extra) in eval.loads.wrenches.iter_mut().zip(&h.wrenches) {
-                w.force_world += extra.force_world;
-                w.moment_origin_world += extra.moment_origin_world;
-            }
-            eval.element_loads.extend_from_slice(&h.elements);
-            eval.loads.aero = m
-                .multibody
-                .generalized_forces(&states, &eval.loads.wrenches);
-        }
-        let acc = solve::solve_accelerations(
-            &m.multibody,
-            &states,
-            &qd,
-            &qdd_p,
-            &self.free,
-            &self
-                .free
-                .iter()
-                .map(|i| {
-                    self.springs
-                        .iter()
-                        .find(|(j, _)| j == i)
-                        .map_or(0.0, |(j, p)| {
-                            -p.stiffness * (q[*j] - p.rest) - p.damping * qd[*j]
-                        })
-                })
-                .collect::<Vec<f64>>(),
-            &eval.loads,
-        )
-        .map_err(|source| SimError::Solve { time: t, source })?;
-        let aero = m.summarize(&states, &eval, &acc.qdd);
-        let l = &eval.loads;
-        let air_generalized = &l.aero - &l.added_mass * &acc.qdd - &l.added_mass_bias;
-        Ok(Evaluated {
-            q,
-            qd,
-            acc,
-            aero,
-            air_generalized,
-        })
-    }
-
-    /// `dy/dt`.
-    pub fn derivative(&self, t: f64, y: &[f64]) -> Result<Vec<f64>, SimError> {
-        let e = self.evaluate(t, y)?;
-        let k = self.free.len();
-        let mut d = vec![0.0; 2 * k];
-        for (a, &i) in self.free.iter().enumerate() {
-            d[a] = e.qd[i];
-            d[k + a] = e.acc.qdd[i];
-        }
-        if let Some(i) = d.iter().position(|v| !v.is_finite()) {
-            let name = &self.model.multibody.coordinate_names[self.free[i % k]];
-            return Err(SimError::NonFinite {
-                time: t,
-                coordinate: format!("{name}{}", if i < k { "_dot" } else { "_ddot" }),
-            });
-        }
-        Ok(d)
-    }
-}
-
-/// Integrates `y` from `t0` to `t1` with the scene's integrator.
-pub fn advance(
-    ff: &FreeFlight,
-    integrator: Integrator,
-    t0: f64,
-    t1: f64,
-    y: &mut Vec<f64>,
-    h_adaptive: &mut f64,
-) -> Result<usize, SimError> {
-    let mut f = |t: f64, y: &[f64]| ff.derivative(t, y);
-    match integrator {
-        Integrator::Rk4 => {
-            *y = rk4_step(&mut f, t0, y, t1 - t0)?;
-            Ok(1)
-        }
-        Integrator::Adaptive { rtol, atol } => {
-            dopri5_advance(&mut f, t0, t1, y, h_adaptive, rtol, atol).map_err(|e| match e {
-                IntegrationError::Rhs(e) => e,
-                other => SimError::Integrator(other.to_string()),
-            })
-        }
-    }
-}
-
-/// The thorax state a free flight starts from, `[x, z, theta_t, x', z', theta_t']` (SI): the
-/// scene's `run.initial` where given, else the kinematics at t = 0.
-pub fn initial_thorax_state(model: &Model, scene: &Scene) -> [f64; 6] {
-    let (q0, qd0, _) = model.prescribed(0.0);
-    let mut s = [q0[0], q0[1], q0[2], qd0[0], qd0[1], qd0[2]];
-    for (slot, init) in s.iter_mut().zip(scene.initial) {
-        if let Some(v) = init {
-            *slot = v;
-        }
-    }
-    s
-}
-
-fn run_free(
-    model: &Model,
-    scene: &Scene,
-    progress: &mut dyn FnMut(f64),
-    mut observer: Option<&mut dyn FnMut(&StepView)>,
-) -> RunOutput {
-    let mut ff = FreeFlight {
-        model,
-        free: BASE
-            .iter()
-            .copied()
-            .chain(scene.passive.iter().map(|(i, _)| *i))
-            .collect(),
-        held: None,
-        control: scene.control.map(crate::flight::control::Controller::new),
-        springs: scene.passive.clone(),
-    };
-    let k_free = ff.free.len();
-    let air = model.flow.air_velocity_world;
-    let mut vortex = match start_vortex(model, scene) {
-        Ok(v) => v,
-        Err(error) => return RunOutput::failed_at_start(error),
-    };
-
-    let (q0, _, _) = model.prescribed(0.0);
-    let thorax = initial_thorax_state(model, scene);
-    // y = [q_free, q'_free]: the thorax, then the passive joints (at their start, not moving)
-    let mut y: Vec<f64> = ff
-        .free
-        .iter()
-        .map(|&i| if i < 3 { thorax[i] } else { q0[i] })
-        .chain(
-            ff.free
-                .iter()
-                .map(|&i| if i < 3 { thorax[3 + i] } else { 0.0 }),
-        )
-        .collect();
-    let (lift_dir, drag_dir) = lift_drag_axes(model.flow.air_velocity_world);
-    let n_steps = step_count(scene);
-    let mut rows = Vec::new();
-    let mut steps = 0;
-    let mut h = scene.dt_s;
-    let mut t = 0.0;
-    for i in 0..=n_steps {
-        if i > 0 {
-            // the controller senses the body at the step's start (it samples every Ts)
-            if let Some(c) = ff.control.as_mut() {
-                c.sense(t, y[2], y[k_free + 2]);
-            }
-            let t1 = (i as f64 * scene.dt_s).min(scene.duration_s);
-            match advance(&ff, scene.integrator, t, t1, &mut y, &mut h) {
-                Ok(s) => steps += s,
-                Err(e) => {
-                    return RunOutput {
-                        rows,
-                        steps,
-                        error: Some(e),
-                        engine: engine_info(&vortex),
-                    };
-                }
-            }
-            t = t1;
-        }
-        // the vortex method at this step's start state: solve, hold the loads, shed
-        if vortex.is_some() || observer.is_some() {
-            let (mut q, mut qd, _) = model.prescribed(t);
-            if let Some(c) = &ff.control {
-                let (v, r, _) = c.offset(t);
-                q[c.settings.joint] += v;
-                qd[c.settings.joint] += r;
-            }
-            for (a, &k) in ff.free.iter().enumerate() {
-                q[k] = y[a];
-                qd[k] = y[k_free + a];
-            }
-            let states = model.multibody.body_states(&q, &qd);
-            let frames = model.wing_frames(&states);
-            let mut solved = Ok(());
-            if let Some(v) = vortex.as_mut() {
-                v.set_deformation(model.deformation(t));
-                solved = v.solve(&frames, air, scene.dt_s).map(|loads| {
-                    let mut eval = model.evaluate_aero(&states, &qd);
-                    let strip_wrenches = eval.loads.wrenches.clone();
-                    let before = eval.element_loads.len();
-                    model.add_vortex_loads(&states, &mut eval, &loads);
-                    let wrenches = eval
-                        .loads
-                        .wrenches
-                        .iter()
-                        .zip(&strip_wrenches)
-                        .map(|(a, b)| crate::dynamics::Wrench {
-                            force_world: a.force_world - b.force_world,
-                            moment_origin_world: a.moment_origin_world - b.moment_origin_world,
-                        })
-                        .collect();
-                    ff.held = Some(HeldLoads {
-                        wrenches,
-                        elements: eval.element_loads[before..].to_vec(),
-                        pressure: loads.element_pressure.concat(),
-                    });
-                });
-            }
-            if solved.is_ok()
-                && let Some(obs) = observer.as_mut()
-            {
-                obs(&StepView {
-                    step: i,
-                    t,
-                    q: &q,
-                    states: &states,
-                    frames: &frames,
-                    vortex: vortex.as_ref(),
-                    element_pressure: ff.held.as_ref().map_or(&[], |h| &h.pressure),
-                });
-            }
-            if let Some(v) = vortex.as_mut() {
-                let solved = solved.and_then(|()| {
-                    if i < n_steps {
-                        v.shed(&frames, air, scene.dt_s)
-                    } else {
-                        Ok(())
-                    }
-                });
-                if solved.is_ok()
-                    && let Some(d) = v.divergence(&frames, air)
-                {
-                    let error = Some(SimError::diverged(t, d));
-                    return RunOutput {
-                        rows,
-                        steps,
-                        error,
-                        engine: engine_info(&vortex),
-                    };
-                }
-                if let Err(source) = solved {
-                    return RunOutput {
-                        rows,
-                        steps,
-                        error: Some(SimError::Engine { time: t, source }),
-                        engine: engine_info(&vortex),
-                    };
-                }
-            }
-        }
-        if i % scene.output_every != 0 && i != n_steps {
-            progress(i as f64 / n_steps as f64);
-            continue;
-        }
-        let e = match ff.evaluate(t, &y) {
-            Ok(e) => e,
-            Err(err) => {
-                return RunOutput {
-                    rows,
-                    steps,
-                    error: Some(err),
-                    engine: None,
-                };
-            }
-        };
-        if let Some(err) = non_finite(&model.multibody, t, &e.q, &e.qd) {
-            return RunOutput {
-                rows,
-                steps,
-                error: Some(err),
-                engine: None,
-            };
-        }
-        rows.push(Row {
-            t,
-            lift: e.aero.total_force.dot(lift_dir),
-            drag: e.aero.total_force.dot(drag_dir),
-            moment: e.air_generalized[2],
-            joint_torque: JOINTS.map(|j| e.acc.tau[j]),
-            q: e.q,
-            qd: e.qd,
-            aero: e.aero,
-            element_pressure: ff
-                .held
-                .as_ref()
-                .map_or_else(Vec::new, |h| h.pressure.clone()),
-        });
-        progress(i as f64 / n_steps as f64);
-    }
-    RunOutput {
-        rows,
-        steps,
-        error: None,
-        engine: engine_info(&vortex),
-    }
 }

@@ -6,12 +6,11 @@
 //! A run that fails (its values make an invalid scene, the run diverges, or the code panics)
 //! is a row with status `failed` and its error; the sweep goes on.
 
-pub mod edit;
 pub mod figures;
 pub mod plots;
 pub mod spec;
 
-use crate::scene::Scene;
+use crate::scene::{Scene, edit};
 use crate::sim::Model;
 use spec::SweepSpec;
 use std::collections::{BTreeMap, BTreeSet};

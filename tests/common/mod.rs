@@ -1,22 +1,22 @@
 //! Helpers shared by the integration tests: the shipped butterfly scene with edits.
-#![allow(dead_code)]
+#![allow(dead_code, reason = "each test crate uses its own part of the helpers")]
 
 use flapsim::scene::Scene;
 use std::path::{Path, PathBuf};
 
 /// Text of the shipped butterfly scene.
-pub fn butterfly_text() -> String {
+pub(crate) fn butterfly_text() -> String {
     std::fs::read_to_string(repo().join("scenes/butterfly_senda.toml")).unwrap()
 }
 
 /// The repository root.
-pub fn repo() -> PathBuf {
+pub(crate) fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
 /// The butterfly scene text with dotted paths set to TOML values (`("run.mode", "\"free\"")`);
 /// a value of `None` removes the key.
-pub fn edited(edits: &[(&str, Option<&str>)]) -> String {
+pub(crate) fn edited(edits: &[(&str, Option<&str>)]) -> String {
     let mut doc: toml_edit::DocumentMut = butterfly_text().parse().unwrap();
     for (path, value) in edits {
         let keys: Vec<&str> = path.split('.').collect();
@@ -43,7 +43,7 @@ pub fn edited(edits: &[(&str, Option<&str>)]) -> String {
 
 /// The shipped vortex butterfly made cheap for tests: 8 strips, 240 steps a second, a prescribed
 /// wake of at most 40 rows. Returned as an editable document.
-pub fn cheap_vortex_butterfly() -> toml_edit::DocumentMut {
+pub(crate) fn cheap_vortex_butterfly() -> toml_edit::DocumentMut {
     let text = std::fs::read_to_string(repo().join("scenes/butterfly_vortex.toml")).unwrap();
     let mut doc: toml_edit::DocumentMut = text.parse().unwrap();
     doc["wing"]["strips"] = toml_edit::value(8);
@@ -56,7 +56,7 @@ pub fn cheap_vortex_butterfly() -> toml_edit::DocumentMut {
 /// A vortex butterfly whose solution blows up: hovering (no flow), its free wake of singular
 /// filaments (core radius 0) at dt = 0.5 ms passes through the wings' collocation points within
 /// its first wingbeat and a half (the run stops with `SimError::Diverged`).
-pub fn diverging_vortex_butterfly() -> toml_edit::DocumentMut {
+pub(crate) fn diverging_vortex_butterfly() -> toml_edit::DocumentMut {
     let mut doc = cheap_vortex_butterfly();
     doc["flow"]["speed_m_s"] = toml_edit::value(0.0);
     doc["aero"]["vortex"]["wake"] = toml_edit::value("free");
@@ -71,12 +71,12 @@ pub fn diverging_vortex_butterfly() -> toml_edit::DocumentMut {
 }
 
 /// Parses scene text as if it were the file `name`.
-pub fn scene(text: &str) -> Scene {
+pub(crate) fn scene(text: &str) -> Scene {
     Scene::parse(Path::new("test.toml"), text).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// Runs the `flapsim` binary `exe` (a test's `env!("CARGO_BIN_EXE_flapsim")`) in `dir`.
-pub fn flapsim(exe: &str, args: &[&str], dir: &Path) -> std::process::Output {
+pub(crate) fn flapsim(exe: &str, args: &[&str], dir: &Path) -> std::process::Output {
     std::process::Command::new(exe)
         .args(args)
         .current_dir(dir)

@@ -8,5 +8,6 @@ pub mod solver;
 
 pub use lattice::{Deformation, Lattice, TrailingEdgeClosure, WingFrame};
 pub use solver::{
-    Divergence, StageTimings, VortexLoads, VortexSettings, VortexSolver, lattice_warnings,
+    Divergence, StageTimings, StepMotion, VortexLoads, VortexRunOptions, VortexSettings,
+    VortexSolver, lattice_warnings,
 };

@@ -23,10 +23,16 @@ fn pow2_fraction<V: Simd>(f: V) -> V {
     p
 }
 
+/// Sixteen f32 lanes (AVX-512F). Invariant: a `V16` is used only in this private module, by the
+/// `#[target_feature(enable = "avx512f")]` kernels at its end, which the dispatchers of
+/// `fast.rs` call only after the CPU reported AVX-512F (`SimdLevel::available`); so every
+/// intrinsic below runs where its instructions exist.
 #[derive(Clone, Copy)]
-pub struct V16(pub __m512);
+pub(super) struct V16(pub __m512);
+/// Eight f32 lanes (AVX2 and FMA). The same invariant as [`V16`], with the kernels enabling
+/// `avx2,fma` and the CPU reporting both.
 #[derive(Clone, Copy)]
-pub struct V8(pub __m256);
+pub(super) struct V8(pub __m256);
 
 /// Newton step for 1/sqrt(x): y (1.5 - 0.5 x y^2).
 macro_rules! newton {
@@ -42,42 +48,54 @@ impl Simd for V16 {
     type Mask = __mmask16;
     #[inline(always)]
     unsafe fn load(p: *const f32) -> Self {
+        // SAFETY: `p` points to 16 readable (writable) f32s, the caller's part of
+        // `Simd::load`/`store`; AVX-512F is present (V16's invariant).
         unsafe { V16(_mm512_loadu_ps(p)) }
     }
     #[inline(always)]
     unsafe fn store(self, p: *mut f32) {
+        // SAFETY: `p` points to 16 readable (writable) f32s, the caller's part of
+        // `Simd::load`/`store`; AVX-512F is present (V16's invariant).
         unsafe { _mm512_storeu_ps(p, self.0) }
     }
     #[inline(always)]
     fn splat(v: f32) -> Self {
+        // SAFETY: AVX-512F is present (V16's invariant).
         unsafe { V16(_mm512_set1_ps(v)) }
     }
     #[inline(always)]
     fn add(self, o: Self) -> Self {
+        // SAFETY: AVX-512F is present (V16's invariant).
         unsafe { V16(_mm512_add_ps(self.0, o.0)) }
     }
     #[inline(always)]
     fn sub(self, o: Self) -> Self {
+        // SAFETY: AVX-512F is present (V16's invariant).
         unsafe { V16(_mm512_sub_ps(self.0, o.0)) }
     }
     #[inline(always)]
     fn mul(self, o: Self) -> Self {
+        // SAFETY: AVX-512F is present (V16's invariant).
         unsafe { V16(_mm512_mul_ps(self.0, o.0)) }
     }
     #[inline(always)]
     fn fma(self, a: Self, b: Self) -> Self {
+        // SAFETY: AVX-512F is present (V16's invariant).
         unsafe { V16(_mm512_fmadd_ps(self.0, a.0, b.0)) }
     }
     #[inline(always)]
     fn fms(self, a: Self, b: Self) -> Self {
+        // SAFETY: AVX-512F is present (V16's invariant).
         unsafe { V16(_mm512_fmsub_ps(self.0, a.0, b.0)) }
     }
     #[inline(always)]
     fn min(self, o: Self) -> Self {
+        // SAFETY: AVX-512F is present (V16's invariant).
         unsafe { V16(_mm512_min_ps(self.0, o.0)) }
     }
     #[inline(always)]
     fn rsqrt_pos(self) -> Self {
+        // SAFETY: AVX-512F is present (V16's invariant).
         unsafe {
             let m = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(self.0, _mm512_setzero_ps());
             let y = V16(_mm512_maskz_rsqrt14_ps(m, self.0));
@@ -86,14 +104,17 @@ impl Simd for V16 {
     }
     #[inline(always)]
     fn rsqrt(self) -> Self {
+        // SAFETY: AVX-512F is present (V16's invariant).
         unsafe { newton!(self, V16(_mm512_rsqrt14_ps(self.0))) }
     }
     #[inline(always)]
     fn gt(self, o: Self) -> __mmask16 {
+        // SAFETY: AVX-512F is present (V16's invariant).
         unsafe { _mm512_cmp_ps_mask::<_CMP_GT_OQ>(self.0, o.0) }
     }
     #[inline(always)]
     fn lt(self, o: Self) -> __mmask16 {
+        // SAFETY: AVX-512F is present (V16's invariant).
         unsafe { _mm512_cmp_ps_mask::<_CMP_LT_OQ>(self.0, o.0) }
     }
     #[inline(always)]
@@ -102,16 +123,19 @@ impl Simd for V16 {
     }
     #[inline(always)]
     fn select(m: __mmask16, a: Self, b: Self) -> Self {
+        // SAFETY: AVX-512F is present (V16's invariant).
         unsafe { V16(_mm512_mask_blend_ps(m, b.0, a.0)) }
     }
     #[inline(always)]
     fn div_where(self, o: Self, m: __mmask16) -> Self {
+        // SAFETY: AVX-512F is present (V16's invariant).
         unsafe { V16(_mm512_maskz_div_ps(m, self.0, o.0)) }
     }
     #[inline(always)]
     fn exp_neg(self) -> Self {
         // exp(-x) = 2^t, t = -x log2(e) = n + f, |f| <= 1/2: 2^f by its Taylor series to f^6
         // (truncation below 1.2e-7 relative), then scaled by 2^n with vscalefps
+        // SAFETY: AVX-512F is present (V16's invariant).
         unsafe {
             let x = _mm512_min_ps(
                 _mm512_max_ps(self.0, _mm512_setzero_ps()),
@@ -130,42 +154,54 @@ impl Simd for V8 {
     type Mask = __m256;
     #[inline(always)]
     unsafe fn load(p: *const f32) -> Self {
+        // SAFETY: `p` points to 8 readable (writable) f32s, the caller's part of
+        // `Simd::load`/`store`; AVX2 and FMA is present (V8's invariant).
         unsafe { V8(_mm256_loadu_ps(p)) }
     }
     #[inline(always)]
     unsafe fn store(self, p: *mut f32) {
+        // SAFETY: `p` points to 8 readable (writable) f32s, the caller's part of
+        // `Simd::load`/`store`; AVX2 and FMA is present (V8's invariant).
         unsafe { _mm256_storeu_ps(p, self.0) }
     }
     #[inline(always)]
     fn splat(v: f32) -> Self {
+        // SAFETY: AVX2 and FMA is present (V8's invariant).
         unsafe { V8(_mm256_set1_ps(v)) }
     }
     #[inline(always)]
     fn add(self, o: Self) -> Self {
+        // SAFETY: AVX2 and FMA is present (V8's invariant).
         unsafe { V8(_mm256_add_ps(self.0, o.0)) }
     }
     #[inline(always)]
     fn sub(self, o: Self) -> Self {
+        // SAFETY: AVX2 and FMA is present (V8's invariant).
         unsafe { V8(_mm256_sub_ps(self.0, o.0)) }
     }
     #[inline(always)]
     fn mul(self, o: Self) -> Self {
+        // SAFETY: AVX2 and FMA is present (V8's invariant).
         unsafe { V8(_mm256_mul_ps(self.0, o.0)) }
     }
     #[inline(always)]
     fn fma(self, a: Self, b: Self) -> Self {
+        // SAFETY: AVX2 and FMA is present (V8's invariant).
         unsafe { V8(_mm256_fmadd_ps(self.0, a.0, b.0)) }
     }
     #[inline(always)]
     fn fms(self, a: Self, b: Self) -> Self {
+        // SAFETY: AVX2 and FMA is present (V8's invariant).
         unsafe { V8(_mm256_fmsub_ps(self.0, a.0, b.0)) }
     }
     #[inline(always)]
     fn min(self, o: Self) -> Self {
+        // SAFETY: AVX2 and FMA is present (V8's invariant).
         unsafe { V8(_mm256_min_ps(self.0, o.0)) }
     }
     #[inline(always)]
     fn rsqrt_pos(self) -> Self {
+        // SAFETY: AVX2 and FMA is present (V8's invariant).
         unsafe {
             let m = _mm256_cmp_ps::<_CMP_GT_OQ>(self.0, _mm256_setzero_ps());
             let y = V8(_mm256_and_ps(_mm256_rsqrt_ps(self.0), m));
@@ -174,32 +210,39 @@ impl Simd for V8 {
     }
     #[inline(always)]
     fn rsqrt(self) -> Self {
+        // SAFETY: AVX2 and FMA is present (V8's invariant).
         unsafe { newton!(self, V8(_mm256_rsqrt_ps(self.0))) }
     }
     #[inline(always)]
     fn gt(self, o: Self) -> __m256 {
+        // SAFETY: AVX2 and FMA is present (V8's invariant).
         unsafe { _mm256_cmp_ps::<_CMP_GT_OQ>(self.0, o.0) }
     }
     #[inline(always)]
     fn lt(self, o: Self) -> __m256 {
+        // SAFETY: AVX2 and FMA is present (V8's invariant).
         unsafe { _mm256_cmp_ps::<_CMP_LT_OQ>(self.0, o.0) }
     }
     #[inline(always)]
     fn both(a: __m256, b: __m256) -> __m256 {
+        // SAFETY: AVX2 and FMA is present (V8's invariant).
         unsafe { _mm256_and_ps(a, b) }
     }
     #[inline(always)]
     fn select(m: __m256, a: Self, b: Self) -> Self {
+        // SAFETY: AVX2 and FMA is present (V8's invariant).
         unsafe { V8(_mm256_blendv_ps(b.0, a.0, m)) }
     }
     #[inline(always)]
     fn div_where(self, o: Self, m: __m256) -> Self {
         // (the all-zero lanes of the mask clear whatever the division left there, NaN included)
+        // SAFETY: AVX2 and FMA is present (V8's invariant).
         unsafe { V8(_mm256_and_ps(_mm256_div_ps(self.0, o.0), m)) }
     }
     #[inline(always)]
     fn exp_neg(self) -> Self {
         // as for V16, with 2^n built in the exponent bits (n >= -126 after the clamp)
+        // SAFETY: AVX2 and FMA is present (V8's invariant).
         unsafe {
             let x = _mm256_min_ps(
                 _mm256_max_ps(self.0, _mm256_setzero_ps()),
@@ -219,7 +262,7 @@ impl Simd for V8 {
 }
 
 #[target_feature(enable = "avx512f")]
-pub unsafe fn particles_avx512(
+pub(super) unsafe fn particles_avx512(
     s: &super::ParticlesSoa,
     t: &super::TargetsSoa,
     start: usize,
@@ -229,7 +272,7 @@ pub unsafe fn particles_avx512(
     super::particle_block::<V16>(s, t, start, end, out)
 }
 #[target_feature(enable = "avx2,fma")]
-pub unsafe fn particles_avx2(
+pub(super) unsafe fn particles_avx2(
     s: &super::ParticlesSoa,
     t: &super::TargetsSoa,
     start: usize,
@@ -239,7 +282,7 @@ pub unsafe fn particles_avx2(
     super::particle_block::<V8>(s, t, start, end, out)
 }
 #[target_feature(enable = "avx512f")]
-pub unsafe fn segments_avx512(
+pub(super) unsafe fn segments_avx512(
     s: &super::SegmentsSoa,
     t: &super::TargetsSoa,
     model: super::CoreModel,
@@ -250,7 +293,7 @@ pub unsafe fn segments_avx512(
     super::segment_block::<V16>(s, t, model, start, end, out)
 }
 #[target_feature(enable = "avx2,fma")]
-pub unsafe fn segments_avx2(
+pub(super) unsafe fn segments_avx2(
     s: &super::SegmentsSoa,
     t: &super::TargetsSoa,
     model: super::CoreModel,
@@ -261,7 +304,7 @@ pub unsafe fn segments_avx2(
     super::segment_block::<V8>(s, t, model, start, end, out)
 }
 #[target_feature(enable = "avx512f")]
-pub unsafe fn multipole_avx512(
+pub(super) unsafe fn multipole_avx512(
     c: &[[f32; super::CLUSTER_FLOATS]],
     t: &super::TargetsSoa,
     start: usize,
@@ -271,7 +314,7 @@ pub unsafe fn multipole_avx512(
     super::multipole_block::<V16>(c, t, start, end, out)
 }
 #[target_feature(enable = "avx2,fma")]
-pub unsafe fn multipole_avx2(
+pub(super) unsafe fn multipole_avx2(
     c: &[[f32; super::CLUSTER_FLOATS]],
     t: &super::TargetsSoa,
     start: usize,

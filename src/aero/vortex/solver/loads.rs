@@ -6,18 +6,19 @@ use rayon::prelude::*;
 impl VortexSolver {
     pub(super) fn loads(
         &mut self,
-        frames: &[WingFrame],
+        motion: &StepMotion,
         world: &[WorldWing],
-        air: DVec3,
         rate: &[Vec<f64>],
     ) -> Result<VortexLoads, EngineError> {
+        let (frames, air) = (motion.frames, motion.air_velocity);
+        let rigid = self.rigid(motion);
         let s = self.settings;
         let nw = self.lattices.len();
         let mut out = VortexLoads::default();
         for t in 0..nw {
             let l = &self.lattices[t];
             let ring = &world[t].ring;
-            let gam = &self.gamma[t];
+            let gam = &self.state.gamma[t];
             let g = |i: isize, j: isize| {
                 if i < 0 || j < 0 || i as usize >= l.nc || j as usize >= l.ns {
                     0.0
@@ -86,7 +87,7 @@ impl VortexSolver {
                 u
             } else {
                 let node_pairs: Vec<(usize, usize)> = pieces.iter().map(|p| p.nodes).collect();
-                self.induced_3d(t, frames, world, &mids, &node_pairs)?
+                self.induced_3d(t, (frames, rigid), world, &mids, &node_pairs)?
             };
             let l = &self.lattices[t];
             let inv_rot = frames[t].rotation.transpose();
@@ -156,7 +157,7 @@ impl VortexSolver {
     fn induced_3d(
         &mut self,
         t: usize,
-        frames: &[WingFrame],
+        (frames, rigid): (&[WingFrame], bool),
         world: &[WorldWing],
         mids: &[DVec3],
         node_pairs: &[(usize, usize)],
@@ -164,20 +165,20 @@ impl VortexSolver {
         let s = self.settings;
         let nw = self.lattices.len();
         // a rigid wing's own rings: the body frame's influence per unit strength, kept
-        let own = if self.rigid() && s.trailing_legs {
+        let own = if rigid && s.trailing_legs {
             let l = &self.lattices[t];
-            if self.own_bound[t]
+            if self.cache.own_bound[t]
                 .as_ref()
                 .is_none_or(|o| !o.matches(l, node_pairs, self.trailing_edge_core()))
             {
-                self.own_bound[t] = Some(OwnBoundInfluence::new(
+                self.cache.own_bound[t] = Some(OwnBoundInfluence::new(
                     l,
                     node_pairs,
                     s.core,
                     self.trailing_edge_core(),
                 ));
             }
-            self.own_bound[t].as_ref()
+            self.cache.own_bound[t].as_ref()
         } else {
             None
         };
@@ -187,14 +188,14 @@ impl VortexSolver {
                 self.bound_segments(w, &world[w], s.trailing_legs, &mut bound);
             }
         }
-        let own_velocity = own.map(|o| o.velocities(&self.gamma[t], frames[t].rotation));
+        let own_velocity = own.map(|o| o.velocities(&self.state.gamma[t], frames[t].rotation));
         let seen = self.seen_by(Some(t));
         let wake = self.wake_list(&seen, world, s.trailing_legs);
         let mut induced = self.induced_by_wakes(&wake, mids, true)?;
         let particles = self.particles_seen(Some(t));
         add_into(
             &mut induced,
-            timed_particles(&mut self.engine, &mut self.timings, &particles, mids)?,
+            timed_particles(&mut self.engine, &mut self.stats.timings, &particles, mids)?,
         );
         add_bound_f64(&mut induced, &bound, mids, s.core);
         if let Some(v) = own_velocity {

@@ -55,6 +55,47 @@ impl VortexSettings {
     }
 }
 
+/// The wings' motion over one step, handed to [`VortexSolver::solve`] and
+/// [`VortexSolver::shed`] (the solver remembers none of it): their poses, the undisturbed
+/// air, the step and the shape change of the geometry effects.
+#[derive(Clone, Copy)]
+pub struct StepMotion<'a> {
+    /// Each wing's pose and motion (left first).
+    pub frames: &'a [WingFrame],
+    /// The undisturbed air's velocity, world, m/s.
+    pub air_velocity: DVec3,
+    /// The step since the previous solve (for `dGamma/dt`) and over which the wake is
+    /// convected, s.
+    pub dt: f64,
+    /// The wings' shape change this step (`None`: rigid wings).
+    pub deformation: Option<&'a Deformation>,
+}
+
+impl<'a> StepMotion<'a> {
+    /// Rigid wings at `frames`.
+    pub fn rigid(frames: &'a [WingFrame], air_velocity: DVec3, dt: f64) -> Self {
+        StepMotion {
+            frames,
+            air_velocity,
+            dt,
+            deformation: None,
+        }
+    }
+}
+
+/// How a run drives the vortex solver beyond the method's settings (the scene's
+/// `mirror_shortcut`, `far_field_theta` and `trailing_edge_closure`; see the setters of
+/// [`VortexSolver`] they call).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VortexRunOptions {
+    /// [`VortexSolver::set_mirror_shortcut`].
+    pub mirror_shortcut: bool,
+    /// [`VortexSolver::set_far_field_theta`].
+    pub far_field_theta: Option<f64>,
+    /// [`VortexSolver::set_relative_closure`].
+    pub relative_closure: bool,
+}
+
 /// The wake of one wing: rows of rings behind the trailing edge. Ring row `r` lies between node
 /// row `r` and `r + 1`, where node row 0 is the current trailing-edge line of the lattice and node
 /// row `r + 1` is `free_nodes[r]`.
@@ -164,56 +205,71 @@ struct WakeList {
     segments: Arc<Vec<VortexSegment>>,
 }
 
-/// The solver's state across steps.
+/// The unsteady vortex-lattice solver of a set of wings: their lattices and the method's
+/// settings, the run's options, the state it carries between steps (wakes, ring strengths), its
+/// caches and its statistics, each a type of its own.
 pub struct VortexSolver {
     /// One lattice per wing.
     pub lattices: Vec<Lattice>,
-    /// Settings.
+    /// The method's settings.
     pub settings: VortexSettings,
-    /// One wake per wing ([`Self::wakes`]; only [`Self::shed`] changes them).
+    /// How the run drives the solver (shortcut, treecode, closure).
+    options: VortexRunOptions,
+    /// What the solver carries from step to step: the wakes and the ring strengths.
+    state: WakeState,
+    /// What it keeps to avoid recomputing (each entry valid while its key holds).
+    cache: SolverCache,
+    /// What it did: wall time per stage and counts.
+    pub stats: SolverStats,
+    engine: Engine,
+}
+
+/// The solver's state between steps.
+#[derive(Debug, Clone)]
+struct WakeState {
+    /// One wake per wing ([`VortexSolver::wakes`]; only [`VortexSolver::shed`] changes them).
     wakes: Vec<WakeSheet>,
-    /// Advanced every time [`Self::shed`] changes the wakes (the key of `wake_list`).
+    /// Advanced every time [`VortexSolver::shed`] changes the wakes (the key of the wake list).
     wake_generation: u64,
+    /// Ring strengths per wing (row-major, chordwise rows).
+    gamma: Vec<Vec<f64>>,
+    /// The strengths of the solve before (for `dGamma/dt`).
+    gamma_prev: Option<Vec<Vec<f64>>>,
+    /// Steps solved.
+    steps: usize,
+    /// Each wing's force at the last solve, N.
+    last_wing_force: Vec<DVec3>,
+}
+
+/// Values kept while what they depend on holds.
+#[derive(Default)]
+struct SolverCache {
     /// The wake segments last listed, kept while the wakes and trailing edges stay as they were
     /// (one step's solve, loads and convection list the same wakes).
     wake_list: Option<WakeList>,
-    /// Ring strengths per wing (row-major, chordwise rows).
-    pub gamma: Vec<Vec<f64>>,
-    gamma_prev: Option<Vec<Vec<f64>>>,
-    steps: usize,
-    /// Wall time per stage so far.
-    pub timings: StageTimings,
-    /// The current shape change of the wings (geometry effects), if any.
-    deformation: Option<Deformation>,
-    engine: Engine,
-    /// Each wing's force at the last solve, N.
-    last_wing_force: Vec<DVec3>,
-    /// Convect a mirror-image wing pair's wakes from one wing's velocities (see `wake.rs`).
-    mirror_shortcut: bool,
-    /// Steps whose wakes were convected that way.
-    mirrored_sheds: usize,
-    /// Opening angle of the treecode for the free wake's convection (`None`: direct sums).
-    far_field_theta: Option<f64>,
-    /// What the treecode did over the run.
-    tree_stats: TreeStats,
     /// The last source tree built and the segment list it was built from (the wing's
     /// collocation points, its load points and the wake nodes of one step see the same wakes,
-    /// and [`Self::wake_list`] hands them the same list).
+    /// and [`VortexSolver::wake_list`] hands them the same list).
     wake_tree: Option<(Arc<Vec<VortexSegment>>, SourceTree)>,
     /// The influence matrix's LU factors, reused while they stay valid (see [`FactorKey`]).
     factors: Option<(FactorKey, nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>)>,
-    /// Reuse the factors when the key allows (on by default; tests compare with rebuilding).
-    reuse_factors: bool,
-    /// Influence matrices built and factorised so far.
-    factorizations: usize,
     /// Per wing: its own rings' velocity at its load points per unit strength (rigid wings).
     own_bound: Vec<Option<loads::OwnBoundInfluence>>,
-    /// Close the trailing-edge rings `0.25 dt (U - v_TE)` behind each trailing-edge point
-    /// ([`QuarterRelativeStep`](super::lattice::TrailingEdgeClosure::QuarterRelativeStep))
-    /// instead of where the lattice closes them.
-    relative_closure: bool,
-    /// The air velocity and time step of the step being solved or shed (the relative closure).
-    step_motion: Option<(DVec3, f64)>,
+    /// Reuse the factors when the key allows (on by default; tests compare with rebuilding).
+    reuse_factors: bool,
+}
+
+/// What the solver did over the run.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SolverStats {
+    /// Wall time per stage so far.
+    pub timings: StageTimings,
+    /// What the treecode did.
+    pub tree_stats: TreeStats,
+    /// Steps whose wakes were convected from one wing's velocities (the mirror shortcut).
+    pub mirrored_sheds: usize,
+    /// Influence matrices built and factorised.
+    pub factorizations: usize,
 }
 
 /// What the influence matrix depends on beyond the lattices: each entry is the normal velocity
@@ -432,27 +488,26 @@ impl VortexSolver {
         Self {
             lattices,
             settings,
-            wakes: vec![WakeSheet::default(); n],
-            wake_generation: 0,
-            wake_list: None,
-            gamma,
-            gamma_prev: None,
-            steps: 0,
-            timings: StageTimings::default(),
-            deformation: None,
+            options: VortexRunOptions {
+                mirror_shortcut: true,
+                far_field_theta: None,
+                relative_closure: false,
+            },
+            state: WakeState {
+                wakes: vec![WakeSheet::default(); n],
+                wake_generation: 0,
+                gamma,
+                gamma_prev: None,
+                steps: 0,
+                last_wing_force: Vec::new(),
+            },
+            cache: SolverCache {
+                own_bound: (0..n).map(|_| None).collect(),
+                reuse_factors: true,
+                ..SolverCache::default()
+            },
+            stats: SolverStats::default(),
             engine,
-            last_wing_force: Vec::new(),
-            mirror_shortcut: true,
-            mirrored_sheds: 0,
-            far_field_theta: None,
-            tree_stats: TreeStats::default(),
-            wake_tree: None,
-            factors: None,
-            reuse_factors: true,
-            factorizations: 0,
-            own_bound: (0..n).map(|_| None).collect(),
-            relative_closure: false,
-            step_motion: None,
         }
     }
 
@@ -470,17 +525,24 @@ impl VortexSolver {
         lattice_warnings(&self.lattices, self.trailing_edge_core())
     }
 
+    /// Applies a run's options.
+    pub fn configure(&mut self, options: VortexRunOptions) {
+        self.set_mirror_shortcut(options.mirror_shortcut);
+        self.set_far_field_theta(options.far_field_theta);
+        self.set_relative_closure(options.relative_closure);
+    }
+
     /// Whether the influence matrix's LU factors are reused while the wings keep their shape and
     /// relative poses (a rigid motion common to all wings leaves the matrix unchanged; on by
     /// default). Off, every step rebuilds them.
     pub fn set_reuse_factors(&mut self, on: bool) {
-        self.reuse_factors = on;
-        self.factors = None;
+        self.cache.reuse_factors = on;
+        self.cache.factors = None;
     }
 
     /// How many times the influence matrix was built and factorised.
     pub fn factorizations(&self) -> usize {
-        self.factorizations
+        self.stats.factorizations
     }
 
     /// Sums the wakes' segments through the treecode of opening angle `theta` (0 < theta < 1;
@@ -490,34 +552,29 @@ impl VortexSolver {
     /// with the wakes' (`tree::evaluate_trees`); at the wings' points they are summed directly
     /// in f64. Vortex particles are summed directly; GPU backends sum everything directly.
     pub fn set_far_field_theta(&mut self, theta: Option<f64>) {
-        self.far_field_theta = theta;
+        self.options.far_field_theta = theta;
     }
 
     /// What the treecode did so far (zeros when it is off or the backend is a GPU).
     pub fn tree_stats(&self) -> TreeStats {
-        self.tree_stats
+        self.stats.tree_stats
     }
 
     /// How many steps convected a mirror pair's wakes from one wing's velocities.
     pub fn mirrored_sheds(&self) -> usize {
-        self.mirrored_sheds
+        self.stats.mirrored_sheds
     }
 
     /// Whether a wing pair that is its own mirror image has its free wakes convected from the
     /// velocities of one wing's wake (the other's mirrored; on by default). Off, every node's
     /// velocity is evaluated (tests compare the two).
     pub fn set_mirror_shortcut(&mut self, on: bool) {
-        self.mirror_shortcut = on;
+        self.options.mirror_shortcut = on;
     }
 
     /// The engine's description (for manifests).
     pub fn engine(&self) -> &Engine {
         &self.engine
-    }
-
-    /// Sets the wings' shape change for the next solve and shed (`None`: rigid wings).
-    pub fn set_deformation(&mut self, d: Option<Deformation>) {
-        self.deformation = d;
     }
 
     /// Closes each trailing-edge ring a quarter of its trailing edge's travel relative to the
@@ -526,20 +583,23 @@ impl VortexSolver {
     /// off (the default), where the lattice closes it. On, the influence matrix is rebuilt
     /// every step.
     pub fn set_relative_closure(&mut self, on: bool) {
-        self.relative_closure = on;
-        self.factors = None;
+        self.options.relative_closure = on;
+        self.cache.factors = None;
     }
 
     /// The wings keep one shape in their body frames: no shape change, and trailing-edge rings
     /// that do not follow the motion.
-    fn rigid(&self) -> bool {
-        self.deformation.is_none() && !self.relative_closure
+    fn rigid(&self, motion: &StepMotion) -> bool {
+        motion.deformation.is_none() && !self.options.relative_closure
     }
 
-    fn world(&self, frames: &[WingFrame]) -> Vec<WorldWing> {
+    /// The lattices placed in the world for `motion`: nodes, collocation points, their
+    /// velocities and the elements' normals, the shape change applied.
+    fn world(&self, motion: &StepMotion) -> Vec<WorldWing> {
+        let frames = motion.frames;
         let deform = |p: DVec3, edges: (f64, f64)| -> (DVec3, DVec3) {
-            self.deformation
-                .as_ref()
+            motion
+                .deformation
                 .and_then(|d| d(p, edges.0, edges.1))
                 .unwrap_or((p, DVec3::ZERO))
         };
@@ -575,7 +635,8 @@ impl VortexSolver {
                 }
                 // the relative closure: the last node row 0.25 dt (U - v_TE) behind the trailing
                 // edge (after the normals, which are the elements' own)
-                if let Some((air, dt)) = self.step_motion.filter(|_| self.relative_closure) {
+                if self.options.relative_closure {
+                    let (air, dt) = (motion.air_velocity, motion.dt);
                     for j in 0..=l.ns {
                         let k = l.node_index(l.nc, j);
                         let edge = DVec3::new(l.edges_x[j].1, l.ring_nodes[k].y, 0.0);
@@ -619,7 +680,7 @@ impl VortexSolver {
         out: &mut Vec<VortexSegment>,
     ) {
         let l = &self.lattices[w];
-        let gam = &self.gamma[w];
+        let gam = &self.state.gamma[w];
         grid_segments(
             &|r, j| world.ring[l.node_index(r, j)],
             l.nc + 1,
@@ -655,8 +716,8 @@ impl VortexSolver {
             })
             .collect();
         let core_radius = self.settings.wake_core_radius;
-        if let Some(kept) = self.wake_list.as_ref().filter(|k| {
-            k.generation == self.wake_generation
+        if let Some(kept) = self.cache.wake_list.as_ref().filter(|k| {
+            k.generation == self.state.wake_generation
                 && k.wings == wings
                 && k.legs == legs
                 && k.core_radius == core_radius
@@ -669,8 +730,8 @@ impl VortexSolver {
             self.wake_segments(w, &world[w], legs, &mut segments);
         }
         let segments = Arc::new(segments);
-        self.wake_list = Some(WakeList {
-            generation: self.wake_generation,
+        self.cache.wake_list = Some(WakeList {
+            generation: self.state.wake_generation,
             wings: wings.to_vec(),
             legs,
             core_radius,
@@ -697,7 +758,7 @@ impl VortexSolver {
         out: &mut Vec<VortexSegment>,
     ) {
         let l = &self.lattices[w];
-        let wake = &self.wakes[w];
+        let wake = &self.state.wakes[w];
         if wake.gamma.is_empty() {
             return;
         }
@@ -729,7 +790,7 @@ impl VortexSolver {
     ) -> Result<Vec<DVec3>, EngineError> {
         timed_engine(
             &mut self.engine,
-            &mut self.timings,
+            &mut self.stats.timings,
             self.settings.core,
             segs,
             targets,
@@ -748,6 +809,7 @@ impl VortexSolver {
         on_wings: bool,
     ) -> Result<Vec<DVec3>, EngineError> {
         let Some(theta) = self
+            .options
             .far_field_theta
             .filter(|_| self.engine.evaluates_trees())
         else {
@@ -757,13 +819,13 @@ impl VortexSolver {
         let theta = if on_wings { 0.5 * theta } else { theta };
         let start = Instant::now();
         self.build_wake_tree(segs);
-        let (_, sources) = self.wake_tree.as_ref().expect("built above");
+        let (_, sources) = self.cache.wake_tree.as_ref().expect("built above");
         let (u, stats) =
             self.engine
                 .segment_velocities_treecode(sources, targets, self.settings.core, theta)?;
-        self.timings.engine += start.elapsed().as_secs_f64();
+        self.stats.timings.engine += start.elapsed().as_secs_f64();
         if let Some(st) = stats {
-            self.tree_stats += st;
+            self.stats.tree_stats += st;
         }
         Ok(u)
     }
@@ -772,18 +834,19 @@ impl VortexSolver {
     /// ([`Self::wake_list`] hands out one list for as long as it holds).
     fn build_wake_tree(&mut self, segs: &Arc<Vec<VortexSegment>>) {
         if self
+            .cache
             .wake_tree
             .as_ref()
             .is_none_or(|(built, _)| !Arc::ptr_eq(built, segs))
         {
-            self.wake_tree = Some((segs.clone(), SourceTree::new(segs, tree::LEAF_SOURCES)));
+            self.cache.wake_tree = Some((segs.clone(), SourceTree::new(segs, tree::LEAF_SOURCES)));
         }
     }
 
-    fn placed(&mut self, frames: &[WingFrame]) -> Vec<WorldWing> {
+    fn placed(&mut self, motion: &StepMotion) -> Vec<WorldWing> {
         let start = Instant::now();
-        let w = self.world(frames);
-        self.timings.geometry += start.elapsed().as_secs_f64();
+        let w = self.world(motion);
+        self.stats.timings.geometry += start.elapsed().as_secs_f64();
         w
     }
 
@@ -791,7 +854,7 @@ impl VortexSolver {
     fn particles_seen(&self, target: Option<usize>) -> Vec<VortexParticle> {
         self.seen_by(target)
             .into_iter()
-            .flat_map(|w| self.wakes[w].particle_rows.iter().flatten().copied())
+            .flat_map(|w| self.state.wakes[w].particle_rows.iter().flatten().copied())
             .collect()
     }
 
@@ -854,15 +917,10 @@ impl VortexSolver {
 
     /// Solves the ring strengths at the current pose and returns the loads. `dt` is the step
     /// since the previous call (for `dGamma/dt`); the wake is left as it is (see [`Self::shed`]).
-    pub fn solve(
-        &mut self,
-        frames: &[WingFrame],
-        air_velocity: DVec3,
-        dt: f64,
-    ) -> Result<VortexLoads, EngineError> {
+    pub fn solve(&mut self, motion: &StepMotion) -> Result<VortexLoads, EngineError> {
+        let (frames, air_velocity, dt) = (motion.frames, motion.air_velocity, motion.dt);
         let s = self.settings;
-        self.step_motion = Some((air_velocity, dt));
-        let world = self.placed(frames);
+        let world = self.placed(motion);
         let nw = self.lattices.len();
         // wake-induced velocity at the collocation points
         let mut rhs_parts = Vec::with_capacity(nw);
@@ -887,7 +945,7 @@ impl VortexSolver {
                 &mut u,
                 timed_particles(
                     &mut self.engine,
-                    &mut self.timings,
+                    &mut self.stats.timings,
                     &particles,
                     &world[t].colloc,
                 )?,
@@ -919,19 +977,19 @@ impl VortexSolver {
         }
         // the factors kept from an earlier step while the key still matches, else new ones,
         // kept for later steps when the key allows
-        let key =
-            FactorKey::new(frames, self.rigid(), s.interaction).filter(|_| self.reuse_factors);
-        let lu = match self.factors.take() {
+        let key = FactorKey::new(frames, self.rigid(motion), s.interaction)
+            .filter(|_| self.cache.reuse_factors);
+        let lu = match self.cache.factors.take() {
             Some((kept, lu)) if key.as_ref().is_some_and(|now| kept.matches(now)) => lu,
             _ => {
-                self.factorizations += 1;
+                self.stats.factorizations += 1;
                 self.influence_matrix(&world, &offsets, n).lu()
             }
         };
         let sol = lu.solve(&b).ok_or_else(|| {
             EngineError::Validation("singular vortex-lattice influence matrix".into())
         })?;
-        self.factors = key.map(|k| (k, lu));
+        self.cache.factors = key.map(|k| (k, lu));
         let solved: Vec<Vec<f64>> = (0..nw)
             .map(|w| {
                 sol.rows(offsets[w], self.lattices[w].len())
@@ -940,32 +998,33 @@ impl VortexSolver {
                     .collect()
             })
             .collect();
-        let previous = std::mem::replace(&mut self.gamma, solved);
-        let before = self.gamma_prev.replace(previous.clone());
+        let previous = std::mem::replace(&mut self.state.gamma, solved);
+        let before = self.state.gamma_prev.replace(previous.clone());
         // dGamma/dt: second-order backward difference once two earlier steps exist, first order
         // at the second step, and the jump from rest at the first (an impulsive start)
         let rate: Vec<Vec<f64>> = (0..nw)
             .map(|w| {
-                (0..self.gamma[w].len())
-                    .map(|e| match (&before, self.steps) {
+                (0..self.state.gamma[w].len())
+                    .map(|e| match (&before, self.state.steps) {
                         (Some(b), n) if n >= 2 => {
-                            (3.0 * self.gamma[w][e] - 4.0 * previous[w][e] + b[w][e]) / (2.0 * dt)
+                            (3.0 * self.state.gamma[w][e] - 4.0 * previous[w][e] + b[w][e])
+                                / (2.0 * dt)
                         }
-                        _ => (self.gamma[w][e] - previous[w][e]) / dt,
+                        _ => (self.state.gamma[w][e] - previous[w][e]) / dt,
                     })
                     .collect()
             })
             .collect();
-        self.steps += 1;
-        self.timings.steps += 1;
-        self.timings.solve += solve_start.elapsed().as_secs_f64();
+        self.state.steps += 1;
+        self.stats.timings.steps += 1;
+        self.stats.timings.solve += solve_start.elapsed().as_secs_f64();
         let loads_start = Instant::now();
-        let engine_before = self.timings.engine;
-        let loads = self.loads(frames, &world, air_velocity, &rate);
-        self.timings.loads +=
-            loads_start.elapsed().as_secs_f64() - (self.timings.engine - engine_before);
+        let engine_before = self.stats.timings.engine;
+        let loads = self.loads(motion, &world, &rate);
+        self.stats.timings.loads +=
+            loads_start.elapsed().as_secs_f64() - (self.stats.timings.engine - engine_before);
         if let Ok(l) = &loads {
-            self.last_wing_force.clone_from(&l.wing_force);
+            self.state.last_wing_force.clone_from(&l.wing_force);
         }
         loads
     }
@@ -974,8 +1033,8 @@ impl VortexSolver {
     /// bound and wake, of wing `w` (each column of rings telescopes to zero: the trailing-edge
     /// line carries the bound `-Gamma_TE` and the newest wake ring's `+Gamma_TE` of the previous
     /// step, the oldest wake row closes the starting vortex), and the sum of their magnitudes.
-    pub fn circulation_balance(&self, frames: &[WingFrame], w: usize) -> (f64, f64) {
-        let world = self.world(frames);
+    pub fn circulation_balance(&self, motion: &StepMotion, w: usize) -> (f64, f64) {
+        let world = self.world(motion);
         let mut segs = Vec::new();
         self.bound_segments(w, &world[w], false, &mut segs);
         self.wake_segments(w, &world[w], false, &mut segs);
@@ -1011,6 +1070,7 @@ impl VortexSolver {
             }
         };
         let largest = self
+            .state
             .gamma
             .iter()
             .flatten()
@@ -1024,7 +1084,7 @@ impl VortexSolver {
             });
         }
         let q = self.settings.density * speed * speed;
-        for (l, f) in self.lattices.iter().zip(&self.last_wing_force) {
+        for (l, f) in self.lattices.iter().zip(&self.state.last_wing_force) {
             let bound = 100.0 * std::f64::consts::PI * q * l.areas.iter().sum::<f64>();
             let largest = finite_max(0.0, f.length());
             if largest > bound {
@@ -1038,14 +1098,20 @@ impl VortexSolver {
         None
     }
 
+    /// Ring strengths per wing at the last solve (row-major, chordwise rows), m^2/s.
+    pub fn gamma(&self) -> &[Vec<f64>] {
+        &self.state.gamma
+    }
+
     /// The wings' wakes, one per wing.
     pub fn wakes(&self) -> &[WakeSheet] {
-        &self.wakes
+        &self.state.wakes
     }
 
     /// Number of wake rings of all wings.
     pub fn wake_rings(&self) -> usize {
-        self.wakes
+        self.state
+            .wakes
             .iter()
             .map(|w| w.gamma.iter().map(Vec::len).sum::<usize>())
             .sum()

@@ -104,7 +104,7 @@ impl VortexSolver {
                 (a, Some(b)) => 0.5 * (field(p, a) + field(p, b)),
             };
         }
-        self.timings.engine += start.elapsed().as_secs_f64();
+        self.stats.timings.engine += start.elapsed().as_secs_f64();
     }
 
     /// Velocities of the node rows `rows` (trailing edge first, `ns + 1` nodes each) of wing

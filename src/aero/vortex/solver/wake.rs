@@ -22,7 +22,7 @@ impl VortexSolver {
         {
             return false;
         }
-        let (w0, w1) = (&self.wakes[0], &self.wakes[1]);
+        let (w0, w1) = (&self.state.wakes[0], &self.state.wakes[1]);
         if w0.gamma.len() != w1.gamma.len()
             || w0
                 .particle_rows
@@ -54,8 +54,8 @@ impl VortexSolver {
         {
             return false;
         }
-        let strengths0 = self.gamma[0].iter().chain(w0.gamma.iter().flatten());
-        let strengths1 = self.gamma[1].iter().chain(w1.gamma.iter().flatten());
+        let strengths0 = self.state.gamma[0].iter().chain(w0.gamma.iter().flatten());
+        let strengths1 = self.state.gamma[1].iter().chain(w1.gamma.iter().flatten());
         let largest = strengths0.clone().fold(0.0f64, |m, g| m.max(g.abs()));
         strengths0
             .zip(strengths1)
@@ -86,11 +86,11 @@ impl VortexSolver {
         let n_nodes = targets.len();
         let particle_count = |w: &WakeSheet| w.particle_rows.iter().map(Vec::len).sum::<usize>();
         targets.extend(
-            self.wakes[..evaluated]
+            self.state.wakes[..evaluated]
                 .iter()
                 .flat_map(|w| w.particle_rows.iter().flatten().map(|p| p.position)),
         );
-        let engine_before = self.timings.engine;
+        let engine_before = self.stats.timings.engine;
         let mut bound = Vec::new();
         for (w, wing) in world.iter().enumerate() {
             self.bound_segments(w, wing, true, &mut bound);
@@ -98,6 +98,7 @@ impl VortexSolver {
         let all = self.seen_by(None);
         let wakes = self.wake_list(&all, world, true);
         let mut u = if let Some(theta) = self
+            .options
             .far_field_theta
             .filter(|_| self.engine.evaluates_trees())
         {
@@ -107,16 +108,16 @@ impl VortexSolver {
             let start = Instant::now();
             self.build_wake_tree(&wakes);
             let rings = SourceTree::new(&bound, tree::LEAF_SOURCES);
-            let (_, sources) = self.wake_tree.as_ref().expect("built above");
+            let (_, sources) = self.cache.wake_tree.as_ref().expect("built above");
             let (u, stats) = self.engine.segment_velocities_trees(
                 &[sources, &rings],
                 &targets,
                 self.settings.core,
                 theta,
             )?;
-            self.timings.engine += start.elapsed().as_secs_f64();
+            self.stats.timings.engine += start.elapsed().as_secs_f64();
             if let Some(st) = stats {
-                self.tree_stats += st;
+                self.stats.tree_stats += st;
             }
             u
         } else {
@@ -125,12 +126,17 @@ impl VortexSolver {
         };
         add_into(
             &mut u,
-            timed_particles(&mut self.engine, &mut self.timings, &particles, &targets)?,
+            timed_particles(
+                &mut self.engine,
+                &mut self.stats.timings,
+                &particles,
+                &targets,
+            )?,
         );
-        self.timings.engine_convection += self.timings.engine - engine_before;
+        self.stats.timings.engine_convection += self.stats.timings.engine - engine_before;
         let mut particle_velocity = u.split_off(n_nodes).into_iter();
         let mut node_velocity = u.into_iter();
-        let mut per_wing_particles: Vec<Vec<DVec3>> = self.wakes[..evaluated]
+        let mut per_wing_particles: Vec<Vec<DVec3>> = self.state.wakes[..evaluated]
             .iter()
             .map(|w| particle_velocity.by_ref().take(particle_count(w)).collect())
             .collect();
@@ -148,9 +154,9 @@ impl VortexSolver {
         if mirrored {
             per_wing_particles.push(per_wing_particles[0].iter().map(|v| mirror(*v)).collect());
             per_wing_nodes.push(per_wing_nodes[0].iter().map(|v| mirror(*v)).collect());
-            self.mirrored_sheds += 1;
+            self.stats.mirrored_sheds += 1;
         }
-        for (wake, vs) in self.wakes.iter_mut().zip(&per_wing_particles) {
+        for (wake, vs) in self.state.wakes.iter_mut().zip(&per_wing_particles) {
             for (p, v) in wake.particle_rows.iter_mut().flatten().zip(vs) {
                 p.position += dt * (air_velocity + *v);
             }
@@ -165,17 +171,13 @@ impl VortexSolver {
         clippy::needless_range_loop,
         reason = "the wing index selects from parallel arrays (lattices, wakes, world geometry)"
     )]
-    pub fn shed(
-        &mut self,
-        frames: &[WingFrame],
-        air_velocity: DVec3,
-        dt: f64,
-    ) -> Result<(), EngineError> {
+    pub fn shed(&mut self, motion: &StepMotion) -> Result<(), EngineError> {
+        let (air_velocity, dt) = (motion.air_velocity, motion.dt);
         let start = Instant::now();
-        let (geometry_before, engine_before) = (self.timings.geometry, self.timings.engine);
+        let (geometry_before, engine_before) =
+            (self.stats.timings.geometry, self.stats.timings.engine);
         let s = self.settings;
-        self.step_motion = Some((air_velocity, dt));
-        let world = self.placed(frames);
+        let world = self.placed(motion);
         let nw = self.lattices.len();
         // node rows to convect: the trailing-edge line and every free row, per wing
         let mut rows: Vec<Vec<Vec<DVec3>>> = Vec::with_capacity(nw);
@@ -185,7 +187,7 @@ impl VortexSolver {
                 .map(|j| world[w].ring[l.node_index(l.nc, j)])
                 .collect();
             let mut r = vec![te];
-            r.extend(self.wakes[w].free_nodes.iter().cloned());
+            r.extend(self.state.wakes[w].free_nodes.iter().cloned());
             rows.push(r);
         }
         let velocities: Vec<Vec<DVec3>> = if s.free_wake && self.two_d() {
@@ -196,10 +198,12 @@ impl VortexSolver {
             }
             v
         } else if s.free_wake {
-            let mirrored = self.mirror_shortcut && self.is_mirror_pair(&world, air_velocity);
+            let mirrored =
+                self.options.mirror_shortcut && self.is_mirror_pair(&world, air_velocity);
             self.free_wake_velocities(&world, &rows, air_velocity, dt, mirrored)?
         } else {
             for p in self
+                .state
                 .wakes
                 .iter_mut()
                 .flat_map(|w| w.particle_rows.iter_mut().flatten())
@@ -221,10 +225,10 @@ impl VortexSolver {
                         .collect()
                 })
                 .collect();
-            let wake = &mut self.wakes[w];
+            let wake = &mut self.state.wakes[w];
             wake.free_nodes = moved;
             let te_gamma: Vec<f64> = (0..l.ns)
-                .map(|j| self.gamma[w][(l.nc - 1) * l.ns + j])
+                .map(|j| self.state.gamma[w][(l.nc - 1) * l.ns + j])
                 .collect();
             wake.gamma.insert(0, te_gamma);
             // the oldest ring rows become particles: row r spans node rows r and r + 1, where
@@ -250,10 +254,10 @@ impl VortexSolver {
             }
         }
         // the wakes changed: lists of their segments made before are stale
-        self.wake_generation += 1;
-        let other =
-            (self.timings.geometry - geometry_before) + (self.timings.engine - engine_before);
-        self.timings.wake += start.elapsed().as_secs_f64() - other;
+        self.state.wake_generation += 1;
+        let other = (self.stats.timings.geometry - geometry_before)
+            + (self.stats.timings.engine - engine_before);
+        self.stats.timings.wake += start.elapsed().as_secs_f64() - other;
         Ok(())
     }
 }

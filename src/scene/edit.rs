@@ -1,7 +1,7 @@
 //! Setting scene fields by dotted path in the base scene's text, keeping its comments and layout
 //! (`toml_edit`), so a run's scene is the base with only the swept values changed.
 
-use crate::scene::error::split_index;
+use super::error::split_index;
 use toml_edit::{DocumentMut, Item, Table, Value};
 
 /// The base scene text with every `(path, value)` set. Missing tables on the way are created

@@ -1,0 +1,44 @@
+//! `flapsim bench`: the engine benchmark.
+
+use super::*;
+
+/// The arguments of `flapsim bench`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct BenchArgs {
+    /// JSON output file.
+    #[arg(long, default_value = "bench.json")]
+    out: PathBuf,
+    /// A seconds-long smoke run with small sizes.
+    #[arg(long)]
+    quick: bool,
+    /// Wall-clock budget of the throughput sweep, s.
+    #[arg(long)]
+    budget_s: Option<f64>,
+}
+
+impl BenchArgs {
+    /// Runs the command.
+    pub(crate) fn run(self) -> Result<(), Failure> {
+        let BenchArgs {
+            out,
+            quick,
+            budget_s,
+        } = self;
+        let mut settings = if quick {
+            flapsim::bench::Settings::quick()
+        } else {
+            flapsim::bench::Settings::full()
+        };
+        if let Some(b) = budget_s {
+            settings.budget_s = b;
+        }
+        let report = flapsim::bench::run(&settings, &mut |line| eprintln!("{line}"));
+        let _ = write!(std::io::stdout(), "{}", flapsim::bench::table(&report));
+        let json = serde_json::to_string_pretty(&report).map_err(|e| io_failure(e.into()))?;
+        std::fs::write(&out, json + "\n")
+            .with_context(|| format!("cannot write {}", out.display()))
+            .map_err(io_failure)?;
+        let _ = writeln!(std::io::stdout(), "wrote {}", out.display());
+        Ok(())
+    }
+}

@@ -1,0 +1,160 @@
+//! `flapsim control-sweep`: critical sensory delays of the pitch controller.
+
+use super::*;
+
+/// The arguments of `flapsim control-sweep`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct ControlSweepArgs {
+    /// Scene file (free flight with a [control] table).
+    scene: PathBuf,
+    /// Output directory (default: out/control-sweep-<scene name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Sampling intervals, wingbeats.
+    #[arg(long, value_delimiter = ',', default_value = "1,2,3")]
+    samples: Vec<f64>,
+    /// Step of the sensory delays scanned, wingbeats (from one step up to --max-delay).
+    #[arg(long, default_value_t = 0.1)]
+    delay_step: f64,
+    /// Largest sensory delay scanned, wingbeats.
+    #[arg(long, default_value_t = 4.0)]
+    max_delay: f64,
+    /// Wingbeats per run.
+    #[arg(long, default_value_t = 60.0)]
+    wingbeats: f64,
+    /// Largest pitch deviation a controlled flight may show, deg.
+    #[arg(long, default_value_t = 30.0)]
+    max_pitch_deg: f64,
+}
+
+impl ControlSweepArgs {
+    /// Runs the command.
+    pub(crate) fn run(self) -> Result<(), Failure> {
+        let ControlSweepArgs {
+            scene,
+            out,
+            samples,
+            delay_step,
+            max_delay,
+            wingbeats,
+            max_pitch_deg,
+        } = self;
+        control_sweep_command(
+            &scene,
+            out,
+            samples,
+            delay_step,
+            max_delay,
+            wingbeats,
+            max_pitch_deg,
+        )
+    }
+}
+
+fn control_sweep_command(
+    path: &Path,
+    out: Option<PathBuf>,
+    samples: Vec<f64>,
+    delay_step: f64,
+    max_delay: f64,
+    wingbeats: f64,
+    max_pitch_deg: f64,
+) -> Result<(), Failure> {
+    let bad = |m: String| Failure {
+        code: EXIT_BAD_INPUT,
+        error: anyhow::anyhow!(m),
+    };
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    if !(positive(delay_step)
+        && positive(max_delay)
+        && positive(wingbeats)
+        && positive(max_pitch_deg))
+    {
+        return Err(bad(
+            "--delay-step, --max-delay, --wingbeats and --max-pitch-deg must be positive".into(),
+        ));
+    }
+    if samples.is_empty() || samples.iter().any(|s| !positive(*s)) {
+        return Err(bad(
+            "--samples: expected positive sampling intervals in wingbeats, e.g. 1,2,3".into(),
+        ));
+    }
+    if max_delay / delay_step > 1000.0 {
+        return Err(bad(format!(
+            "--max-delay / --delay-step = {}: more than 1000 delays",
+            max_delay / delay_step
+        )));
+    }
+    let sc = Scene::load(path)?;
+    let steps = (max_delay / delay_step + 1e-9).floor() as usize;
+    let delays: Vec<f64> = (1..=steps)
+        .map(|k| (k as f64 * delay_step * 1e9).round() / 1e9)
+        .collect();
+    let settings = flapsim::flight::control_sweep::ScanSettings {
+        samples,
+        delays,
+        wingbeats,
+        max_pitch_deg,
+    };
+    let (cases, critical) = flapsim::flight::control_sweep::scan(&sc, &settings).map_err(bad)?;
+    let dir =
+        out.unwrap_or_else(|| PathBuf::from("out").join(format!("control-sweep-{}", sc.name)));
+    let mut csv =
+        String::from("Ts [T],Td1 [T],controlled,max_pitch_deviation [deg],growth [-],error\n");
+    for c in &cases {
+        csv.push_str(&format!(
+            "{},{},{},{},{},\"{}\"\n",
+            c.sample,
+            c.delay,
+            c.controlled,
+            c.max_deviation_deg,
+            c.growth,
+            c.error.clone().unwrap_or_default().replace('"', "'")
+        ));
+    }
+    write_out(&dir, "control_sweep.csv", &csv)?;
+    println!(
+        "{}: critical sensory delay by sampling interval ({} wingbeats a run)",
+        sc.name, wingbeats
+    );
+    println!("  Ts [T]   critical Td1 [T]   seed 002   controlled again above it");
+    let mut rows = Vec::new();
+    for c in &critical {
+        let seed = SEED_CRITICAL
+            .iter()
+            .find(|(s, _)| (*s - c.sample).abs() < 1e-9)
+            .map(|p| p.1);
+        println!(
+            "  {:<8} {:<18} {:<10} {}",
+            c.sample,
+            c.critical
+                .map_or("none (the smallest delay fails)".to_string(), |d| format!(
+                    "{d}"
+                )),
+            seed.map_or("-".to_string(), |s| format!("{s}")),
+            c.islands
+                .iter()
+                .map(|d| d.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        rows.push(serde_json::json!({
+            "sample_wingbeats": c.sample, "critical_delay_wingbeats": c.critical,
+            "seed_002": seed, "controlled_above_first_failure": c.islands,
+        }));
+    }
+    let summary = serde_json::json!({
+        "scene": sc.path.display().to_string(),
+        "wingbeats": wingbeats,
+        "max_pitch_deg": max_pitch_deg,
+        "delay_step_wingbeats": delay_step,
+        "critical": rows,
+    });
+    write_out(
+        &dir,
+        "summary.json",
+        &serde_json::to_string_pretty(&summary).unwrap_or_default(),
+    )?;
+    eprintln!("wrote {}", dir.display());
+    Ok(())
+}

@@ -1,0 +1,52 @@
+//! `flapsim diagnose`: which effect the model lacks.
+
+use super::*;
+
+/// The arguments of `flapsim diagnose`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct DiagnoseArgs {
+    /// Scene file.
+    scene: PathBuf,
+    /// Measurement sidecar TOML.
+    measurement: PathBuf,
+    /// Report directory (default: out/diagnose-<scene name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+impl DiagnoseArgs {
+    /// Runs the command.
+    pub(crate) fn run(self) -> Result<(), Failure> {
+        let DiagnoseArgs {
+            scene,
+            measurement,
+            out,
+        } = self;
+        let sc = Scene::load(&scene)?;
+        let m = flapsim::measure::spec::load(&measurement).map_err(|e| Failure {
+            code: EXIT_BAD_INPUT,
+            error: e.into(),
+        })?;
+        let d = flapsim::diagnose::diagnose(&sc, &m).map_err(|e| Failure {
+            code: EXIT_BAD_INPUT,
+            error: e.into(),
+        })?;
+        let dir = out.unwrap_or_else(|| PathBuf::from("out").join(format!("diagnose-{}", sc.name)));
+        std::fs::create_dir_all(&dir)
+            .and_then(|_| {
+                std::fs::write(
+                    dir.join("diagnosis.json"),
+                    serde_json::to_string_pretty(&d).unwrap_or_default() + "\n",
+                )
+            })
+            .with_context(|| format!("cannot write the report in {}", dir.display()))
+            .map_err(io_failure)?;
+        let _ = writeln!(
+            std::io::stdout(),
+            "{}wrote {}",
+            flapsim::diagnose::table(&d),
+            dir.join("diagnosis.json").display()
+        );
+        Ok(())
+    }
+}

@@ -1,0 +1,75 @@
+//! `flapsim stability`: Floquet multipliers of a periodic orbit.
+
+use super::*;
+
+/// The arguments of `flapsim stability`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct StabilityArgs {
+    /// Scene file (a periodic orbit, e.g. DIR/trimmed.toml from `flapsim trim`).
+    scene: PathBuf,
+    /// Output directory for stability.json (default: out/stability-<scene name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+impl StabilityArgs {
+    /// Runs the command.
+    pub(crate) fn run(self) -> Result<(), Failure> {
+        let StabilityArgs { scene, out } = self;
+        stability_command(&scene, out)
+    }
+}
+
+fn stability_command(path: &Path, out: Option<PathBuf>) -> Result<(), Failure> {
+    let (sc, spec, dir) = orbit_inputs(path, out, "stability")?;
+    let r = flapsim::flight::trim::stability(&sc, &spec).map_err(|e| Failure {
+        code: EXIT_RUN_FAILED,
+        error: anyhow::anyhow!(e),
+    })?;
+    println!("{}: periodic orbit with E = {:.3e}", sc.name, r.orbit_error);
+    println!("Floquet multipliers (|mu| < 1 for every one: stable; within 1e-3 of 1: neutral):");
+    let mut rows = Vec::new();
+    for (m, mode) in r.multipliers.iter().zip(&r.modes) {
+        println!(
+            "  {:+.5} {:+.5}i  |mu| = {:.5}  {:8} {mode}",
+            m.value.re,
+            m.value.im,
+            m.value.norm(),
+            flapsim::flight::trim::verdict(m.value.norm())
+        );
+        rows.push(serde_json::json!({
+            "re": m.value.re, "im": m.value.im, "modulus": m.value.norm(), "mode": mode,
+            "verdict": flapsim::flight::trim::verdict(m.value.norm()),
+        }));
+    }
+    let verdict = if r.stable {
+        "stable"
+    } else if r.unstable {
+        "unstable"
+    } else {
+        "neutrally stable (no multiplier outside the unit circle, some on it)"
+    };
+    println!("{verdict}");
+    let monodromy: Vec<Vec<f64>> = (0..r.monodromy.nrows())
+        .map(|i| r.monodromy.row(i).iter().copied().collect())
+        .collect();
+    let summary = serde_json::json!({
+        "scene": sc.path.display().to_string(),
+        "states": flapsim::scene::TRIM_STATES,
+        "start_si": r.start,
+        "end_si": r.end,
+        "orbit_E": r.orbit_error,
+        "multipliers": rows,
+        "stable": r.stable,
+        "unstable": r.unstable,
+        "verdict": verdict,
+        "monodromy": monodromy,
+    });
+    write_out(
+        &dir,
+        "stability.json",
+        &serde_json::to_string_pretty(&summary).unwrap_or_default(),
+    )?;
+    eprintln!("wrote {}", dir.join("stability.json").display());
+    Ok(())
+}

@@ -1,0 +1,92 @@
+//! `flapsim trim`: a periodic orbit of a free flight.
+
+use super::*;
+
+/// The arguments of `flapsim trim`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct TrimArgs {
+    /// Scene file (free flight, with a [trim] table).
+    scene: PathBuf,
+    /// Output directory (default: out/trim-<scene name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+impl TrimArgs {
+    /// Runs the command.
+    pub(crate) fn run(self) -> Result<(), Failure> {
+        let TrimArgs { scene, out } = self;
+        trim_command(&scene, out)
+    }
+}
+
+fn trim_command(path: &Path, out: Option<PathBuf>) -> Result<(), Failure> {
+    let (sc, spec, dir) = orbit_inputs(path, out, "trim")?;
+    let r = flapsim::flight::trim::trim(&sc, &spec).map_err(|e| Failure {
+        code: EXIT_BAD_INPUT,
+        error: anyhow::anyhow!(e),
+    })?;
+    let s = &r.search;
+    let params: serde_json::Map<String, serde_json::Value> = r
+        .paths
+        .iter()
+        .zip(&s.parameters)
+        .map(|(p, v)| (p.clone(), serde_json::json!(v)))
+        .collect();
+    let changes: serde_json::Map<String, serde_json::Value> = r
+        .changes
+        .iter()
+        .map(|(n, v)| (n.clone(), serde_json::json!(v)))
+        .collect();
+    let summary = serde_json::json!({
+        "scene": sc.path.display().to_string(),
+        "converged": s.converged,
+        "message": s.message,
+        "E": s.error,
+        "E_initial": s.initial_error,
+        "tolerance": spec.tolerance,
+        "iterations": s.iterations,
+        "parameters": params,
+        "change_over_period_si": changes,
+    });
+    write_out(
+        &dir,
+        "trim.json",
+        &serde_json::to_string_pretty(&summary).unwrap_or_default(),
+    )?;
+    write_out(&dir, "trimmed.toml", &r.trimmed)?;
+    // the orbit as a run of the trimmed scene (its own length)
+    let trimmed = Scene::parse(&dir.join("trimmed.toml"), &r.trimmed)?;
+    let run_out = run(&Model::from_scene(&trimmed), &trimmed, &mut |_| {});
+    write_csv(&dir.join("orbit.csv"), &run_out.rows)
+        .with_context(|| format!("cannot write {}", dir.join("orbit.csv").display()))
+        .map_err(io_failure)?;
+    println!(
+        "{}: E = {:.3e} (from {:.3e}) after {} iterations",
+        sc.name, s.error, s.initial_error, s.iterations
+    );
+    for (p, v) in r.paths.iter().zip(&s.parameters) {
+        println!("  {p} = {v}");
+    }
+    for (n, d) in &r.changes {
+        println!("  {n}(T) - {n}(0) = {d:+.3e} (SI)");
+    }
+    eprintln!("wrote {}", dir.display());
+    if !s.converged {
+        return Err(Failure {
+            code: EXIT_RUN_FAILED,
+            error: anyhow::anyhow!(
+                "no periodic orbit found: {} (E = {:.3e}, tolerance {:.1e}); trimmed.toml holds the best parameters, which are NOT an orbit",
+                s.message,
+                s.error,
+                spec.tolerance
+            ),
+        });
+    }
+    println!(
+        "periodic orbit found (E below {:.1e}): {}",
+        spec.tolerance,
+        dir.join("trimmed.toml").display()
+    );
+    Ok(())
+}

@@ -1,0 +1,75 @@
+//! The ladder stage: the diagnosis's best significant effect added to the model (at its fitted
+//! parameters), the new model's baseline computed (its one run through the instrument and its
+//! kinematics floor) and diagnosed again, until no candidate is significant.
+
+use super::diagnose_baseline;
+use super::signature::with_effect;
+use crate::compare::{Baseline, CompareError, baseline};
+use crate::measure::spec::Measurement;
+use crate::scene::Scene;
+use serde::Serialize;
+
+/// One rung of the error ladder.
+#[derive(Debug, Clone, Serialize)]
+pub struct Rung {
+    /// The effect added at this rung (`None` for the model as given).
+    pub added: Option<String>,
+    /// Its parameters as added (the amplitude folded into a `coefficient` where there is one).
+    pub parameters: Vec<(String, f64)>,
+    /// Normalised RMS error of each channel after it.
+    pub errors: Vec<(String, f64)>,
+    /// The kinematics floor of each channel's error at this rung
+    /// ([`crate::compare::kinematics_floor`]).
+    pub kinematics_floor: Vec<f64>,
+}
+
+impl Rung {
+    fn of(b: &Baseline, added: Option<String>, parameters: Vec<(String, f64)>) -> Self {
+        Rung {
+            added,
+            parameters,
+            errors: b.normalized_errors(),
+            kinematics_floor: b.kinematics_floor.clone(),
+        }
+    }
+}
+
+/// The error ladder of `scene` against `m`, at most `max_rungs` effects added
+/// ([`ladder_from`] on the scene's [`baseline`]).
+pub fn ladder(scene: &Scene, m: &Measurement, max_rungs: usize) -> Result<Vec<Rung>, CompareError> {
+    ladder_from(baseline(scene, m)?, scene, m, max_rungs)
+}
+
+/// The error ladder from the baseline `first` of `scene` (the comparison's, so the model as
+/// given is not run again): each rung's baseline is computed once and serves both its errors
+/// and its diagnosis.
+pub fn ladder_from(
+    first: Baseline,
+    scene: &Scene,
+    m: &Measurement,
+    max_rungs: usize,
+) -> Result<Vec<Rung>, CompareError> {
+    let mut current = scene.clone();
+    let mut base = first;
+    let mut rungs = vec![Rung::of(&base, None, Vec::new())];
+    for _ in 0..max_rungs {
+        let d = diagnose_baseline(&base, m);
+        let Some(best) = d.best() else {
+            break;
+        };
+        let mut params: Vec<f64> = best.parameters.iter().map(|p| p.1).collect();
+        if let Some(i) = best.parameters.iter().position(|p| p.0 == "coefficient") {
+            params[i] *= best.amplitude;
+        }
+        current = with_effect(&current, &best.effect, &params);
+        let parameters = best
+            .parameters
+            .iter()
+            .zip(&params)
+            .map(|(p, v)| (p.0.clone(), *v))
+            .collect();
+        base = baseline(&current, m)?;
+        rungs.push(Rung::of(&base, Some(best.effect.clone()), parameters));
+    }
+    Ok(rungs)
+}

@@ -1,0 +1,298 @@
+//! The report stage: the verdict in words, the diagnosis and the ladder as tables, the ladder
+//! as a plot. Everything here renders typed values; nothing is computed that a caller could
+//! not read off the [`Diagnosis`] or the [`Rung`]s.
+
+use super::{Candidate, Diagnosis, Finding, Rung, Verdict, error_left};
+use serde::Serialize;
+
+/// The part of a normalised error above a floor, `sqrt(max(0, e^2 - floor^2))`: independent
+/// errors add in power, so this is what is left for physics to explain.
+pub fn excess_over_floor(error: f64, floor: f64) -> f64 {
+    (error * error - floor * floor).max(0.0).sqrt()
+}
+
+/// Whose error the floor assessment judges.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FloorSubject {
+    /// The error the best significant candidate leaves.
+    ErrorLeft,
+    /// The residual of the model as given (no candidate is significant).
+    Residual,
+}
+
+/// Where an error stands against the floor the fitted kinematics set: the channels whose error
+/// is mostly above it (more than half of the error is excess, [`excess_over_floor`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FloorAssessment {
+    /// Whose error.
+    pub subject: FloorSubject,
+    /// The channels above the floor: (channel, error, floor).
+    pub above: Vec<(String, f64, f64)>,
+}
+
+impl FloorAssessment {
+    /// The assessment of the error `best` leaves (or of `baseline` without a best candidate)
+    /// against `kinematics_floor`.
+    pub(super) fn new(
+        baseline: &[(String, f64)],
+        best: Option<&Candidate>,
+        kinematics_floor: &[(String, f64)],
+    ) -> Self {
+        let (errors, subject) = match best {
+            Some(c) => (error_left(baseline, c), FloorSubject::ErrorLeft),
+            None => (baseline.to_vec(), FloorSubject::Residual),
+        };
+        let above = errors
+            .iter()
+            .zip(kinematics_floor)
+            .filter(|((_, e), (_, f))| excess_over_floor(*e, *f) > 0.5 * e)
+            .map(|((ch, e), (_, f))| (ch.clone(), *e, *f))
+            .collect();
+        FloorAssessment { subject, above }
+    }
+}
+
+impl std::fmt::Display for Finding {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Finding::Effect {
+                effect,
+                explained,
+                amplitude,
+            } => write!(
+                f,
+                "{effect} explains {:.0} % of the residual (amplitude {amplitude:.2} of the effect as modelled)",
+                100.0 * explained
+            ),
+            Finding::Unexplained {
+                channel,
+                error,
+                harmonic,
+                tried,
+            } => write!(
+                f,
+                "no candidate explains the residual: the largest is in `{channel}` (normalised RMS {error:.3}), mostly {}; the candidates tried: {}",
+                if *harmonic == 0 {
+                    "a constant offset over the wingbeat".to_string()
+                } else {
+                    format!("at harmonic {harmonic} of the wingbeat")
+                },
+                tried
+                    .iter()
+                    .map(|(e, x)| format!("{e} ({:.0} %)", 100.0 * x))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        }
+    }
+}
+
+impl std::fmt::Display for FloorAssessment {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let subject = match self.subject {
+            FloorSubject::ErrorLeft => "the error it leaves",
+            FloorSubject::Residual => "the residual",
+        };
+        if self.above.is_empty() {
+            write!(
+                f,
+                "{subject} is within the floor the fitted kinematics set in every channel \
+                 (the model moves that much within their uncertainty)"
+            )
+        } else {
+            let above: Vec<String> = self
+                .above
+                .iter()
+                .map(|(ch, e, fl)| format!("{ch} ({e:.3} against {fl:.3})"))
+                .collect();
+            write!(
+                f,
+                "{subject} is above the floor the fitted kinematics set in {}",
+                above.join(", ")
+            )
+        }
+    }
+}
+
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}; {}", self.finding, self.floor)
+    }
+}
+
+/// `name value, name value, ...` with `digits` decimals.
+fn named_values<'a>(items: impl IntoIterator<Item = (&'a String, f64)>, digits: usize) -> String {
+    items
+        .into_iter()
+        .map(|(name, v)| format!("{name} {v:.digits$}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// One candidate's row of the table.
+fn candidate_row(c: &Candidate) -> String {
+    match &c.note {
+        Some(n) => format!("{:<22} {n}\n", c.effect),
+        None => format!(
+            "{:<22} {:>10.3} {:>9.1}% {:>12}  {}\n",
+            c.effect,
+            c.amplitude,
+            100.0 * c.explained,
+            if c.significant { "yes" } else { "no" },
+            c.explained_by_channel
+                .iter()
+                .map(|(ch, v)| format!("{ch} {:.0}%", 100.0 * v))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// The diagnosis as a table.
+pub fn table(d: &Diagnosis) -> String {
+    let mut s = String::from("baseline normalised RMS error: ");
+    s.push_str(&named_values(d.baseline.iter().map(|(c, v)| (c, *v)), 3));
+    s.push_str(&format!(
+        "\n{:<22} {:>10} {:>10} {:>12}  by channel\n",
+        "effect", "amplitude", "explained", "significant"
+    ));
+    for c in &d.candidates {
+        s.push_str(&candidate_row(c));
+    }
+    if let Some(c) = d.best() {
+        let windows: Vec<String> = c
+            .explained_by_window
+            .iter()
+            .map(|(w, v)| {
+                let mark = if c.significant_in_windows.contains(w) {
+                    " (significant)"
+                } else {
+                    ""
+                };
+                format!("{w} {:.0}%{mark}", 100.0 * v)
+            })
+            .collect();
+        s.push_str(&format!(
+            "{} by stroke window: {}\n",
+            c.effect,
+            windows.join(", ")
+        ));
+    }
+    s.push_str(&format!(
+        "noise floor by stroke window: {}\n",
+        named_values(d.window_noise_floor.iter().map(|(w, f)| (w, *f)), 4)
+    ));
+    s.push_str(&format!(
+        "floor of the fitted kinematics (how far the model moves within their uncertainty): {}\n",
+        named_values(d.kinematics_floor.iter().map(|(c, f)| (c, *f)), 3)
+    ));
+    if let Some(c) = d.best() {
+        let left: Vec<String> = d
+            .error_left(c)
+            .iter()
+            .zip(&d.kinematics_floor)
+            .map(|((ch, e), (_, f))| {
+                format!(
+                    "{ch} {e:.3} ({:.0} % above the floor)",
+                    100.0 * excess_over_floor(*e, *f) / e.max(f64::MIN_POSITIVE)
+                )
+            })
+            .collect();
+        s.push_str(&format!(
+            "error left with {}: {}\n",
+            c.effect,
+            left.join(", ")
+        ));
+    }
+    s.push_str(&format!("verdict: {}\n", d.verdict));
+    s
+}
+
+/// The ladder as a table.
+pub fn ladder_table(rungs: &[Rung]) -> String {
+    let mut s = String::from("error ladder (normalised RMS error after each effect added):\n");
+    for (k, r) in rungs.iter().enumerate() {
+        let name = r.added.as_deref().unwrap_or("the model as given");
+        s.push_str(&format!(
+            "  {k}. {name:<22} {}\n",
+            named_values(r.errors.iter().map(|(c, v)| (c, *v)), 3)
+        ));
+    }
+    if let Some(last) = rungs.last() {
+        s.push_str(&format!(
+            "  the floor the fitted kinematics set: {}\n",
+            named_values(
+                last.errors
+                    .iter()
+                    .zip(&last.kinematics_floor)
+                    .map(|((c, _), f)| (c, *f)),
+                3
+            )
+        ));
+    }
+    s
+}
+
+/// The ladder as an SVG plot: each channel's normalised error against the rung, and its
+/// kinematics floor dashed in the same colour.
+pub fn ladder_plot(rungs: &[Rung]) -> String {
+    let colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"];
+    let channels: Vec<String> = rungs.first().map_or(Vec::new(), |r| {
+        r.errors.iter().map(|e| e.0.clone()).collect()
+    });
+    let floor_labels: Vec<String> = channels
+        .iter()
+        .map(|ch| format!("{ch}: kinematics floor"))
+        .collect();
+    // each channel's error (solid) and its kinematics floor (dashed, same colour) over the rungs
+    let series = |ch: &str, floor: bool| -> Vec<(f64, f64)> {
+        rungs
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let k = r.errors.iter().position(|e| e.0 == ch);
+                let v = match (k, floor) {
+                    (Some(k), false) => r.errors[k].1,
+                    (Some(k), true) => r.kinematics_floor.get(k).copied().unwrap_or(f64::NAN),
+                    (None, _) => f64::NAN,
+                };
+                (i as f64, v)
+            })
+            .collect()
+    };
+    let lines = channels
+        .iter()
+        .enumerate()
+        .flat_map(|(k, ch)| {
+            [
+                crate::render::plot::Line {
+                    label: ch.as_str(),
+                    colour: colours[k % colours.len()],
+                    points: series(ch, false),
+                    dashed: false,
+                },
+                crate::render::plot::Line {
+                    label: floor_labels[k].as_str(),
+                    colour: colours[k % colours.len()],
+                    points: series(ch, true),
+                    dashed: true,
+                },
+            ]
+        })
+        .collect();
+    let names: Vec<String> = rungs
+        .iter()
+        .enumerate()
+        .map(|(i, r)| format!("{i}: {}", r.added.as_deref().unwrap_or("as given")))
+        .collect();
+    crate::render::plot::Plot {
+        title: format!("error ladder ({})", names.join(", ")),
+        x_label: "rung (effects added one at a time)".into(),
+        y_label: "normalised RMS error".into(),
+        lines,
+        band: Vec::new(),
+        shaded: Vec::new(),
+    }
+    .svg(720.0, 360.0)
+}

@@ -1,0 +1,146 @@
+//! The significance stage: the measurement's own noise floor (overall and per stroke window),
+//! the test a candidate must pass, and the harmonics of the residual that a negative result
+//! reports.
+
+use super::signature::{Fitted, SignatureFit};
+use crate::compare::{BINS, rms};
+use crate::measure::process::phase_average;
+use crate::measure::spec::Measurement;
+
+/// The measurement's cycle-to-cycle variation as a floor on normalised errors.
+pub(super) struct NoiseFloor {
+    /// Per channel: the difference of each compared sample and the one a period earlier
+    /// (`None` in the first wingbeat), over the channel's measured RMS.
+    period_diffs: Vec<Vec<Option<f64>>>,
+    /// Wingbeats compared.
+    cycles: f64,
+}
+
+impl NoiseFloor {
+    /// The floor's data: from the difference of each sample and the one a period earlier the
+    /// signal cancels, noise and variation remain (`var(d) = 2 var(noise)`).
+    pub(super) fn new(fit: &SignatureFit, m: &Measurement) -> Self {
+        let b = fit.baseline;
+        let p = &b.prepared;
+        let ft = &m.forces.t;
+        let period_diffs = p
+            .channels
+            .iter()
+            .zip(&b.measured)
+            .map(|(ch, d)| {
+                let all = &m.forces.channel(ch).expect("prepared").values;
+                let earlier = |t: f64| {
+                    let i = ft.partition_point(|&x| x <= t).clamp(1, ft.len() - 1);
+                    all[i - 1] + (all[i] - all[i - 1]) * (t - ft[i - 1]) / (ft[i] - ft[i - 1])
+                };
+                let scale = rms(d).max(f64::MIN_POSITIVE);
+                b.times
+                    .iter()
+                    .zip(d)
+                    .map(|(t, y)| {
+                        (*t - p.cycles.period >= ft[0])
+                            .then(|| (y - earlier(t - p.cycles.period)) / scale)
+                    })
+                    .collect()
+            })
+            .collect();
+        NoiseFloor {
+            period_diffs,
+            cycles: p.cycles.count().max(1) as f64,
+        }
+    }
+
+    /// The floor over the samples `keep` picks: per channel `sqrt(mean(d^2) / 2)`, shrunk by
+    /// the square root of the number of wingbeats averaged.
+    fn of(&self, keep: &dyn Fn(usize) -> bool) -> Vec<f64> {
+        self.period_diffs
+            .iter()
+            .map(|diffs| {
+                let (sum, n) = diffs
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| keep(*k))
+                    .filter_map(|(_, d)| *d)
+                    .fold((0.0, 0usize), |(s, n), d| (s + d * d, n + 1));
+                (sum / n.max(1) as f64 / 2.0).sqrt() / self.cycles.sqrt()
+            })
+            .collect()
+    }
+
+    /// Each channel's floor over all compared samples.
+    pub(super) fn by_channel(&self) -> Vec<f64> {
+        self.of(&|_| true)
+    }
+
+    /// Each stroke window's floor from its own samples (the noise of a rig need not be the
+    /// same over the stroke: a resonance rings after the reversals), the largest over the
+    /// channels.
+    pub(super) fn by_window(&self, fit: &SignatureFit) -> Vec<f64> {
+        let windows = &fit.baseline.sample_windows;
+        fit.windows
+            .iter()
+            .map(|w| {
+                self.of(&|k| windows[k] == *w)
+                    .into_iter()
+                    .fold(0.0, f64::max)
+            })
+            .collect()
+    }
+}
+
+/// The significance test: a candidate is significant when it explains more than a quarter of
+/// the weighted residual power and lowers the normalised RMS by more than twice the noise
+/// floor (`floor`, the largest channel's).
+pub(super) fn significant(fit: &SignatureFit, best: &Fitted, floor: f64) -> bool {
+    let b = fit.baseline;
+    let drop = fit.residual_power.sqrt() * (1.0 - (1.0 - best.explained).max(0.0).sqrt())
+        / (b.prepared.channels.len() as f64 * b.prepared.samples.len() as f64).sqrt();
+    best.explained > 0.25 && drop > 2.0 * floor
+}
+
+/// The stroke windows where the candidate passes the same test on that window's samples alone
+/// (against the window's own floor, `window_floor`, parallel to `fit.windows`).
+pub(super) fn significant_windows(best: &Fitted, window_floor: &[f64]) -> Vec<String> {
+    best.by_window
+        .iter()
+        .zip(&best.window_drop)
+        .zip(window_floor)
+        .filter(|(((_, share), drop), f)| *share > 0.25 && **drop > 2.0 * **f)
+        .map(|(((w, _), _), _)| w.clone())
+        .collect()
+}
+
+/// The channel with the largest normalised error.
+pub(super) fn worst_channel(fit: &SignatureFit) -> usize {
+    let b = fit.baseline;
+    (0..b.residual.len())
+        .max_by(|&i, &j| {
+            (rms(&b.residual[i]) * b.weights[i]).total_cmp(&(rms(&b.residual[j]) * b.weights[j]))
+        })
+        .unwrap_or(0)
+}
+
+/// Harmonics 0 (the mean) to 5 of channel `worst`'s phase-averaged residual, as magnitudes over
+/// its measured RMS: `2 |sum_i v_i exp(-2 pi i k (i + 1/2) / n)| / n` (the discrete Fourier
+/// coefficients of the bins; harmonic 0 without the factor 2).
+pub(super) fn residual_harmonics(fit: &SignatureFit, worst: usize) -> Vec<f64> {
+    let b = fit.baseline;
+    let bins = phase_average(&b.prepared.cycles, &b.times, &b.residual[worst], BINS);
+    let values: Vec<f64> = bins
+        .iter()
+        .map(|b| if b.0.is_finite() { b.0 } else { 0.0 })
+        .collect();
+    let nb = values.len() as f64;
+    (0..=5)
+        .map(|k| {
+            let (c, sn) = values
+                .iter()
+                .enumerate()
+                .fold((0.0, 0.0), |(c, sn), (i, v)| {
+                    let ph = 2.0 * std::f64::consts::PI * k as f64 * (i as f64 + 0.5) / nb;
+                    (c + v * ph.cos(), sn + v * ph.sin())
+                });
+            (if k == 0 { 1.0 } else { 2.0 }) * (c * c + sn * sn).sqrt() / nb * b.weights[worst]
+        })
+        .collect()
+}

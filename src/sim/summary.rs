@@ -1,0 +1,162 @@
+//! The resolved scene as a reader checks it (`flapsim check`): TOML in SI units, every default
+//! filled in, each table's keys named with their unit, and a `[derived]` table of what the
+//! model makes of it (masses, areas, strips, elements, steps).
+
+use super::model::Model;
+use crate::dynamics::winged::COORDINATES;
+use crate::kinematics::Motion;
+use crate::scene::Scene;
+use toml::{Table, Value};
+
+fn vec3(v: glam::DVec3) -> Value {
+    Value::Array(v.to_array().iter().map(|x| Value::Float(*x)).collect())
+}
+
+fn floats(v: &[f64]) -> Value {
+    Value::Array(v.iter().map(|x| Value::Float(*x)).collect())
+}
+
+fn table(entries: Vec<(&str, Value)>) -> Value {
+    Value::Table(
+        entries
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect(),
+    )
+}
+
+/// One coordinate's motion: its kind and its numbers (SI: m or rad, s).
+fn motion(m: &Motion) -> Value {
+    match m {
+        Motion::Constant(v) => table(vec![("constant", Value::Float(*v))]),
+        Motion::Fourier {
+            mean,
+            cos,
+            sin,
+            omega,
+        } => table(vec![
+            ("fourier_mean", Value::Float(*mean)),
+            ("fourier_cos", floats(cos)),
+            ("fourier_sin", floats(sin)),
+            ("omega_rad_s", Value::Float(*omega)),
+        ]),
+        Motion::Spline(_) => table(vec![("kind", Value::String("cubic spline".into()))]),
+        Motion::Oscillator(o) => table(vec![
+            ("kind", Value::String("neural oscillator".into())),
+            ("omega_rad_s", Value::Float(o.omega)),
+            ("mu_per_s", Value::Float(o.mu)),
+            ("r0", Value::Float(o.r0)),
+        ]),
+    }
+}
+
+/// The scene as TOML with a `[derived]` table from `model`.
+pub fn resolved_toml(scene: &Scene, model: &Model) -> String {
+    let mut root = Table::new();
+    root.insert("name".into(), Value::String(scene.name.clone()));
+    root.insert(
+        "body".into(),
+        table(vec![
+            ("thorax_mass_kg", Value::Float(scene.thorax.mass_kg)),
+            ("thorax_length_m", Value::Float(scene.thorax.length_m)),
+            ("thorax_width_m", Value::Float(scene.thorax.width_m)),
+            ("thorax_com_m", vec3(scene.thorax_com)),
+            ("abdomen_mass_kg", Value::Float(scene.abdomen.mass_kg)),
+            ("abdomen_length_m", Value::Float(scene.abdomen.length_m)),
+            ("abdomen_hinge_m", vec3(scene.abdomen_hinge)),
+        ]),
+    );
+    let w = &scene.wing;
+    root.insert(
+        "wing".into(),
+        table(vec![
+            ("mass_kg", Value::Float(w.mass_kg)),
+            ("root_m", vec3(w.root_thorax)),
+            ("strips", Value::Integer(w.strips as i64)),
+            ("chordwise", Value::Integer(w.chordwise as i64)),
+            ("mirror", Value::Boolean(w.mirror)),
+            ("span_m", Value::Float(w.planform.span())),
+            (
+                "outline_points",
+                Value::Integer(w.planform.outline.len() as i64),
+            ),
+        ]),
+    );
+    let mut kinematics = Table::new();
+    kinematics.insert("frequency_hz".into(), Value::Float(scene.frequency_hz));
+    for (name, m) in COORDINATES.iter().zip(&scene.motions) {
+        kinematics.insert((*name).to_string(), motion(m));
+    }
+    root.insert("kinematics".into(), Value::Table(kinematics));
+    root.insert(
+        "flow".into(),
+        table(vec![
+            ("air_velocity_m_s", vec3(scene.air_velocity)),
+            ("density_kg_m3", Value::Float(scene.density)),
+            ("gravity_m_s2", vec3(scene.gravity)),
+        ]),
+    );
+    let effects: Table = scene
+        .effects
+        .iter()
+        .map(|e| (e.effect.name().to_string(), Value::Boolean(e.on)))
+        .collect();
+    root.insert(
+        "aero".into(),
+        table(vec![
+            ("model", Value::String(scene.aero.name().into())),
+            ("added_mass", Value::Boolean(scene.added_mass)),
+            ("effects", Value::Table(effects)),
+        ]),
+    );
+    let steps = (scene.duration_s / scene.dt_s).ceil();
+    root.insert(
+        "run".into(),
+        table(vec![
+            (
+                "mode",
+                Value::String(format!("{:?}", scene.mode).to_lowercase()),
+            ),
+            ("duration_s", Value::Float(scene.duration_s)),
+            ("dt_s", Value::Float(scene.dt_s)),
+            ("backend", Value::String(scene.backend.name().into())),
+            ("output_every", Value::Integer(scene.output_every as i64)),
+            ("tare", Value::Boolean(scene.tare)),
+        ]),
+    );
+    root.insert("derived".into(), derived(scene, model, steps));
+    let mut text = format!(
+        "# {}: the resolved scene, SI units, every default filled in\n",
+        scene.path.display()
+    );
+    text.push_str(&toml::to_string(&root).unwrap_or_else(|e| format!("# not printable: {e}\n")));
+    text
+}
+
+/// What the model makes of the scene.
+fn derived(scene: &Scene, model: &Model, steps: f64) -> Value {
+    let mass: f64 = model.multibody.tree.bodies.iter().map(|b| b.mass_kg).sum();
+    let area = scene.wing.planform.moments().area;
+    let wingbeats = scene.duration_s * scene.frequency_hz;
+    let mut d = vec![
+        ("total_mass_kg", Value::Float(mass)),
+        ("weight_n", Value::Float(mass * scene.gravity.length())),
+        ("wing_area_m2", Value::Float(area)),
+        (
+            "aspect_ratio",
+            Value::Float((2.0 * scene.wing.planform.span()).powi(2) / (2.0 * area)),
+        ),
+        ("aero_wings", Value::Integer(model.wings as i64)),
+        ("strips_per_wing", Value::Integer(model.strips.len() as i64)),
+        ("wingbeats", Value::Float(wingbeats)),
+        ("steps", Value::Integer(steps as i64)),
+        (
+            "steps_per_wingbeat",
+            Value::Float(steps / wingbeats.max(f64::MIN_POSITIVE)),
+        ),
+    ];
+    if let Some(l) = model.lattices.first() {
+        d.push(("elements_per_wing", Value::Integer(l.len() as i64)));
+    }
+    table(d)
+}
