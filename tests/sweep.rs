@@ -214,12 +214,22 @@ fn edits_set_nested_indexed_and_missing_fields_and_keep_integers_integers() {
         doc["aero"]["effects"]["damming"]["on"].as_bool(),
         Some(true)
     );
+    // the errors are typed, and their words name the path and what is wrong
     let err = edit::apply(&base, &[("wing.strips", &f(12.5))]).unwrap_err();
-    assert!(err.contains("integer"), "{err}");
+    assert!(
+        matches!(err, edit::EditError::NotAnInteger { value: 12.5, .. }),
+        "{err}"
+    );
+    assert!(err.to_string().contains("integer"), "{err}");
     let err = edit::apply(&base, &[("kinematics.beta.fourier_deg.cos[3]", &f(1.0))]).unwrap_err();
-    assert!(err.contains("no [3]"), "{err}");
+    assert!(
+        matches!(err, edit::EditError::IndexOutOfRange { index: 3, .. }),
+        "{err}"
+    );
+    assert!(err.to_string().contains("no [3]"), "{err}");
     let err = edit::apply(&base, &[("run.dt_s.x", &f(1.0))]).unwrap_err();
-    assert!(err.contains("not a table"), "{err}");
+    assert!(matches!(err, edit::EditError::NotATable { .. }), "{err}");
+    assert!(err.to_string().contains("not a table"), "{err}");
 }
 
 #[test]

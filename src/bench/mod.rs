@@ -816,7 +816,8 @@ fn base_scene(case: &SweepCase, dir: &std::path::Path) -> Result<std::path::Path
             ("run.backend", &toml::Value::String(backend.name().into())),
             ("run.cycles", &toml::Value::Float(1.0)),
         ],
-    )?;
+    )
+    .map_err(|e| e.to_string())?;
     std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
     let copy = dir.join("base.toml");
     std::fs::write(&copy, edited).map_err(|e| e.to_string())?;

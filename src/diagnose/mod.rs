@@ -264,20 +264,26 @@ fn error_left(baseline: &[(String, f64)], c: &Candidate) -> Vec<(String, f64)> {
         .collect()
 }
 
-/// The scene with the named effects switched on at their defaults (`--with`); an unknown or
-/// already-on name is an error naming the known ones.
-pub fn with_effects(scene: &Scene, names: &[&str]) -> Result<Scene, String> {
+/// An effect name that is not in the library.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown effect `{name}`; known effects: {}", known.join(", "))]
+pub struct UnknownEffect {
+    /// The name given.
+    pub name: String,
+    /// The library's effects.
+    pub known: Vec<&'static str>,
+}
+
+/// The scene with the named effects switched on at their defaults (`--with`); an unknown name
+/// is an error naming the known ones.
+pub fn with_effects(scene: &Scene, names: &[&str]) -> Result<Scene, UnknownEffect> {
     let mut s = scene.clone();
     for name in names {
         let Some(setting) = s.effects.iter().find(|e| e.effect.name() == *name) else {
-            return Err(format!(
-                "unknown effect `{name}`; known effects: {}",
-                registry()
-                    .iter()
-                    .map(|e| e.name())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ));
+            return Err(UnknownEffect {
+                name: name.to_string(),
+                known: registry().iter().map(|e| e.name()).collect(),
+            });
         };
         let params = setting.values().to_vec();
         s = with_effect(&s, name, &params);

@@ -76,6 +76,7 @@ fn case(scene: &Scene, src: &str, sample: f64, delay: f64, s: &ScanSettings) -> 
     ];
     let refs: Vec<(&str, &toml::Value)> = values.iter().map(|(p, v)| (*p, v)).collect();
     let scene = match edit::apply(src, &refs)
+        .map_err(|e| e.to_string())
         .and_then(|t| Scene::parse(&scene.path, &t).map_err(|e| e.to_string()))
     {
         Ok(sc) => sc,

@@ -95,7 +95,7 @@ impl<'a> PeriodicProblem<'a> {
             .chain(std::iter::once(length))
             .collect();
         let refs: Vec<(&str, &toml::Value)> = values.iter().map(|(p, v)| (*p, v)).collect();
-        edit::apply(&self.src, &refs)
+        edit::apply(&self.src, &refs).map_err(|e| e.to_string())
     }
 
     /// First and last rows of one period with `assignments` set.
@@ -215,7 +215,7 @@ pub fn trim_problem(problem: &PeriodicProblem, spec: &TrimSpec) -> Result<TrimRe
         .map(|(p, v)| (*p, toml::Value::Float(*v)))
         .collect();
     let refs: Vec<(&str, &toml::Value)> = values.iter().map(|(p, v)| (*p, v)).collect();
-    let trimmed = edit::apply(&problem.src, &refs)?;
+    let trimmed = edit::apply(&problem.src, &refs).map_err(|e| e.to_string())?;
     Ok(TrimResult {
         search,
         paths: spec.parameters.clone(),

@@ -4,31 +4,114 @@
 use super::error::split_index;
 use toml_edit::{DocumentMut, Item, Table, Value};
 
+/// Why a dotted-path edit could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EditError {
+    /// The base text does not parse.
+    #[error("the base scene is not TOML: {0}")]
+    NotToml(String),
+    /// The path is empty.
+    #[error("empty path")]
+    EmptyPath,
+    /// A segment is neither `name` nor `name[i]`.
+    #[error("bad segment `{0}`")]
+    BadSegment(String),
+    /// An indexed segment names a key the base lacks.
+    #[error("`{path}`: `{key}` does not exist, so `{segment}` cannot be indexed")]
+    MissingIndexed {
+        /// The dotted path.
+        path: String,
+        /// The missing key.
+        key: String,
+        /// The indexed segment.
+        segment: String,
+    },
+    /// An index past an array of tables' end, or a key that is no array of tables.
+    #[error("`{path}`: `{key}` has no element {index} (or is not an array of tables)")]
+    NoTableElement {
+        /// The dotted path.
+        path: String,
+        /// The key.
+        key: String,
+        /// The index.
+        index: usize,
+    },
+    /// A segment on the way is a value.
+    #[error("`{path}`: `{segment}` is a value, not a table")]
+    NotATable {
+        /// The dotted path.
+        path: String,
+        /// The segment.
+        segment: String,
+    },
+    /// The last segment indexes something that is no array.
+    #[error("`{path}`: `{key}` is not an array in the base scene")]
+    NotAnArray {
+        /// The dotted path.
+        path: String,
+        /// The key.
+        key: String,
+    },
+    /// The index is past the array's end.
+    #[error("`{path}`: `{key}` has {len} elements, no [{index}]")]
+    IndexOutOfRange {
+        /// The dotted path.
+        path: String,
+        /// The key.
+        key: String,
+        /// The array's length.
+        len: usize,
+        /// The index asked for.
+        index: usize,
+    },
+    /// A fractional (or huge) number for an integer field.
+    #[error("`{path}` is an integer in the base scene; the sweep gave {value}")]
+    NotAnInteger {
+        /// The dotted path.
+        path: String,
+        /// The value given.
+        value: f64,
+    },
+    /// The value has no TOML text.
+    #[error("`{path}`: cannot write {text}: {reason}")]
+    Unwritable {
+        /// The dotted path.
+        path: String,
+        /// The value as text.
+        text: String,
+        /// The parser's words.
+        reason: String,
+    },
+}
+
 /// The base scene text with every `(path, value)` set. Missing tables on the way are created
 /// (`aero.effects.damming.enabled` in a base without `[aero.effects]`); an index must name an
 /// existing element. A number goes in with the type of the value it replaces: an integral
 /// float into an integer field becomes an integer, a fractional one is an error.
-pub fn apply(base_src: &str, assignments: &[(&str, &toml::Value)]) -> Result<String, String> {
+pub fn apply(base_src: &str, assignments: &[(&str, &toml::Value)]) -> Result<String, EditError> {
     let mut doc: DocumentMut = base_src
         .parse()
-        .map_err(|e| format!("the base scene is not TOML: {e}"))?;
+        .map_err(|e: toml_edit::TomlError| EditError::NotToml(e.to_string()))?;
     for (path, value) in assignments {
         set(doc.as_table_mut(), path, value)?;
     }
     Ok(doc.to_string())
 }
 
-fn set(root: &mut Table, path: &str, value: &toml::Value) -> Result<(), String> {
+fn set(root: &mut Table, path: &str, value: &toml::Value) -> Result<(), EditError> {
     let segments: Vec<&str> = path.split('.').collect();
-    let (last, parents) = segments.split_last().ok_or("empty path")?;
+    let (last, parents) = segments.split_last().ok_or(EditError::EmptyPath)?;
     let mut table: &mut dyn toml_edit::TableLike = root;
     for seg in parents {
-        let (key, index) = split_index(seg).ok_or_else(|| format!("bad segment `{seg}`"))?;
+        let (key, index) =
+            split_index(seg).ok_or_else(|| EditError::BadSegment(seg.to_string()))?;
         if !table.contains_key(key) {
             if index.is_some() {
-                return Err(format!(
-                    "`{path}`: `{key}` does not exist, so `{seg}` cannot be indexed"
-                ));
+                return Err(EditError::MissingIndexed {
+                    path: path.into(),
+                    key: key.into(),
+                    segment: seg.to_string(),
+                });
             }
             let mut t = Table::new();
             t.set_implicit(true);
@@ -36,15 +119,20 @@ fn set(root: &mut Table, path: &str, value: &toml::Value) -> Result<(), String> 
         }
         let mut item = table.get_mut(key).expect("present or inserted above");
         if let Some(i) = index {
-            item = index_item(item, i).ok_or_else(|| {
-                format!("`{path}`: `{key}` has no element {i} (or is not an array of tables)")
+            item = index_item(item, i).ok_or_else(|| EditError::NoTableElement {
+                path: path.into(),
+                key: key.into(),
+                index: i,
             })?;
         }
         table = item
             .as_table_like_mut()
-            .ok_or_else(|| format!("`{path}`: `{seg}` is a value, not a table"))?;
+            .ok_or_else(|| EditError::NotATable {
+                path: path.into(),
+                segment: seg.to_string(),
+            })?;
     }
-    let (key, index) = split_index(last).ok_or_else(|| format!("bad segment `{last}`"))?;
+    let (key, index) = split_index(last).ok_or_else(|| EditError::BadSegment(last.to_string()))?;
     match index {
         None => {
             let old = table.get(key).and_then(Item::as_value);
@@ -64,9 +152,15 @@ fn set(root: &mut Table, path: &str, value: &toml::Value) -> Result<(), String> 
             let array = table
                 .get_mut(key)
                 .and_then(Item::as_array_mut)
-                .ok_or_else(|| format!("`{path}`: `{key}` is not an array in the base scene"))?;
-            let old = array.get(i).ok_or_else(|| {
-                format!("`{path}`: `{key}` has {} elements, no [{i}]", array.len())
+                .ok_or_else(|| EditError::NotAnArray {
+                    path: path.into(),
+                    key: key.into(),
+                })?;
+            let old = array.get(i).ok_or_else(|| EditError::IndexOutOfRange {
+                path: path.into(),
+                key: key.into(),
+                len: array.len(),
+                index: i,
             })?;
             let new = typed_like(Some(old), value, path)?;
             array.replace(i, new);
@@ -84,13 +178,14 @@ fn index_item(item: &mut Item, i: usize) -> Option<&mut Item> {
 }
 
 /// `value` as a TOML value of the type `old` has (integer stays integer).
-fn typed_like(old: Option<&Value>, value: &toml::Value, path: &str) -> Result<Value, String> {
+fn typed_like(old: Option<&Value>, value: &toml::Value, path: &str) -> Result<Value, EditError> {
     Ok(match (old, value) {
         (Some(Value::Integer(_)), toml::Value::Float(f)) => {
             if f.fract() != 0.0 || !f.is_finite() || f.abs() > 9.0e15 {
-                return Err(format!(
-                    "`{path}` is an integer in the base scene; the sweep gave {f}"
-                ));
+                return Err(EditError::NotAnInteger {
+                    path: path.into(),
+                    value: *f,
+                });
             }
             Value::from(*f as i64)
         }
@@ -100,8 +195,11 @@ fn typed_like(old: Option<&Value>, value: &toml::Value, path: &str) -> Result<Va
         (_, toml::Value::String(s)) => Value::from(s.as_str()),
         (_, other) => {
             let text = other.to_string();
-            text.parse::<Value>()
-                .map_err(|e| format!("`{path}`: cannot write {text}: {e}"))?
+            text.parse::<Value>().map_err(|e| EditError::Unwritable {
+                path: path.into(),
+                text: text.clone(),
+                reason: e.to_string(),
+            })?
         }
     })
 }

@@ -348,7 +348,7 @@ impl Sweep {
             .map(String::as_str)
             .zip(values)
             .collect();
-        let src = edit::apply(&self.spec.base_src, &assignments)?;
+        let src = edit::apply(&self.spec.base_src, &assignments).map_err(|e| e.to_string())?;
         let scene = Scene::parse(&self.spec.base, &src).map_err(|e| e.to_string())?;
         Ok((scene, src))
     }
