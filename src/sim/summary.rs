@@ -25,20 +25,23 @@ fn table(entries: Vec<(&str, Value)>) -> Value {
     )
 }
 
-/// One coordinate's motion: its kind and its numbers (SI: m or rad, s).
-fn motion(m: &Motion) -> Value {
+/// One coordinate's motion: its kind and its numbers in SI, the key ending in the coordinate's
+/// `unit` (`m` for x and z, `rad` for the angles).
+fn motion(m: &Motion, unit: &str) -> Value {
+    let key = |name: &str| format!("{name}_{unit}");
+    let entries = |v: Vec<(String, Value)>| Value::Table(v.into_iter().collect());
     match m {
-        Motion::Constant(v) => table(vec![("constant", Value::Float(*v))]),
+        Motion::Constant(v) => entries(vec![(key("constant"), Value::Float(*v))]),
         Motion::Fourier {
             mean,
             cos,
             sin,
             omega,
-        } => table(vec![
-            ("fourier_mean", Value::Float(*mean)),
-            ("fourier_cos", floats(cos)),
-            ("fourier_sin", floats(sin)),
-            ("omega_rad_s", Value::Float(*omega)),
+        } => entries(vec![
+            (key("fourier_mean"), Value::Float(*mean)),
+            (key("fourier_cos"), floats(cos)),
+            (key("fourier_sin"), floats(sin)),
+            ("omega_rad_s".into(), Value::Float(*omega)),
         ]),
         Motion::Spline(_) => table(vec![("kind", Value::String("cubic spline".into()))]),
         Motion::Oscillator(o) => table(vec![
@@ -85,7 +88,12 @@ pub fn resolved_toml(scene: &Scene, model: &Model) -> String {
     let mut kinematics = Table::new();
     kinematics.insert("frequency_hz".into(), Value::Float(scene.frequency_hz));
     for (name, m) in COORDINATES.iter().zip(&scene.motions) {
-        kinematics.insert((*name).to_string(), motion(m));
+        let unit = if *name == "x" || *name == "z" {
+            "m"
+        } else {
+            "rad"
+        };
+        kinematics.insert((*name).to_string(), motion(m, unit));
     }
     root.insert("kinematics".into(), Value::Table(kinematics));
     root.insert(
@@ -129,7 +137,45 @@ pub fn resolved_toml(scene: &Scene, model: &Model) -> String {
         "# {}: the resolved scene, SI units, every default filled in\n",
         scene.path.display()
     );
-    text.push_str(&toml::to_string(&root).unwrap_or_else(|e| format!("# not printable: {e}\n")));
+    // the tables in the order a scene file has them (a toml::Table sorts its keys), and the
+    // coordinates in theirs
+    let mut kinematics = match root.remove("kinematics") {
+        Some(Value::Table(k)) => k,
+        _ => Table::new(),
+    };
+    let mut sections: Vec<(String, Value)> = Vec::new();
+    for key in ["name", "body", "wing"] {
+        if let Some(v) = root.remove(key) {
+            sections.push((key.to_string(), v));
+        }
+    }
+    let frequency = kinematics.remove("frequency_hz");
+    let mut k_head = Table::new();
+    k_head.extend(frequency.map(|f| ("frequency_hz".to_string(), f)));
+    sections.push(("kinematics".into(), Value::Table(k_head)));
+    for name in COORDINATES {
+        if let Some(m) = kinematics.remove(name) {
+            let mut one = Table::new();
+            one.insert(name.to_string(), m);
+            sections.push(("kinematics".into(), Value::Table(one)));
+        }
+    }
+    for key in ["flow", "aero", "run", "derived"] {
+        if let Some(v) = root.remove(key) {
+            sections.push((key.to_string(), v));
+        }
+    }
+    for (key, value) in sections {
+        let mut one = Table::new();
+        one.insert(key, value);
+        match toml::to_string(&one) {
+            Ok(t) => text.push_str(&t),
+            Err(e) => text.push_str(&format!("# not printable: {e}\n")),
+        }
+        if !text.ends_with("\n\n") {
+            text.push('\n');
+        }
+    }
     text
 }
 
