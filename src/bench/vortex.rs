@@ -1,0 +1,138 @@
+//! Vortex-method runs of the shipped scenes, their wall time split by stage.
+
+use super::*;
+
+/// One vortex-method run of a shipped scene, its wall time split by stage.
+#[derive(Debug, Clone, Serialize)]
+pub struct VortexRun {
+    /// Scene name.
+    pub case: String,
+    /// Backend description.
+    pub backend: String,
+    /// Steps.
+    pub steps: usize,
+    /// Whole run, s.
+    pub wall_s: f64,
+    /// Per stage, summed over the steps, s.
+    pub stages: crate::aero::vortex::StageTimings,
+    /// Whether a mirror pair's wakes were convected from one wing's velocities.
+    pub mirror_shortcut: bool,
+    /// The treecode's opening angle, when the free wake went through it.
+    pub far_field_theta: Option<f64>,
+    /// Why it did not run, if it did not.
+    pub note: Option<String>,
+}
+
+/// The treecode's opening angle in the benchmark's treecode rows.
+pub const TREECODE_THETA: f64 = 0.5;
+
+/// What sets a vortex row apart from the scene as shipped, for tables and logs.
+pub(super) fn run_label(run: &VortexRun) -> String {
+    let mut label = String::new();
+    if !run.mirror_shortcut {
+        label.push_str(" (mirror shortcut off)");
+    }
+    if let Some(theta) = run.far_field_theta {
+        label.push_str(&format!(" (treecode {theta})"));
+    }
+    label
+}
+
+/// Runs a shipped vortex scene on one backend (skipped with a note when the scene or the
+/// backend is not available), with the mirror shortcut as given and the free wake through the
+/// treecode at `far_field_theta` (direct sums for `None`).
+pub(super) fn vortex_run(
+    path: &str,
+    backend: Backend,
+    mirror_shortcut: bool,
+    far_field_theta: Option<f64>,
+) -> VortexRun {
+    let mut row = VortexRun {
+        case: path.into(),
+        backend: backend.name().into(),
+        steps: 0,
+        wall_s: 0.0,
+        stages: Default::default(),
+        mirror_shortcut,
+        far_field_theta,
+        note: None,
+    };
+    let mut scene = match crate::scene::Scene::load(std::path::Path::new(path)) {
+        Ok(s) => s,
+        Err(e) => {
+            row.note = Some(format!("skipped: {e}"));
+            return row;
+        }
+    };
+    if let Err(e) = Engine::new(backend) {
+        row.note = Some(format!("skipped: {e}"));
+        return row;
+    }
+    scene.backend = backend;
+    scene.vortex_mirror_shortcut = mirror_shortcut;
+    scene.vortex_far_field_theta = far_field_theta;
+    row.case = scene.name.clone();
+    let model = crate::sim::Model::from_scene(&scene);
+    let start = Instant::now();
+    let out = crate::sim::run::run(&model, &scene, &mut |_| {});
+    row.wall_s = start.elapsed().as_secs_f64();
+    row.steps = out.steps;
+    if let Some(e) = &out.engine {
+        row.backend = e.description.clone();
+        row.stages = e.stages;
+    }
+    if let Some(e) = out.error {
+        row.note = Some(format!("failed: {e}"));
+    }
+    row
+}
+
+pub(super) fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| std::env::consts::ARCH.to_string())
+}
+
+/// The vortex cases of the settings: each scene on its backends, the mirror shortcut on and off,
+/// the treecode off and on.
+pub(super) fn vortex_runs(settings: &Settings, log: &mut dyn FnMut(&str)) -> Vec<VortexRun> {
+    let mut vortex_runs = Vec::new();
+    let cases = settings
+        .vortex_cases
+        .iter()
+        .flat_map(|(path, backends)| backends.iter().map(move |b| (*path, *b, true, None)));
+    let mirror = settings.mirror_case.iter().flat_map(|p| {
+        [
+            (*p, Backend::Cpu, true, None),
+            (*p, Backend::Cpu, false, None),
+        ]
+    });
+    let tree = settings.treecode_cases.iter().flat_map(|p| {
+        [
+            (*p, Backend::Cpu, true, None),
+            (*p, Backend::Cpu, true, Some(TREECODE_THETA)),
+        ]
+    });
+    for (path, backend, shortcut, theta) in cases.chain(mirror).chain(tree) {
+        let run = vortex_run(path, backend, shortcut, theta);
+        match (&run.note, run.wall_s) {
+            (Some(n), _) => log(&format!("vortex {path} on {}: {n}", backend.name())),
+            (None, w) => log(&format!(
+                "vortex {}{} {:40} {} steps: {w:.3} s ({:.2} ms a step)",
+                run.case,
+                run_label(&run),
+                run.backend,
+                run.steps,
+                1e3 * w / run.steps.max(1) as f64
+            )),
+        }
+        vortex_runs.push(run);
+    }
+    vortex_runs
+}
