@@ -27,19 +27,6 @@ pub enum RendererChoice {
     Cpu,
 }
 
-impl RendererChoice {
-    /// Parses a name (`auto`, `gpu`, `gpu-software`, `cpu`).
-    pub fn parse(s: &str) -> Option<Self> {
-        Some(match s {
-            "auto" => Self::Auto,
-            "gpu" => Self::Gpu,
-            "gpu-software" => Self::GpuSoftware,
-            "cpu" => Self::Cpu,
-            _ => return None,
-        })
-    }
-}
-
 /// A renderer ready to draw.
 #[derive(Debug)]
 pub enum Renderer {
