@@ -42,26 +42,16 @@ fn stored_path(name: &str) -> PathBuf {
 fn shortened(case: &Case) -> (PathBuf, String) {
     let path = common::repo().join(case.file);
     let text = std::fs::read_to_string(&path).unwrap();
-    let mut doc: toml_edit::DocumentMut = text.parse().unwrap();
+    let doc: toml_edit::DocumentMut = text.parse().unwrap();
     let dt = doc["run"]["dt_s"].as_float().expect("run.dt_s is a float");
-    let run = doc["run"].as_table_like_mut().unwrap();
-    run.remove("cycles");
-    run.insert(
-        "duration_s",
-        toml_edit::value(dt * case.steps as f64 * (1.0 - 1e-12)),
-    );
-    run.insert("backend", toml_edit::value("cpu-reference"));
-    for (dotted, value) in case.edits {
-        let keys: Vec<&str> = dotted.split('.').collect();
-        let (last, parents) = keys.split_last().unwrap();
-        let mut table = doc.as_table_mut() as &mut dyn toml_edit::TableLike;
-        for k in parents {
-            table = table.get_mut(k).unwrap().as_table_like_mut().unwrap();
-        }
-        let parsed: toml_edit::DocumentMut = format!("v = {value}").parse().unwrap();
-        table.insert(last, parsed["v"].clone());
-    }
-    (path, doc.to_string())
+    let duration = format!("{:e}", dt * case.steps as f64 * (1.0 - 1e-12));
+    let mut edits: Vec<(&str, Option<&str>)> = vec![
+        ("run.cycles", None),
+        ("run.duration_s", Some(&duration)),
+        ("run.backend", Some("\"cpu-reference\"")),
+    ];
+    edits.extend(case.edits.iter().map(|(p, v)| (*p, Some(*v))));
+    (path, common::edit_text(&text, &edits))
 }
 
 /// One row as the guard stores it: the CSV's channels, then every element's pressure.

@@ -40,8 +40,6 @@ pub struct ModelLoads {
 
 /// The wings at a step's start, what a stateful backend solves and sheds against.
 pub struct StepWings<'a> {
-    /// Time, s.
-    pub time: f64,
     /// Poses and velocities of every tree body.
     pub states: &'a [BodyState],
     /// The aerodynamic wings' frames (left first).
@@ -84,9 +82,9 @@ pub trait AeroBackend {
     /// Solves what the model carries at the step's start (nothing for a stateless model).
     fn solve_step(&mut self, step: &StepWings) -> Result<(), AeroError>;
 
-    /// The model's loads at `states` (a state within the step); `strips` are the strips'
-    /// kinematics at those states and `bodies` the tree's body count.
-    fn loads(&self, states: &[BodyState], strips: &[StripKinematics], bodies: usize) -> ModelLoads;
+    /// Adds the model's loads at `states` (a state within the step) to `loads` (its wrenches
+    /// one per tree body); `strips` are the strips' kinematics at those states.
+    fn add_loads(&self, states: &[BodyState], strips: &[StripKinematics], loads: &mut ModelLoads);
 
     /// Pressure difference of every element at the last solve (left wing first), Pa; empty for
     /// a model that does not resolve the chord.
@@ -113,13 +111,9 @@ impl AeroBackend for StripBackend {
         Ok(())
     }
 
-    fn loads(&self, states: &[BodyState], strips: &[StripKinematics], bodies: usize) -> ModelLoads {
-        let mut out = ModelLoads {
-            wrenches: vec![Wrench::default(); bodies],
-            elements: Vec::new(),
-        };
+    fn add_loads(&self, states: &[BodyState], strips: &[StripKinematics], out: &mut ModelLoads) {
         if matches!(self.model, StripModel::None) {
-            return out;
+            return;
         }
         for s in strips {
             let f = self.model.strip_force(s, &self.flow);
@@ -131,7 +125,6 @@ impl AeroBackend for StripBackend {
                 velocity_world: s.velocity_world,
             });
         }
-        out
     }
 
     fn element_pressure(&self) -> &[f64] {
@@ -209,10 +202,12 @@ impl AeroBackend for VortexBackend {
         Ok(())
     }
 
-    fn loads(&self, _: &[BodyState], _: &[StripKinematics], bodies: usize) -> ModelLoads {
-        let mut held = self.held.clone();
-        held.wrenches.resize(bodies, Wrench::default());
-        held
+    fn add_loads(&self, _: &[BodyState], _: &[StripKinematics], out: &mut ModelLoads) {
+        for (w, h) in out.wrenches.iter_mut().zip(&self.held.wrenches) {
+            w.force_world += h.force_world;
+            w.moment_origin_world += h.moment_origin_world;
+        }
+        out.elements.extend_from_slice(&self.held.elements);
     }
 
     fn element_pressure(&self) -> &[f64] {

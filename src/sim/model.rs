@@ -1,7 +1,7 @@
 //! The runnable model built from a scene: the multibody, the wing strips, the prescribed
 //! motions and the aerodynamic model, and one evaluation of all loads at a state.
 
-use crate::aero::backend::{AeroBackend, ElementLoad, StripBackend, VortexBackend};
+use crate::aero::backend::{AeroBackend, ElementLoad, ModelLoads, StripBackend, VortexBackend};
 use crate::aero::effects::{EffectContext, EffectSetting, StrokeContext};
 use crate::aero::vortex::{
     Deformation, Lattice, TrailingEdgeClosure, VortexRunOptions, VortexSettings, VortexSolver,
@@ -10,7 +10,7 @@ use crate::aero::vortex::{
 use crate::aero::{AeroModel, Flow, StripKinematics, added_mass};
 use crate::dynamics::solve::GeneralizedLoads;
 use crate::dynamics::winged::{self, MassProperties, WingedBodies, WingedBodyParams};
-use crate::dynamics::{BodyState, Multibody};
+use crate::dynamics::{BodyState, Multibody, Wrench};
 use crate::geometry::{Planform, Strip, strips_spaced};
 use crate::induced::Engine;
 use crate::kinematics::Motion;
@@ -398,9 +398,15 @@ impl Model {
         let mb = &self.multibody;
         let n = mb.dof();
         let strips = self.strip_kinematics(states);
-        let model_loads = backend.loads(states, &strips, mb.tree.dof());
-        let mut wrenches = model_loads.wrenches;
-        let mut element_loads = model_loads.elements;
+        let mut model_loads = ModelLoads {
+            wrenches: vec![Wrench::default(); mb.tree.dof()],
+            elements: Vec::new(),
+        };
+        backend.add_loads(states, &strips, &mut model_loads);
+        let ModelLoads {
+            mut wrenches,
+            elements: mut element_loads,
+        } = model_loads;
         // the effects' load hooks: forces on strips, at their centroids
         let ctx = EffectContext {
             strips: &strips,

@@ -358,7 +358,6 @@ impl<'a> Stepper<'a> {
         let frames = model.wing_frames(&states);
         let wing_bodies = model.wing_bodies();
         let wings = StepWings {
-            time: t,
             states: &states,
             frames: &frames,
             wing_bodies: &wing_bodies,
@@ -408,9 +407,6 @@ impl<'a> Stepper<'a> {
             self.aero
                 .advance_wake(&wings)
                 .map_err(|e| SimError::aero(t, e))?;
-            if let Dynamics::Tethered { steps, .. } = &mut self.dynamics {
-                *steps = i + 1;
-            }
         }
         Ok(row)
     }

@@ -55,10 +55,11 @@ fn motion(m: &Motion, unit: &str) -> Value {
 
 /// The scene as TOML with a `[derived]` table from `model`.
 pub fn resolved_toml(scene: &Scene, model: &Model) -> String {
-    let mut root = Table::new();
-    root.insert("name".into(), Value::String(scene.name.clone()));
-    root.insert(
-        "body".into(),
+    // the tables in the order a scene file has them (a toml::Table sorts its keys), each
+    // coordinate's motion a table of its own in coordinate order
+    let mut sections: Vec<(&str, Value)> = vec![("name", Value::String(scene.name.clone()))];
+    sections.push((
+        "body",
         table(vec![
             ("thorax_mass_kg", Value::Float(scene.thorax.mass_kg)),
             ("thorax_length_m", Value::Float(scene.thorax.length_m)),
@@ -68,10 +69,10 @@ pub fn resolved_toml(scene: &Scene, model: &Model) -> String {
             ("abdomen_length_m", Value::Float(scene.abdomen.length_m)),
             ("abdomen_hinge_m", vec3(scene.abdomen_hinge)),
         ]),
-    );
+    ));
     let w = &scene.wing;
-    root.insert(
-        "wing".into(),
+    sections.push((
+        "wing",
         table(vec![
             ("mass_kg", Value::Float(w.mass_kg)),
             ("root_m", vec3(w.root_thorax)),
@@ -84,42 +85,43 @@ pub fn resolved_toml(scene: &Scene, model: &Model) -> String {
                 Value::Integer(w.planform.outline.len() as i64),
             ),
         ]),
-    );
-    let mut kinematics = Table::new();
-    kinematics.insert("frequency_hz".into(), Value::Float(scene.frequency_hz));
+    ));
+    sections.push((
+        "kinematics",
+        table(vec![("frequency_hz", Value::Float(scene.frequency_hz))]),
+    ));
     for (name, m) in COORDINATES.iter().zip(&scene.motions) {
         let unit = if *name == "x" || *name == "z" {
             "m"
         } else {
             "rad"
         };
-        kinematics.insert((*name).to_string(), motion(m, unit));
+        sections.push(("kinematics", table(vec![(*name, motion(m, unit))])));
     }
-    root.insert("kinematics".into(), Value::Table(kinematics));
-    root.insert(
-        "flow".into(),
+    sections.push((
+        "flow",
         table(vec![
             ("air_velocity_m_s", vec3(scene.air_velocity)),
             ("density_kg_m3", Value::Float(scene.density)),
             ("gravity_m_s2", vec3(scene.gravity)),
         ]),
-    );
+    ));
     let effects: Table = scene
         .effects
         .iter()
         .map(|e| (e.effect.name().to_string(), Value::Boolean(e.on)))
         .collect();
-    root.insert(
-        "aero".into(),
+    sections.push((
+        "aero",
         table(vec![
             ("model", Value::String(scene.aero.name().into())),
             ("added_mass", Value::Boolean(scene.added_mass)),
             ("effects", Value::Table(effects)),
         ]),
-    );
+    ));
     let steps = (scene.duration_s / scene.dt_s).ceil();
-    root.insert(
-        "run".into(),
+    sections.push((
+        "run",
         table(vec![
             (
                 "mode",
@@ -131,43 +133,15 @@ pub fn resolved_toml(scene: &Scene, model: &Model) -> String {
             ("output_every", Value::Integer(scene.output_every as i64)),
             ("tare", Value::Boolean(scene.tare)),
         ]),
-    );
-    root.insert("derived".into(), derived(scene, model, steps));
+    ));
+    sections.push(("derived", derived(scene, model, steps)));
     let mut text = format!(
         "# {}: the resolved scene, SI units, every default filled in\n",
         scene.path.display()
     );
-    // the tables in the order a scene file has them (a toml::Table sorts its keys), and the
-    // coordinates in theirs
-    let mut kinematics = match root.remove("kinematics") {
-        Some(Value::Table(k)) => k,
-        _ => Table::new(),
-    };
-    let mut sections: Vec<(String, Value)> = Vec::new();
-    for key in ["name", "body", "wing"] {
-        if let Some(v) = root.remove(key) {
-            sections.push((key.to_string(), v));
-        }
-    }
-    let frequency = kinematics.remove("frequency_hz");
-    let mut k_head = Table::new();
-    k_head.extend(frequency.map(|f| ("frequency_hz".to_string(), f)));
-    sections.push(("kinematics".into(), Value::Table(k_head)));
-    for name in COORDINATES {
-        if let Some(m) = kinematics.remove(name) {
-            let mut one = Table::new();
-            one.insert(name.to_string(), m);
-            sections.push(("kinematics".into(), Value::Table(one)));
-        }
-    }
-    for key in ["flow", "aero", "run", "derived"] {
-        if let Some(v) = root.remove(key) {
-            sections.push((key.to_string(), v));
-        }
-    }
     for (key, value) in sections {
         let mut one = Table::new();
-        one.insert(key, value);
+        one.insert(key.to_string(), value);
         match toml::to_string(&one) {
             Ok(t) => text.push_str(&t),
             Err(e) => text.push_str(&format!("# not printable: {e}\n")),

@@ -17,7 +17,13 @@ pub(crate) fn repo() -> PathBuf {
 /// The butterfly scene text with dotted paths set to TOML values (`("run.mode", "\"free\"")`);
 /// a value of `None` removes the key.
 pub(crate) fn edited(edits: &[(&str, Option<&str>)]) -> String {
-    let mut doc: toml_edit::DocumentMut = butterfly_text().parse().unwrap();
+    edit_text(&butterfly_text(), edits)
+}
+
+/// Scene text with dotted paths set to TOML values (missing tables created); a value of `None`
+/// removes the key.
+pub(crate) fn edit_text(text: &str, edits: &[(&str, Option<&str>)]) -> String {
+    let mut doc: toml_edit::DocumentMut = text.parse().unwrap();
     for (path, value) in edits {
         let keys: Vec<&str> = path.split('.').collect();
         let (last, parents) = keys.split_last().unwrap();
