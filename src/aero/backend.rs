@@ -4,7 +4,7 @@
 //!
 //! A step asks a backend three things, in this order: [`AeroBackend::solve_step`] once at the
 //! step's start (a stateful model solves what it carries against its state: the vortex rings'
-//! strengths against the wake); [`AeroBackend::loads`] at every state the dynamics evaluates
+//! strengths against the wake); [`AeroBackend::add_loads`] at every state the dynamics evaluates
 //! within the step (a strip model evaluates its formula there, the vortex method hands back the
 //! loads of its solve, held over the step: loose coupling); [`AeroBackend::advance_wake`] once
 //! at the step's end (the vortex method sheds and convects its wake).
