@@ -218,3 +218,88 @@ fn the_rig_sets_flow_speed_thorax_angle_and_moment_reference() {
         "{e}"
     );
 }
+
+/// Replaces the cell of `column` on file line `line` (the header is line 1) of a CSV.
+fn set_cell(path: &Path, line: usize, column: usize, value: &str) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let lines: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(k, l)| {
+            if k + 1 != line {
+                return l.to_string();
+            }
+            let mut cells: Vec<&str> = l.split(',').collect();
+            cells[column] = value;
+            cells.join(",")
+        })
+        .collect();
+    std::fs::write(path, lines.join("\n") + "\n").unwrap();
+}
+
+/// Issue 19, item 6 (a user's report: one cell of 1e308 in forces.csv gave `inf` and `NaN` in
+/// the table with exit 0; in kinematics.csv a NaN table and a failed run): such a value is
+/// refused by file, row and column with exit 2, and `[screen] bad_values = "drop"` leaves its row
+/// out, says so, and compares the rest with finite figures.
+#[test]
+fn a_wild_value_is_named_or_its_row_left_out_never_a_nan_table() {
+    let bin = env!("CARGO_BIN_EXE_flapsim");
+    let scene = common::repo().join("scenes/butterfly_senda.toml");
+    let compare = |spec: &Path, out: &Path| {
+        std::process::Command::new(bin)
+            .args([
+                "compare",
+                scene.to_str().unwrap(),
+                spec.to_str().unwrap(),
+                "--out",
+            ])
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    for (file, line, column, name) in [
+        ("forces.csv", 200, 1, "lift"),
+        ("kinematics.csv", 30, 1, "beta"),
+    ] {
+        let dir = temp(&format!("wild-{name}"));
+        let spec = synthesize(&dir, 3.0);
+        set_cell(&dir.join(file), line, column, "1e308");
+        let o = compare(&spec, &dir.join("r"));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{name}: {err}");
+        assert!(
+            err.contains(file)
+                && err.contains(&format!("row {line}, column `{name}`"))
+                && err.contains("bad_values"),
+            "{name}: {err}"
+        );
+        // the sidecar's switch: the row is left out, the comparison's figures are finite
+        let text = std::fs::read_to_string(&spec).unwrap();
+        std::fs::write(&spec, text + "\n[screen]\nbad_values = \"drop\"\n").unwrap();
+        let o = compare(&spec, &dir.join("r"));
+        let err = String::from_utf8_lossy(&o.stderr);
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{name}: {err}");
+        assert!(
+            err.contains(&format!(
+                "{file}: left out 1 row with a bad value (first: row {line}"
+            )),
+            "{name}: {err}"
+        );
+        assert!(
+            !out.contains("NaN") && !out.contains("inf"),
+            "{name}: a non-finite figure in\n{out}"
+        );
+        let summary = std::fs::read_to_string(dir.join("r/summary.json")).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&summary).unwrap();
+        for ch in v["channels"].as_array().unwrap() {
+            let e = ch["normalized_rms_error"].as_f64().unwrap();
+            // the model's own data: the error stays small without the row
+            assert!(
+                e.is_finite() && e < 0.05,
+                "{name}: {} error {e}",
+                ch["channel"]
+            );
+        }
+    }
+}

@@ -5,6 +5,7 @@
 use flapsim::measure::filter::filtfilt_lowpass;
 use flapsim::measure::process::{Cycles, fourier_fit, phase_average};
 use flapsim::measure::read_csv;
+use std::fmt::Write;
 use std::path::PathBuf;
 
 fn write(name: &str, text: &str) -> PathBuf {
@@ -178,4 +179,61 @@ fn the_balance_model_has_unit_static_gain_and_its_resonance_where_it_should() {
         amplitude(52.3)
     );
     assert!((amplitude(6.0) - 1.0).abs() < 0.02, "{}", amplitude(6.0));
+}
+
+/// Issue 19, item 6: the screen names non-finite cells, values that overflow in SI, values beyond
+/// any physical range and values far outside their channel's robust range, by row and column;
+/// a clean sine (whose peaks are 1.67 robust spreads out) and a constant channel pass.
+#[test]
+fn the_screen_names_each_bad_value_and_passes_clean_waveforms() {
+    use flapsim::measure::read_csv_unscreened;
+    use flapsim::measure::screen::{DEFAULT_OUTLIER_Z, Defect, screen};
+    let mut text = String::from("t [s],beta [deg],lift [mN],p_a [kPa],x [m]\n");
+    for k in 0..200 {
+        let t = k as f64 * 1e-3;
+        let s = (2.0 * std::f64::consts::PI * 6.0 * t).sin();
+        let (beta, lift, p) = match k {
+            20 => ("nan".to_string(), format!("{}", 3.0 * s), format!("{s}")),
+            50 => (format!("{}", 50.0 * s), "1e308".to_string(), format!("{s}")),
+            90 => (
+                format!("{}", 50.0 * s),
+                format!("{}", 3.0 * s),
+                "1e306".to_string(),
+            ),
+            120 => (format!("{}", 50.0 * s), "300".to_string(), format!("{s}")),
+            _ => (
+                format!("{}", 50.0 * s),
+                format!("{}", 3.0 * s),
+                format!("{s}"),
+            ),
+        };
+        writeln!(text, "{t},{beta},{lift},{p},0").unwrap();
+    }
+    let path = write("screen.csv", &text);
+    let series = read_csv_unscreened(&path).unwrap();
+    let bad = screen(&series, DEFAULT_OUTLIER_Z);
+    let found: Vec<(usize, &str)> = bad.iter().map(|b| (b.row, b.column.as_str())).collect();
+    // file lines: the header is line 1, sample k is line k + 2
+    assert_eq!(
+        found,
+        vec![(22, "beta"), (52, "lift"), (92, "p_a"), (122, "lift")],
+        "{bad:?}"
+    );
+    assert_eq!(bad[0].defect, Defect::NonFinite);
+    assert!(
+        matches!(bad[1].defect, Defect::Unphysical { .. }),
+        "1e308 mN: {:?}",
+        bad[1]
+    );
+    // 1e306 kPa overflows in pascals
+    assert_eq!(bad[2].defect, Defect::NonFinite);
+    // 300 mN against a 3 mN sine: its spread (q95 - q05) / 3.29 = 1.98 x 3 / 3.29 = 1.8 mN, so
+    // about 166 spreads out
+    let Defect::Outlier { z, .. } = bad[3].defect else {
+        panic!("{:?}", bad[3]);
+    };
+    assert!(z > 150.0 && z < 185.0, "z {z}");
+    // the default reader refuses the first, by file, row and column
+    let err = read_csv(&path).unwrap_err().to_string();
+    assert!(err.contains("screen.csv: row 22, column `beta`"), "{err}");
 }

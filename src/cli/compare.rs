@@ -36,10 +36,7 @@ impl CompareArgs {
             code: EXIT_BAD_INPUT,
             error: anyhow::anyhow!("--with: {e}"),
         })?;
-        let m = flapsim::measure::spec::load(&measurement).map_err(|e| Failure {
-            code: EXIT_BAD_INPUT,
-            error: e.into(),
-        })?;
+        let m = load_measurement(&measurement)?;
         let base = flapsim::compare::baseline(&sc, &m).map_err(|e| Failure {
             code: EXIT_BAD_INPUT,
             error: e.into(),
@@ -55,6 +52,13 @@ impl CompareArgs {
             flapsim::compare::table(&c),
             dir.display()
         );
+        let not_finite: Vec<String> = c
+            .channels
+            .iter()
+            .filter(|ch| !(ch.normalized_rms_error.is_finite() && ch.correlation.is_finite()))
+            .map(|ch| ch.channel.clone())
+            .collect();
+        non_finite_failure("the errors", &not_finite)?;
         if ladder {
             let rungs = flapsim::diagnose::ladder_from(base, &sc, &m, 4).map_err(|e| Failure {
                 code: EXIT_BAD_INPUT,

@@ -23,10 +23,7 @@ impl DiagnoseArgs {
             out,
         } = self;
         let sc = Scene::load(&scene)?;
-        let m = flapsim::measure::spec::load(&measurement).map_err(|e| Failure {
-            code: EXIT_BAD_INPUT,
-            error: e.into(),
-        })?;
+        let m = load_measurement(&measurement)?;
         let d = flapsim::diagnose::diagnose(&sc, &m).map_err(|e| Failure {
             code: EXIT_BAD_INPUT,
             error: e.into(),
@@ -47,6 +44,12 @@ impl DiagnoseArgs {
             flapsim::diagnose::table(&d),
             dir.join("diagnosis.json").display()
         );
-        Ok(())
+        let not_finite: Vec<String> = d
+            .baseline
+            .iter()
+            .filter(|(_, e)| !e.is_finite())
+            .map(|(ch, _)| ch.clone())
+            .collect();
+        non_finite_failure("the errors", &not_finite)
     }
 }

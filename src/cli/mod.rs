@@ -117,6 +117,36 @@ fn io_failure(e: anyhow::Error) -> Failure {
     }
 }
 
+/// Loads a measurement's sidecar and files; a file that lost rows to bad values
+/// (`[screen] bad_values = "drop"`) is named on standard error with the count.
+pub(crate) fn load_measurement(
+    path: &Path,
+) -> Result<flapsim::measure::spec::Measurement, Failure> {
+    let m = flapsim::measure::spec::load(path).map_err(|e| Failure {
+        code: EXIT_BAD_INPUT,
+        error: e.into(),
+    })?;
+    for d in &m.dropped {
+        eprintln!("note: {d}");
+    }
+    Ok(m)
+}
+
+/// The failure of a table that holds a value that is not finite (its report is written first,
+/// so nothing computed is lost): `what` names the figures, `bad` the channels.
+pub(crate) fn non_finite_failure(what: &str, bad: &[String]) -> Result<(), Failure> {
+    if bad.is_empty() {
+        return Ok(());
+    }
+    Err(Failure {
+        code: EXIT_RUN_FAILED,
+        error: anyhow::anyhow!(
+            "{what} of {} are not finite numbers; the measurement or the model holds a value that is not",
+            bad.join(", ")
+        ),
+    })
+}
+
 /// Loads a scene from disk, or the built-in butterfly.
 pub(crate) fn load_scene(path: Option<&Path>) -> Result<Scene, SceneError> {
     match path {

@@ -160,6 +160,9 @@ pub struct Prepared {
     pub rate: f64,
     /// Indices of the compared force samples.
     pub samples: Vec<usize>,
+    /// The uniform grid the instrument filters the model on, where the force file's own times
+    /// are not uniform (`None`: they are, and the model is filtered at them).
+    pub grid: Option<Vec<f64>>,
     /// The channels compared: balance channels, then pressure ports `p_<name>`.
     pub channels: Vec<String>,
     /// For each channel, the left-wing element holding its port (pressure channels only).
@@ -223,6 +226,24 @@ pub fn prepare(scene: &Scene, m: &Measurement) -> Result<Prepared, CompareError>
         return Err(CompareError::NoChannel(f.path.display().to_string()));
     }
     let rate = (f.t.len() - 1) as f64 / (f.t[f.t.len() - 1] - f.t[0]);
+    // the instrument acts on a uniform grid: where the file's times are not one (rows left out
+    // for bad values, a logger's jitter), the model is filtered on one at the median step
+    let mut steps: Vec<f64> = f.t.windows(2).map(|w| w[1] - w[0]).collect();
+    steps.sort_by(f64::total_cmp);
+    let step = steps[steps.len() / 2];
+    let uniform =
+        f.t.iter()
+            .enumerate()
+            .all(|(k, &t)| (t - (f.t[0] + k as f64 / rate)).abs() <= 1e-6 * step);
+    let (rate, grid) = if uniform {
+        (rate, None)
+    } else {
+        let n = ((f.t[f.t.len() - 1] - f.t[0]) / step).round() as usize + 1;
+        (
+            1.0 / step,
+            Some((0..n).map(|k| f.t[0] + k as f64 * step).collect()),
+        )
+    };
     // the wingbeats compared: complete ones after the first (the model starts from rest)
     let skip = if cycles.count() >= 2 {
         cycles.starts[1]
@@ -247,6 +268,7 @@ pub fn prepare(scene: &Scene, m: &Measurement) -> Result<Prepared, CompareError>
         cycles: compared,
         rate,
         samples,
+        grid,
         channels,
         elements,
         fits,
@@ -333,20 +355,37 @@ pub fn instrumented(p: &Prepared, scene: &Scene, m: &Measurement) -> (Vec<Vec<f6
     let model = Model::from_scene(scene);
     let out = run(&model, scene, &mut |_| {});
     let f = &m.forces;
+    let times = p.grid.as_deref().unwrap_or(&f.t);
+    // the channel on the instrument's times, read at the compared samples
+    let at_samples = |v: Vec<f64>| -> Vec<f64> {
+        match &p.grid {
+            None => p.samples.iter().map(|&i| v[i]).collect(),
+            Some(grid) => p
+                .samples
+                .iter()
+                .map(|&i| {
+                    let t = f.t[i];
+                    let k = grid.partition_point(|&g| g <= t).clamp(1, grid.len() - 1);
+                    let w = (t - grid[k - 1]) / (grid[k] - grid[k - 1]);
+                    v[k - 1] + w * (v[k] - v[k - 1])
+                })
+                .collect(),
+        }
+    };
     let channels = p
         .channels
         .iter()
         .zip(&p.elements)
         .map(|(ch, element)| {
-            let mut v: Vec<f64> =
-                f.t.iter()
-                    .map(|&t| model_at(&out.rows, t, ch, *element))
-                    .collect();
+            let mut v: Vec<f64> = times
+                .iter()
+                .map(|&t| model_at(&out.rows, t, ch, *element))
+                .collect();
             if let (Some([dx, dz]), "moment") = (m.rig.moment_reference, ch.as_str()) {
                 // the moment about the rig's reference d (from the tether point o):
                 // M_q = M_o + (o - q) x F, nose-up = -y: M_nu + d_z F_x - d_x F_z
                 let (lift_dir, drag_dir) = crate::sim::run::lift_drag_axes(scene.air_velocity);
-                for (vk, &t) in v.iter_mut().zip(&f.t) {
+                for (vk, &t) in v.iter_mut().zip(times) {
                     let force = model_at(&out.rows, t, "lift", None) * lift_dir
                         + model_at(&out.rows, t, "drag", None) * drag_dir;
                     *vk += dz * force.x - dx * force.z;
@@ -354,7 +393,7 @@ pub fn instrumented(p: &Prepared, scene: &Scene, m: &Measurement) -> (Vec<Vec<f6
             }
             if element.is_some() {
                 // pressure ports: no balance in their path
-                return p.samples.iter().map(|&i| v[i]).collect();
+                return at_samples(v);
             }
             if let Some(fn_hz) = m.instrument.balance_hz {
                 v = balance(&v, p.rate, fn_hz, m.instrument.balance_damping);
@@ -362,7 +401,7 @@ pub fn instrumented(p: &Prepared, scene: &Scene, m: &Measurement) -> (Vec<Vec<f6
             if let Some(fc) = m.instrument.lowpass_hz {
                 v = filtfilt_lowpass(&v, p.rate, fc, 1);
             }
-            p.samples.iter().map(|&i| v[i]).collect()
+            at_samples(v)
         })
         .collect();
     (channels, out)

@@ -10,6 +10,7 @@
 
 pub mod filter;
 pub mod process;
+pub mod screen;
 pub mod spec;
 pub mod units;
 
@@ -49,12 +50,36 @@ pub struct Series {
     pub t: Vec<f64>,
     /// The other columns.
     pub channels: Vec<Channel>,
+    /// The file line (1-based, the header is line 1) of each sample.
+    pub rows: Vec<usize>,
 }
 
 impl Series {
     /// A channel by name.
     pub fn channel(&self, name: &str) -> Option<&Channel> {
         self.channels.iter().find(|c| c.name == name)
+    }
+
+    /// The series without the samples at the given file lines.
+    pub fn without_rows(&self, lines: &std::collections::BTreeSet<usize>) -> Series {
+        let keep: Vec<usize> = (0..self.t.len())
+            .filter(|&k| !lines.contains(&self.rows[k]))
+            .collect();
+        let pick = |v: &[f64]| keep.iter().map(|&k| v[k]).collect::<Vec<f64>>();
+        Series {
+            path: self.path.clone(),
+            t: pick(&self.t),
+            channels: self
+                .channels
+                .iter()
+                .map(|c| Channel {
+                    name: c.name.clone(),
+                    unit: c.unit.clone(),
+                    values: pick(&c.values),
+                })
+                .collect(),
+            rows: keep.iter().map(|&k| self.rows[k]).collect(),
+        }
     }
 }
 
@@ -71,8 +96,26 @@ fn split_header(h: &str) -> Option<(String, String)> {
     })
 }
 
-/// Reads and checks one measurement CSV.
+/// Reads and checks one measurement CSV: its layout, units and times as
+/// [`read_csv_unscreened`], and every value as [`screen::screen`] with the default limit (the
+/// first bad one is the error).
 pub fn read_csv(path: &Path) -> Result<Series, MeasureError> {
+    let series = read_csv_unscreened(path)?;
+    match screen::screen(&series, screen::DEFAULT_OUTLIER_Z).first() {
+        Some(b) => Err(MeasureError {
+            file: path.to_path_buf(),
+            row: Some(b.row),
+            column: Some(b.column.clone()),
+            message: b.describe(),
+        }),
+        None => Ok(series),
+    }
+}
+
+/// Reads one measurement CSV and checks its layout, units and times, but not its values beyond
+/// their being numbers: a channel's cell may be `nan` or `inf` (or overflow in SI), for
+/// [`screen::screen`] to report or drop. The time column must be finite and strictly increasing.
+pub fn read_csv_unscreened(path: &Path) -> Result<Series, MeasureError> {
     let err = |row: Option<usize>, column: Option<&str>, message: String| MeasureError {
         file: path.to_path_buf(),
         row,
@@ -134,6 +177,7 @@ pub fn read_csv(path: &Path) -> Result<Series, MeasureError> {
             "no time column: expected `t [s]` (or `t [ms]`)".into(),
         )
     })?;
+    let mut rows = Vec::new();
     for (i, record) in reader.records().enumerate() {
         let line = i + 2;
         let record =
@@ -161,15 +205,16 @@ pub fn read_csv(path: &Path) -> Result<Series, MeasureError> {
             let v: f64 = cell
                 .parse()
                 .map_err(|_| err(Some(line), Some(name), format!("`{cell}` is not a number")))?;
-            if !v.is_finite() {
+            if !v.is_finite() && name == "t" {
                 return Err(err(
                     Some(line),
                     Some(name),
-                    format!("`{cell}` is not a finite number"),
+                    format!("`{cell}` is not a finite time"),
                 ));
             }
             values.push(v * *scale);
         }
+        rows.push(line);
         let t = &columns[t_col].3;
         if t.len() >= 2 && t[t.len() - 1] <= t[t.len() - 2] {
             let what = if t[t.len() - 1] == t[t.len() - 2] {
@@ -195,6 +240,13 @@ pub fn read_csv(path: &Path) -> Result<Series, MeasureError> {
             format!("{} rows; expected at least 3", columns[t_col].3.len()),
         ));
     }
+    if let Some(k) = columns[t_col].3.iter().position(|t| !t.is_finite()) {
+        return Err(err(
+            Some(rows[k]),
+            Some("t"),
+            "the time overflows in seconds; expected a finite time".into(),
+        ));
+    }
     let t = columns[t_col].3.clone();
     let channels = columns
         .into_iter()
@@ -206,5 +258,6 @@ pub fn read_csv(path: &Path) -> Result<Series, MeasureError> {
         path: path.to_path_buf(),
         t,
         channels,
+        rows,
     })
 }

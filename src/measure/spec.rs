@@ -10,11 +10,15 @@
 //! balance_damping = 0.05
 //! [fit]
 //! fourier_order = 8               # of the kinematics
+//! [screen]                        # bad values (measure::screen)
+//! bad_values = "refuse"           # or "drop": leave out the rows that hold one, and say so
+//! outlier_z = 20.0                # robust z-score beyond which a value is called bad
 //! [ports]                         # pressure ports for columns p_<name> (vortex method)
 //! blue_leading = { x_from_leading_edge_m = 0.012, y_m = 0.036 }
 //! ```
 
-use super::{MeasureError, Series, read_csv};
+use super::screen::{BadValue, DEFAULT_OUTLIER_Z, screen};
+use super::{MeasureError, Series, read_csv_unscreened};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -28,9 +32,62 @@ struct SpecFile {
     fit: FitFile,
     #[serde(default)]
     rig: RigFile,
+    #[serde(default)]
+    screen: ScreenFile,
     /// Pressure ports: `name = { x_from_leading_edge_m = ..., y_m = ... }` for columns `p_<name>`.
     #[serde(default)]
     ports: std::collections::BTreeMap<String, PortFile>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScreenFile {
+    bad_values: Option<BadValuePolicy>,
+    outlier_z: Option<f64>,
+}
+
+/// What loading does with a bad value ([`super::screen`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BadValuePolicy {
+    /// The file is refused, naming the first bad value and how many there are (the default).
+    #[default]
+    Refuse,
+    /// The rows holding one are left out, and the measurement lists them ([`Dropped`]).
+    Drop,
+}
+
+/// The rows a file lost to bad values under [`BadValuePolicy::Drop`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dropped {
+    /// The file.
+    pub file: PathBuf,
+    /// Every bad value found (a row may hold several).
+    pub bad: Vec<BadValue>,
+    /// The number of rows left out.
+    pub rows: usize,
+}
+
+impl std::fmt::Display for Dropped {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}: left out {} row{} with a bad value",
+            self.file.display(),
+            self.rows,
+            if self.rows == 1 { "" } else { "s" }
+        )?;
+        if let Some(b) = self.bad.first() {
+            write!(
+                f,
+                " (first: row {}, column `{}`: {})",
+                b.row,
+                b.column,
+                b.describe()
+            )?;
+        }
+        Ok(())
+    }
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -123,6 +180,8 @@ pub struct Measurement {
     pub ports: Vec<Port>,
     /// The rig's conditions (`[rig]`).
     pub rig: RigConditions,
+    /// The rows left out for bad values (`[screen] bad_values = "drop"`), per file that lost any.
+    pub dropped: Vec<Dropped>,
 }
 
 /// Reads the sidecar and the files it names (relative to the sidecar's folder).
@@ -157,8 +216,65 @@ pub fn parse(path: &Path, text: &str) -> Result<Measurement, MeasureError> {
         }
     })?;
     let dir = path.parent().unwrap_or(Path::new("."));
-    let kinematics = read_csv(&dir.join(&spec.files.kinematics))?;
-    let forces = read_csv(&dir.join(&spec.files.forces))?;
+    let outlier_z = match spec.screen.outlier_z {
+        None => DEFAULT_OUTLIER_Z,
+        Some(z) if z.is_finite() && z > 0.0 => z,
+        Some(z) => {
+            return Err(err(format!(
+                "screen.outlier_z = {z}; expected a positive number (default {DEFAULT_OUTLIER_Z})"
+            )));
+        }
+    };
+    let policy = spec.screen.bad_values.unwrap_or_default();
+    let mut dropped = Vec::new();
+    let mut screened = |name: &str| -> Result<Series, MeasureError> {
+        let series = read_csv_unscreened(&dir.join(name))?;
+        let bad = screen(&series, outlier_z);
+        let Some(first) = bad.first() else {
+            return Ok(series);
+        };
+        if policy == BadValuePolicy::Refuse {
+            let others = bad.len() - 1;
+            return Err(MeasureError {
+                file: series.path.clone(),
+                row: Some(first.row),
+                column: Some(first.column.clone()),
+                message: format!(
+                    "{}{}; the sidecar's `[screen] bad_values = \"drop\"` leaves such rows out",
+                    first.describe(),
+                    match others {
+                        0 => String::new(),
+                        n => format!(
+                            " ({n} more bad value{} in this file)",
+                            if n == 1 { "" } else { "s" }
+                        ),
+                    }
+                ),
+            });
+        }
+        let lines: std::collections::BTreeSet<usize> = bad.iter().map(|b| b.row).collect();
+        let kept = series.without_rows(&lines);
+        if kept.t.len() < 3 {
+            return Err(MeasureError {
+                file: series.path.clone(),
+                row: None,
+                column: None,
+                message: format!(
+                    "{} of {} rows hold a bad value; fewer than 3 rows are left",
+                    lines.len(),
+                    series.t.len()
+                ),
+            });
+        }
+        dropped.push(Dropped {
+            file: series.path.clone(),
+            rows: lines.len(),
+            bad,
+        });
+        Ok(kept)
+    };
+    let kinematics = screened(&spec.files.kinematics)?;
+    let forces = screened(&spec.files.forces)?;
     if kinematics.channel("beta").is_none() {
         return Err(MeasureError {
             file: kinematics.path.clone(),
@@ -264,5 +380,6 @@ pub fn parse(path: &Path, text: &str) -> Result<Measurement, MeasureError> {
         fourier_order,
         ports,
         rig,
+        dropped,
     })
 }
