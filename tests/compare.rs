@@ -303,3 +303,36 @@ fn a_wild_value_is_named_or_its_row_left_out_never_a_nan_table() {
         }
     }
 }
+
+/// Issue 19, item 7: the stroke windows come from the scene's geometry. The butterfly's wings
+/// (flapping to 75 deg) meet at the top, so its windows name the clap and the peel; flapping to
+/// 40 deg they do not, and a single wing (data/yeo2011's ornithopter wing) never does.
+#[test]
+fn clap_and_peel_are_named_only_where_the_wings_meet() {
+    use flapsim::compare::wings_meet;
+    let butterfly = common::scene(&common::edited(&[]));
+    // t = 0 is the top of its stroke (beta = 20 + 55 cos wt)
+    assert!(wings_meet(&butterfly, 0.0));
+    let low = common::scene(&common::edited(&[(
+        "kinematics.beta.fourier_deg.cos",
+        Some("[20.0]"),
+    )]));
+    assert!(!wings_meet(&low, 0.0), "tips 40 deg up do not meet");
+    let yeo = flapsim::scene::Scene::load(&common::repo().join("scenes/yeo2011.toml")).unwrap();
+    assert!(!wings_meet(&yeo, 0.0), "one wing meets nothing");
+    // through a comparison: the butterfly's windows name the clap and the peel
+    let dir = temp("windows");
+    let spec = synthesize(&dir, 3.0);
+    let m = flapsim::measure::spec::load(&spec).unwrap();
+    let b = flapsim::compare::baseline(&butterfly, &m).unwrap();
+    assert!(
+        b.bin_windows.iter().any(|w| w.contains("clap")),
+        "{:?}",
+        b.bin_windows
+    );
+    assert!(
+        b.bin_windows.iter().any(|w| w.contains("peel")),
+        "{:?}",
+        b.bin_windows
+    );
+}

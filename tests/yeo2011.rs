@@ -196,6 +196,17 @@ fn yeo2011_through_compare_end_to_end() {
     let scene = Scene::load(&common::repo().join("scenes/yeo2011.toml")).unwrap();
     let (c, _) = flapsim::compare::compare(&scene, &m).unwrap();
     assert_eq!(c.channels.len(), 9, "the nine ports");
+    // one wing: no window names a clap or a peel (issue 19, item 7)
+    for ch in &c.channels {
+        assert!(
+            ch.profile
+                .iter()
+                .all(|b| !b.window.contains("clap") && !b.window.contains("peel")),
+            "{}: {:?}",
+            ch.channel,
+            ch.profile.iter().map(|b| b.window).collect::<Vec<_>>()
+        );
+    }
     assert!((c.period - 1.0 / 3.3).abs() < 0.003, "period {}", c.period);
     let mean_rms = c.channels.iter().map(|ch| ch.rms_error).sum::<f64>() / 9.0;
     eprintln!("{}", flapsim::compare::table(&c));

@@ -93,9 +93,10 @@ pub struct Comparison {
 }
 
 /// Names a phase of the stroke from the flapping angle's phase average: near its maximum the
-/// wings close (dorsal stroke reversal), just after it they peel apart, near its minimum the
-/// ventral stroke reversal; elsewhere down- or upstroke by the angle's trend.
-pub(crate) fn window_names(beta_bins: &[f64]) -> Vec<&'static str> {
+/// dorsal stroke reversal, where wings that meet ([`wings_meet`]) close (clap) and just after
+/// which they peel apart; near its minimum the ventral stroke reversal; elsewhere down- or
+/// upstroke by the angle's trend.
+pub(crate) fn window_names(beta_bins: &[f64], wings_meet: bool) -> Vec<&'static str> {
     let n = beta_bins.len();
     let (imax, imin) = (0..n).fold((0, 0), |(a, b), i| {
         (
@@ -111,8 +112,12 @@ pub(crate) fn window_names(beta_bins: &[f64]) -> Vec<&'static str> {
         .map(|i| {
             let after_top = (i as isize - imax as isize).rem_euclid(n as isize) as usize;
             if cyc(i, imax) == 0 {
-                "stroke reversal at the top (wings closing / clap)"
-            } else if after_top <= n * 15 / 100 && after_top > 0 {
+                if wings_meet {
+                    "stroke reversal at the top (wings closing / clap)"
+                } else {
+                    "stroke reversal at the top"
+                }
+            } else if wings_meet && after_top <= n * 15 / 100 && after_top > 0 {
                 "start of the downstroke (peel)"
             } else if cyc(i, imin) <= n / 20 {
                 "stroke reversal at the bottom"
@@ -123,6 +128,28 @@ pub(crate) fn window_names(beta_bins: &[f64]) -> Vec<&'static str> {
             }
         })
         .collect()
+}
+
+/// Whether the scene's wings meet at the top of the stroke, so that a clap and a peel can
+/// happen there: a mirrored pair of wings whose tips, at time `t_top` on the scene's
+/// kinematics, are closer to each other than one wing's span (the wings' planes less than
+/// about 60 deg apart; the butterfly at 75 deg of flapping: tips 0.7 spans apart). A single wing
+/// (an ornithopter's wing on a balance, a robotic wing) never meets another.
+pub fn wings_meet(scene: &Scene, t_top: f64) -> bool {
+    if !scene.wing.mirror {
+        return false;
+    }
+    let model = Model::from_scene(scene);
+    let (q, qd, _) = model.prescribed(t_top);
+    let states = model.multibody.body_states(&q, &qd);
+    let strips = model.strip_kinematics(&states);
+    let left: Vec<_> = strips.iter().filter(|s| s.wing == 0).collect();
+    let right: Vec<_> = strips.iter().filter(|s| s.wing == 1).collect();
+    let (Some(tip_left), Some(tip_right)) = (left.last(), right.last()) else {
+        return false;
+    };
+    let span: f64 = left.iter().map(|s| s.width).sum();
+    (tip_left.point_world - tip_right.point_world).length() < span
 }
 
 /// The model's value of a balance channel at time `t` (linear between rows).
@@ -474,7 +501,14 @@ pub fn baseline(scene: &Scene, m: &Measurement) -> Result<Baseline, CompareError
             .into_iter()
             .map(|b| b.0)
             .collect();
-    let bin_windows = window_names(&beta_profile);
+    // the top of the stroke: the flapping angle's largest phase bin, in the first compared wingbeat
+    let top_bin = (0..BINS)
+        .filter(|&b| beta_profile[b].is_finite())
+        .max_by(|&a, &b| beta_profile[a].total_cmp(&beta_profile[b]))
+        .unwrap_or(0);
+    let t_top =
+        prepared.cycles.starts[0] + (top_bin as f64 + 0.5) / BINS as f64 * prepared.cycles.period;
+    let bin_windows = window_names(&beta_profile, wings_meet(&prepared.scene, t_top));
     let times: Vec<f64> = prepared.samples.iter().map(|&i| m.forces.t[i]).collect();
     let sample_windows = times
         .iter()
