@@ -94,13 +94,22 @@ fn a_hidden_damming_is_found_with_its_amplitude() {
         .find(|c| c.0 == worst)
         .map_or(0.0, |c| c.1);
     assert!(share >= 0.75, "{worst}: {share}");
-    // and only there does it pass the significance test window by window
-    assert_eq!(
-        best.significant_in_windows,
-        vec!["upstroke".to_string()],
-        "{:?}",
-        best.explained_by_window
+    // and there it explains the most, window by window. (Until issue 19 it was significant in
+    // the upstroke only; with kinematics that follow each wingbeat the residual elsewhere is no
+    // longer the fit's noise but the tail of the damming's own force through the 52.3 Hz
+    // balance, which rings for 1 / (zeta w) = 61 ms, a third of a wingbeat, and the 30 Hz
+    // filter, so the signature explains most of it in every window: that is the instrument's
+    // doing, and the window where it explains the most is still the upstroke.)
+    assert!(
+        best.significant_in_windows
+            .contains(&"upstroke".to_string())
     );
+    let most = best
+        .explained_by_window
+        .iter()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|w| w.0.as_str());
+    assert_eq!(most, Some("upstroke"), "{:?}", best.explained_by_window);
     // the force scales as C (f^2 - (1 - f)^2) (the gap limit does not bind on this butterfly):
     // only that product is identifiable from the force; the fitted amplitude multiplies C
     let truth_product = coefficient * (2.0 * rear_fraction - 1.0);
@@ -355,20 +364,35 @@ fn hidden_vortex_effects_are_found_each_in_its_turn() {
                 assert_error_above_the_floor_halved(&d, name);
             }
             // peel acts as the wings part: with the seed's rig it is significant at the start
-            // of the downstroke and not in the upstroke, where the wings do not part
+            // of the downstroke and explains more there than in the upstroke, where the wings
+            // do not part (the balance carries a tail of it there: see the damming's test)
             if *name == "peel" && label == "default" {
-                let w = &d.candidates[0].significant_in_windows;
+                let c = &d.candidates[0];
+                let share = |prefix: &str| {
+                    c.explained_by_window
+                        .iter()
+                        .find(|w| w.0.starts_with(prefix))
+                        .map_or(f64::NAN, |w| w.1)
+                };
                 assert!(
-                    w.iter().any(|w| w.starts_with("start of the downstroke"))
-                        && !w.iter().any(|w| w == "upstroke"),
-                    "{w:?}"
+                    c.significant_in_windows
+                        .iter()
+                        .any(|w| w.starts_with("start of the downstroke"))
+                        && share("start of the downstroke") > share("upstroke"),
+                    "{:?}",
+                    c.explained_by_window
                 );
             }
         }
-        // the floor follows the marker noise: a tenth of the noise, well under a fifth of it
+        // the floor follows the marker noise: a tenth of the noise, under 0.3 of it. (Until
+        // issue 19, with a fixed Fourier fit, under a fifth: its error is linear in the noise.
+        // The smoothing spline's smoothing adapts to the noise, so its error falls more slowly
+        // than the noise does: the angles' as about sigma^(6/7), their accelerations' as
+        // sigma^(2/7), for a third-difference penalty (Wahba, Spline Models for Observational
+        // Data, 1990, ch. 4); a tenth of the noise gave 0.22 of the floor in lift.)
         for ((ch, loud), (_, quiet)) in floors[0].iter().zip(&floors[1]) {
             assert!(
-                *quiet < 0.2 * loud,
+                *quiet < 0.3 * loud,
                 "{name}, {ch}: floor {loud:.4} -> {quiet:.4}"
             );
         }
@@ -401,15 +425,11 @@ fn the_error_ladder_adds_the_hidden_effects_and_the_error_falls_at_each_rung() {
     let plot = flapsim::diagnose::ladder_plot(&rungs);
     assert_eq!(plot.matches("<polyline").count(), 2 * rungs[0].errors.len());
     assert!(plot.contains("kinematics floor"));
-    assert!(
-        rungs
-            .iter()
-            .all(|r| r.kinematics_floor.len() == r.errors.len())
-    );
+    assert!(rungs.iter().all(|r| r.floor.len() == r.errors.len()));
     // and the last rung's errors are down at that floor (measured 0.037 / 0.107 / 0.134 against
     // 0.042 / 0.130 / 0.178)
     let last = rungs.last().unwrap();
-    for ((ch, e), f) in last.errors.iter().zip(&last.kinematics_floor) {
+    for ((ch, e), f) in last.errors.iter().zip(&last.floor) {
         assert!(*e < 1.5 * f, "{ch}: {e} against the floor {f}");
     }
 }

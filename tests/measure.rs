@@ -237,3 +237,116 @@ fn the_screen_names_each_bad_value_and_passes_clean_waveforms() {
     let err = read_csv(&path).unwrap_err().to_string();
     assert!(err.contains("screen.csv: row 22, column `beta`"), "{err}");
 }
+
+/// A standard normal sequence (Box-Muller on SplitMix64), for the noise of the tests below.
+fn normals(seed: u64, n: usize) -> Vec<f64> {
+    let mut rng = flapsim::rng::SplitMix64(seed);
+    (0..n)
+        .map(|_| {
+            let u1 = rng.uniform().max(f64::MIN_POSITIVE);
+            let u2 = rng.uniform();
+            (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+        })
+        .collect()
+}
+
+/// Issue 19, item 1: the smoothing spline. A quadratic is in the null space of its penalty, so
+/// it is reproduced exactly with its rate and acceleration, whatever the smoothing chosen.
+#[test]
+fn the_smoothing_spline_reproduces_a_quadratic_with_its_derivatives() {
+    use flapsim::measure::smoothing::smoothing_spline;
+    let t: Vec<f64> = (0..90)
+        .map(|i| 0.008 * i as f64 + 0.01 * (i as f64).sin().abs())
+        .collect();
+    let q = |t: f64| (0.3 - 2.0 * t + 5.0 * t * t, -2.0 + 10.0 * t, 10.0);
+    let y: Vec<f64> = t.iter().map(|&x| q(x).0).collect();
+    let fit = smoothing_spline(&t, &y, 0.02);
+    // exact but for the ridge of 1e-9 of the Gram matrix's diagonal (a relative bias of that
+    // order on values of order 1), and rounding
+    for x in [0.0, 0.1333, 0.4, 0.7] {
+        let s = fit.curve.sample(x);
+        let (v, r, a) = q(x);
+        assert!(
+            (s.value - v).abs() < 1e-8,
+            "value at {x}: {} against {v}",
+            s.value
+        );
+        assert!(
+            (s.rate - r).abs() < 1e-6,
+            "rate at {x}: {} against {r}",
+            s.rate
+        );
+        assert!(
+            (s.accel - a).abs() < 1e-4,
+            "acceleration at {x}: {} against {a}",
+            s.accel
+        );
+    }
+}
+
+/// Issue 19, item 1: a flapping angle whose amplitude varies 5 % from wingbeat to wingbeat,
+/// sampled at 125 frames/s with 0.5 deg of noise: the smoothing spline follows each wingbeat
+/// (its error a fraction of the periodic fit's, in the angle and in its acceleration, which the
+/// inverse dynamics needs). On identical wingbeats the Fourier series fits the angle a little
+/// better, but its acceleration is three times worse (the noise left in its eighth harmonic),
+/// which is why the spline is the default. The spline's residual standard deviation is the
+/// marker noise.
+#[test]
+fn the_smoothing_spline_follows_each_wingbeat_and_its_accelerations() {
+    use flapsim::measure::process::{FitMethod, fit_kinematics};
+    let (f, rate, noise) = (6.0, 125.0, 0.5f64.to_radians());
+    let w = 2.0 * std::f64::consts::PI * f;
+    let t: Vec<f64> = (0..=(8.0 / f * rate) as usize)
+        .map(|i| i as f64 / rate)
+        .collect();
+    let z = normals(7, t.len());
+    // the amplitude a smooth function of time, drawn per wingbeat
+    let beats = normals(11, 12);
+    let amplitude = |x: f64, v: f64| {
+        let p = x * f;
+        let (k, u) = (p.floor() as usize, p.fract());
+        let blend = 0.5 - 0.5 * (std::f64::consts::PI * u).cos();
+        1.0 + v * (beats[k] * (1.0 - blend) + beats[k + 1] * blend)
+    };
+    for variation in [0.05, 0.0] {
+        let truth = |x: f64| 0.35 + 0.96 * amplitude(x, variation) * (w * x).cos();
+        let y: Vec<f64> = t
+            .iter()
+            .zip(&z)
+            .map(|(&x, e)| truth(x) + noise * e)
+            .collect();
+        let spline = fit_kinematics(&t, &y, f, 8, FitMethod::Spline);
+        let fourier = fit_kinematics(&t, &y, f, 8, FitMethod::Fourier);
+        // errors over the middle six wingbeats, against the truth and its acceleration
+        let h = 1e-5;
+        let err = |fit: &flapsim::measure::process::KinematicsFit| {
+            let (mut e0, mut e2, mut n) = (0.0, 0.0, 0.0);
+            for k in 0..600 {
+                let x = 1.0 / f + k as f64 * 6.0 / f / 600.0;
+                let s = fit.motion.sample(x);
+                let acc = (truth(x + h) - 2.0 * truth(x) + truth(x - h)) / (h * h);
+                e0 += (s.value - truth(x)).powi(2);
+                e2 += (s.accel - acc).powi(2);
+                n += 1.0;
+            }
+            ((e0 / n).sqrt(), (e2 / n).sqrt())
+        };
+        let (s0, s2) = err(&spline);
+        let (f0, f2) = err(&fourier);
+        eprintln!(
+            "variation {variation}: spline {s0:.2e} rad, {s2:.2e} rad/s^2 ({:.1} dof); fourier {f0:.2e}, {f2:.2e}",
+            spline.effective_dof
+        );
+        if variation > 0.0 {
+            assert!(
+                s0 < 0.5 * f0 && s2 < 0.7 * f2,
+                "the spline follows the wingbeats"
+            );
+        }
+        let sd = spline.uncertainty.sigma();
+        assert!(
+            (sd / noise - 1.0).abs() < 0.15,
+            "residual sd {sd} against the noise {noise}"
+        );
+    }
+}

@@ -64,10 +64,9 @@ impl CompareArgs {
                 code: EXIT_BAD_INPUT,
                 error: e.into(),
             })?;
-            let mut csv_text =
-                String::from("rung,added,channel,normalized_rms_error,kinematics_floor\n");
+            let mut csv_text = String::from("rung,added,channel,normalized_rms_error,floor\n");
             for (k, r) in rungs.iter().enumerate() {
-                for ((ch, v), f) in r.errors.iter().zip(&r.kinematics_floor) {
+                for ((ch, v), f) in r.errors.iter().zip(&r.floor) {
                     csv_text.push_str(&format!(
                         "{k},{},{ch},{v:.6},{f:.6}\n",
                         r.added.as_deref().unwrap_or("none")

@@ -9,7 +9,7 @@
 use crate::dynamics::winged::{COORDINATES, coordinate};
 use crate::measure::filter::{balance, filtfilt_lowpass};
 use crate::measure::process::{
-    Cycles, FitUncertainty, ProcessError, fourier_fit_with_uncertainty, phase_average,
+    Cycles, FitMethod, FitUncertainty, ProcessError, fit_kinematics, phase_average,
 };
 use crate::measure::spec::Measurement;
 use crate::scene::{RunMode, Scene};
@@ -17,6 +17,7 @@ use crate::sim::{Model, Row, RunOutput, run::run};
 use rayon::prelude::*;
 use serde::Serialize;
 
+pub mod noise;
 pub mod synth;
 
 /// Phase bins of the profiles.
@@ -67,6 +68,10 @@ pub struct ChannelReport {
     /// The floor the fitted kinematics set on that normalised error ([`kinematics_floor`]): an
     /// error near it is what the kinematics' measurement leaves, not a missing effect.
     pub kinematics_floor: f64,
+    /// The floor the force measurement's noise sets on it ([`noise::force_noise_floor`]).
+    pub force_noise_floor: f64,
+    /// Both floors together ([`noise::combined`]): the error the true model would leave.
+    pub floor: f64,
     /// Pearson correlation of model and measurement.
     pub correlation: f64,
     /// Mean of the residual.
@@ -88,6 +93,8 @@ pub struct Comparison {
     pub cycles: usize,
     /// Per channel.
     pub channels: Vec<ChannelReport>,
+    /// How each measured coordinate was fitted.
+    pub kinematics_fits: Vec<FitSummary>,
     /// The model run's error, if it stopped early.
     pub run_error: Option<String>,
 }
@@ -196,6 +203,21 @@ pub struct Prepared {
     pub elements: Vec<Option<usize>>,
     /// The fitted motions (index into the scene's motions) and their fits' uncertainty.
     pub fits: Vec<(usize, FitUncertainty)>,
+    /// What each fit is, in [`COORDINATES`] order.
+    pub fit_summary: Vec<FitSummary>,
+}
+
+/// How one measured coordinate was fitted.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct FitSummary {
+    /// The coordinate (`beta`, `theta`, ...).
+    pub coordinate: &'static str,
+    /// `spline` or `fourier`.
+    pub method: FitMethod,
+    /// The fit's effective number of parameters.
+    pub effective_dof: f64,
+    /// Its residual standard deviation, SI (rad or m): the marker noise it sees.
+    pub residual_sd: f64,
 }
 
 /// Sets a scene up on a measurement.
@@ -220,12 +242,24 @@ pub fn prepare(scene: &Scene, m: &Measurement) -> Result<Prepared, CompareError>
         s.motions[coordinate::THETA_T] = crate::kinematics::Motion::Constant(angle);
     }
     let mut fits = Vec::new();
+    let mut fit_summary = Vec::new();
     for (i, name) in COORDINATES.iter().enumerate() {
         if let Some(c) = kin.channel(name) {
-            let (motion, uncertainty) =
-                fourier_fit_with_uncertainty(&kin.t, &c.values, frequency, m.fourier_order);
-            s.motions[i] = motion;
-            fits.push((i, uncertainty));
+            let fit = fit_kinematics(
+                &kin.t,
+                &c.values,
+                frequency,
+                m.fourier_order,
+                m.kinematics_fit,
+            );
+            fit_summary.push(FitSummary {
+                coordinate: name,
+                method: fit.method,
+                effective_dof: fit.effective_dof,
+                residual_sd: fit.uncertainty.sigma(),
+            });
+            s.motions[i] = fit.motion;
+            fits.push((i, fit.uncertainty));
         }
     }
     let f = &m.forces;
@@ -299,6 +333,7 @@ pub fn prepare(scene: &Scene, m: &Measurement) -> Result<Prepared, CompareError>
         channels,
         elements,
         fits,
+        fit_summary,
     })
 }
 
@@ -338,16 +373,23 @@ pub fn kinematics_floor(
         .filter_map(|_| {
             let mut s = scene.clone();
             for (i, fit) in &p.fits {
-                let crate::kinematics::Motion::Fourier { mean, cos, sin, .. } = &mut s.motions[*i]
-                else {
-                    continue;
-                };
-                let z: Vec<f64> = (0..1 + 2 * cos.len()).map(|_| normal()).collect();
-                let delta = fit.draw(&z)?;
-                *mean += delta[0];
-                for k in 0..cos.len() {
-                    cos[k] += delta[2 * k + 1];
-                    sin[k] += delta[2 * k + 2];
+                let z: Vec<f64> = (0..fit.normals()).map(|_| normal()).collect();
+                match &mut s.motions[*i] {
+                    crate::kinematics::Motion::Fourier { mean, cos, sin, .. } => {
+                        let delta = fit.draw(&z)?;
+                        *mean += delta[0];
+                        for k in 0..cos.len() {
+                            cos[k] += delta[2 * k + 1];
+                            sin[k] += delta[2 * k + 2];
+                        }
+                    }
+                    crate::kinematics::Motion::BSpline(curve) => {
+                        let delta = fit.draw(&z)?;
+                        for (c, d) in curve.coefficients.iter_mut().zip(delta) {
+                            *c += d;
+                        }
+                    }
+                    _ => {}
                 }
             }
             Some(s)
@@ -466,6 +508,10 @@ pub struct Baseline {
     /// The floor the fitted kinematics set on each channel's normalised error
     /// ([`kinematics_floor`]).
     pub kinematics_floor: Vec<f64>,
+    /// The floor the force measurement's noise sets on it ([`noise::force_noise_floor`]).
+    pub force_noise_floor: Vec<f64>,
+    /// Both together ([`noise::combined`]): the error the true model would leave.
+    pub floor: Vec<f64>,
     /// Times of the compared samples, s.
     pub times: Vec<f64>,
     /// The stroke window of each phase bin ([`BINS`] of them).
@@ -486,7 +532,7 @@ pub fn baseline(scene: &Scene, m: &Measurement) -> Result<Baseline, CompareError
         &model,
         KINEMATICS_FLOOR_DRAWS,
     );
-    let residual = model
+    let residual: Vec<Vec<f64>> = model
         .iter()
         .zip(&measured)
         .map(|(a, b)| a.iter().zip(b).map(|(x, y)| x - y).collect())
@@ -494,6 +540,18 @@ pub fn baseline(scene: &Scene, m: &Measurement) -> Result<Baseline, CompareError
     let weights = measured
         .iter()
         .map(|d| 1.0 / rms(d).max(f64::MIN_POSITIVE))
+        .collect();
+    let force_noise_floor = noise::force_noise_floor(
+        &residual,
+        &measured,
+        &m.instrument,
+        1.0 / prepared.cycles.period,
+        prepared.rate,
+    );
+    let floor = kinematics_floor
+        .iter()
+        .zip(&force_noise_floor)
+        .map(|(&k, &n)| noise::combined(k, n))
         .collect();
     let beta = m.kinematics.channel("beta").expect("checked when loading");
     let beta_profile: Vec<f64> =
@@ -526,6 +584,8 @@ pub fn baseline(scene: &Scene, m: &Measurement) -> Result<Baseline, CompareError
         residual,
         weights,
         kinematics_floor,
+        force_noise_floor,
+        floor,
         times,
         bin_windows,
         sample_windows,
@@ -558,6 +618,7 @@ impl Baseline {
             period: p.cycles.period,
             cycles: p.cycles.count(),
             channels: reports,
+            kinematics_fits: p.fit_summary.clone(),
             run_error: self.run.error.as_ref().map(|e| e.to_string()),
         }
     }
@@ -603,6 +664,8 @@ impl Baseline {
             rms_error: rms(res),
             normalized_rms_error: rms(res) / measured_rms.max(f64::MIN_POSITIVE),
             kinematics_floor: self.kinematics_floor[k],
+            force_noise_floor: self.force_noise_floor[k],
+            floor: self.floor[k],
             correlation: cov
                 / (var(mm, m_mean) * var(dd, d_mean))
                     .sqrt()
@@ -664,14 +727,14 @@ pub fn write_report(dir: &std::path::Path, c: &Comparison) -> std::io::Result<()
     let mut html = String::from(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>flapsim comparison</title><style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}</style></head><body>\n",
     );
-    html.push_str(&format!("<h1>Model against measurement</h1><p>period {:.4} s, {} wingbeats compared</p>\n<table><tr><th>channel</th><th>RMS error</th><th>normalised RMS</th><th>kinematics floor</th><th>correlation</th><th>mean error</th><th>worst windows</th></tr>\n", c.period, c.cycles));
+    html.push_str(&format!("<h1>Model against measurement</h1><p>period {:.4} s, {} wingbeats compared</p>\n<table><tr><th>channel</th><th>RMS error</th><th>normalised RMS</th><th>kinematics floor</th><th>noise floor</th><th>floor</th><th>correlation</th><th>mean error</th><th>worst windows</th></tr>\n", c.period, c.cycles));
     for ch in &c.channels {
         let worst: Vec<String> = ch
             .worst
             .iter()
             .map(|w| format!("{} (phase {:.2})", w.1, w.0))
             .collect();
-        html.push_str(&format!("<tr><td>{}</td><td>{:.4e}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{:.4e}</td><td style=\"text-align:left\">{}</td></tr>\n", ch.channel, ch.rms_error, ch.normalized_rms_error, ch.kinematics_floor, ch.correlation, ch.mean_error, worst.join("; ")));
+        html.push_str(&format!("<tr><td>{}</td><td>{:.4e}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{:.4e}</td><td style=\"text-align:left\">{}</td></tr>\n", ch.channel, ch.rms_error, ch.normalized_rms_error, ch.kinematics_floor, ch.force_noise_floor, ch.floor, ch.correlation, ch.mean_error, worst.join("; ")));
     }
     html.push_str("</table>\n<p>Kinematics floor: how far the normalised error moves when the model's kinematics move within the uncertainty of their Fourier fits (eight seeded draws); an error near it is what the kinematics' measurement leaves, not a missing effect.</p>\n");
     for ch in &c.channels {
@@ -756,27 +819,56 @@ pub fn table(c: &Comparison) -> String {
         c.period, c.cycles
     );
     s.push_str(&format!(
-        "{:<20} {:>12} {:>10} {:>10} {:>8} {:>12}  worst window\n",
-        "channel", "RMS error", "norm. RMS", "kin. floor", "corr.", "mean error"
+        "{:<20} {:>12} {:>10} {:>10} {:>10} {:>10} {:>8} {:>12}  worst window\n",
+        "channel",
+        "RMS error",
+        "norm. RMS",
+        "kin. floor",
+        "noise fl.",
+        "floor",
+        "corr.",
+        "mean error"
     ));
     for ch in &c.channels {
         let worst = ch.worst.first().map_or(String::new(), |w| {
             format!("{} (phase {:.2}, residual {:.3e})", w.1, w.0, w.2)
         });
         s.push_str(&format!(
-            "{:<20} {:>12.4e} {:>10.3} {:>10.3} {:>8.3} {:>12.4e}  {worst}\n",
+            "{:<20} {:>12.4e} {:>10.3} {:>10.3} {:>10.3} {:>10.3} {:>8.3} {:>12.4e}  {worst}\n",
             ch.channel,
             ch.rms_error,
             ch.normalized_rms_error,
             ch.kinematics_floor,
+            ch.force_noise_floor,
+            ch.floor,
             ch.correlation,
             ch.mean_error
         ));
     }
     s.push_str(
         "kin. floor: how far the normalised error moves when the model's kinematics move within \
-         their fits' uncertainty\n",
+         their fits' uncertainty; noise fl.: the force measurement's noise (from the residual above \
+         the model's band); floor: both together, the error the true model would leave\n",
     );
+    let fits: Vec<String> = c
+        .kinematics_fits
+        .iter()
+        .map(|f| {
+            let (sd, unit) = match f.coordinate {
+                "x" | "z" => (1e3 * f.residual_sd, "mm"),
+                _ => (f.residual_sd.to_degrees(), "deg"),
+            };
+            let method = match f.method {
+                FitMethod::Fourier => "Fourier",
+                _ => "spline",
+            };
+            format!(
+                "{} {method} ({:.0} dof, residual {sd:.2} {unit})",
+                f.coordinate, f.effective_dof
+            )
+        })
+        .collect();
+    s.push_str(&format!("kinematics fitted: {}\n", fits.join(", ")));
     if let Some(e) = &c.run_error {
         s.push_str(&format!("the model stopped early: {e}\n"));
     }

@@ -18,9 +18,9 @@ pub struct Rung {
     pub parameters: Vec<(String, f64)>,
     /// Normalised RMS error of each channel after it.
     pub errors: Vec<(String, f64)>,
-    /// The kinematics floor of each channel's error at this rung
-    /// ([`crate::compare::kinematics_floor`]).
-    pub kinematics_floor: Vec<f64>,
+    /// The floor of each channel's error at this rung: the fitted kinematics' and the force
+    /// noise's together ([`crate::compare::Baseline::floor`]).
+    pub floor: Vec<f64>,
 }
 
 impl Rung {
@@ -29,7 +29,7 @@ impl Rung {
             added,
             parameters,
             errors: b.normalized_errors(),
-            kinematics_floor: b.kinematics_floor.clone(),
+            floor: b.floor.clone(),
         }
     }
 }

@@ -109,6 +109,10 @@ pub struct Diagnosis {
     /// ([`crate::compare::kinematics_floor`]), normalised as the errors: an error at this floor
     /// is what the kinematics' measurement leaves, not a missing effect.
     pub kinematics_floor: Vec<(String, f64)>,
+    /// The kinematics floor and the force measurement's noise together
+    /// ([`crate::compare::noise::combined`]): the error the true model would leave, which the
+    /// verdict judges the error against.
+    pub floor: Vec<(String, f64)>,
     /// Candidates, best first.
     pub candidates: Vec<Candidate>,
     /// The best significant candidate or the negative result (typed; `Display` gives words).
@@ -178,10 +182,16 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Diagnosis {
         .cloned()
         .zip(b.kinematics_floor.iter().copied())
         .collect();
+    let floor: Vec<(String, f64)> = channels
+        .iter()
+        .cloned()
+        .zip(b.floor.iter().copied())
+        .collect();
     let best = candidates.iter().find(|c| c.significant);
-    let floor_assessment = FloorAssessment::new(&baseline_errors, best, &kinematics_floor);
+    let floor_assessment = FloorAssessment::new(&baseline_errors, best, &floor);
     Diagnosis {
         kinematics_floor,
+        floor,
         baseline: baseline_errors,
         noise_floor: channels.iter().cloned().zip(noise_floor).collect(),
         window_noise_floor: fit

@@ -33,11 +33,11 @@ pub struct FloorAssessment {
 
 impl FloorAssessment {
     /// The assessment of the error `best` leaves (or of `baseline` without a best candidate)
-    /// against `kinematics_floor`.
+    /// against `floor` (the kinematics' and the force noise's together).
     pub(super) fn new(
         baseline: &[(String, f64)],
         best: Option<&Candidate>,
-        kinematics_floor: &[(String, f64)],
+        floor: &[(String, f64)],
     ) -> Self {
         let (errors, subject) = match best {
             Some(c) => (error_left(baseline, c), FloorSubject::ErrorLeft),
@@ -45,7 +45,7 @@ impl FloorAssessment {
         };
         let above = errors
             .iter()
-            .zip(kinematics_floor)
+            .zip(floor)
             .filter(|((_, e), (_, f))| excess_over_floor(*e, *f) > 0.5 * e)
             .map(|((ch, e), (_, f))| (ch.clone(), *e, *f))
             .collect();
@@ -187,11 +187,15 @@ pub fn table(d: &Diagnosis) -> String {
         "floor of the fitted kinematics (how far the model moves within their uncertainty): {}\n",
         named_values(d.kinematics_floor.iter().map(|(c, f)| (c, *f)), 3)
     ));
+    s.push_str(&format!(
+        "floor with the force measurement's noise (the error the true model would leave): {}\n",
+        named_values(d.floor.iter().map(|(c, f)| (c, *f)), 3)
+    ));
     if let Some(c) = d.best() {
         let left: Vec<String> = d
             .error_left(c)
             .iter()
-            .zip(&d.kinematics_floor)
+            .zip(&d.floor)
             .map(|((ch, e), (_, f))| {
                 format!(
                     "{ch} {e:.3} ({:.0} % above the floor)",
@@ -221,11 +225,11 @@ pub fn ladder_table(rungs: &[Rung]) -> String {
     }
     if let Some(last) = rungs.last() {
         s.push_str(&format!(
-            "  the floor the fitted kinematics set: {}\n",
+            "  the floor (fitted kinematics and force noise): {}\n",
             named_values(
                 last.errors
                     .iter()
-                    .zip(&last.kinematics_floor)
+                    .zip(&last.floor)
                     .map(|((c, _), f)| (c, *f)),
                 3
             )
@@ -235,17 +239,14 @@ pub fn ladder_table(rungs: &[Rung]) -> String {
 }
 
 /// The ladder as an SVG plot: each channel's normalised error against the rung, and its
-/// kinematics floor dashed in the same colour.
+/// floor (kinematics and force noise) dashed in the same colour.
 pub fn ladder_plot(rungs: &[Rung]) -> String {
     let colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"];
     let channels: Vec<String> = rungs.first().map_or(Vec::new(), |r| {
         r.errors.iter().map(|e| e.0.clone()).collect()
     });
-    let floor_labels: Vec<String> = channels
-        .iter()
-        .map(|ch| format!("{ch}: kinematics floor"))
-        .collect();
-    // each channel's error (solid) and its kinematics floor (dashed, same colour) over the rungs
+    let floor_labels: Vec<String> = channels.iter().map(|ch| format!("{ch}: floor")).collect();
+    // each channel's error (solid) and its floor (dashed, same colour) over the rungs
     let series = |ch: &str, floor: bool| -> Vec<(f64, f64)> {
         rungs
             .iter()
@@ -254,7 +255,7 @@ pub fn ladder_plot(rungs: &[Rung]) -> String {
                 let k = r.errors.iter().position(|e| e.0 == ch);
                 let v = match (k, floor) {
                     (Some(k), false) => r.errors[k].1,
-                    (Some(k), true) => r.kinematics_floor.get(k).copied().unwrap_or(f64::NAN),
+                    (Some(k), true) => r.floor.get(k).copied().unwrap_or(f64::NAN),
                     (None, _) => f64::NAN,
                 };
                 (i as f64, v)

@@ -1,9 +1,11 @@
 //! Prescribed motions of the generalized coordinates: constants, Fourier series of any order,
-//! cubic splines through samples, and the neural-oscillator trajectory generator. Each gives the value and its first two time derivatives
+//! cubic splines through samples, smoothing B-splines of measured angles, and the neural-oscillator trajectory generator. Each gives the value and its first two time derivatives
 //! analytically, so inverse dynamics never differentiates numerically.
 
+pub mod bspline;
 pub mod spline;
 
+pub use bspline::BSplineCurve;
 pub use spline::CubicSpline;
 
 /// Value, rate and acceleration of one coordinate at one instant.
@@ -35,6 +37,8 @@ pub enum Motion {
     },
     /// A cubic spline through samples (periodic or natural).
     Spline(CubicSpline),
+    /// A cubic B-spline on uniform knots (a smoothing fit of measured angles).
+    BSpline(BSplineCurve),
     /// A neural oscillator with a layered-network modulator ([`NeuralOscillator`]).
     Oscillator(NeuralOscillator),
 }
@@ -140,6 +144,7 @@ impl Motion {
                 s
             }
             Motion::Spline(sp) => sp.sample(t),
+            Motion::BSpline(b) => b.sample(t),
             Motion::Oscillator(o) => o.sample(t),
         }
     }

@@ -11,6 +11,7 @@
 pub mod filter;
 pub mod process;
 pub mod screen;
+pub mod smoothing;
 pub mod spec;
 pub mod units;
 

@@ -9,7 +9,8 @@
 //! balance_hz = 52.3               # balance resonance (applied to the model; absent: none)
 //! balance_damping = 0.05
 //! [fit]
-//! fourier_order = 8               # of the kinematics
+//! kinematics = "spline"           # (the default: follows each wingbeat) or "fourier" (periodic)
+//! fourier_order = 8               # of the periodic fit
 //! [screen]                        # bad values (measure::screen)
 //! bad_values = "refuse"           # or "drop": leave out the rows that hold one, and say so
 //! outlier_z = 20.0                # robust z-score beyond which a value is called bad
@@ -149,6 +150,7 @@ pub struct RigConditions {
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct FitFile {
+    kinematics: Option<super::process::FitMethod>,
     fourier_order: Option<i64>,
 }
 
@@ -174,8 +176,10 @@ pub struct Measurement {
     pub forces: Series,
     /// The instrument.
     pub instrument: Instrument,
-    /// Fourier order of the kinematics fit.
+    /// Fourier order of the kinematics' periodic fit.
     pub fourier_order: usize,
+    /// How the kinematics are fitted (`[fit] kinematics`).
+    pub kinematics_fit: super::process::FitMethod,
     /// Pressure ports (compared with the vortex method's element pressures).
     pub ports: Vec<Port>,
     /// The rig's conditions (`[rig]`).
@@ -378,6 +382,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Measurement, MeasureError> {
         forces,
         instrument,
         fourier_order,
+        kinematics_fit: spec.fit.kinematics.unwrap_or_default(),
         ports,
         rig,
         dropped,

@@ -44,6 +44,10 @@ fn motion(m: &Motion, unit: &str) -> Value {
             ("omega_rad_s".into(), Value::Float(*omega)),
         ]),
         Motion::Spline(_) => table(vec![("kind", Value::String("cubic spline".into()))]),
+        Motion::BSpline(b) => table(vec![
+            ("kind", Value::String("smoothing B-spline".into())),
+            ("knot_spacing_s", Value::Float(b.spacing)),
+        ]),
         Motion::Oscillator(o) => table(vec![
             ("kind", Value::String("neural oscillator".into())),
             ("omega_rad_s", Value::Float(o.omega)),

@@ -1,0 +1,162 @@
+//! The comparison on data nobody fitted flapsim to (issue 19): `tools/tethered_rig.py`, a
+//! generator written in Python with numpy that shares no code with flapsim (its own strips,
+//! point-mass inertia by finite differences, balance integrated by Runge-Kutta on the continuous
+//! force, Gaussian noise), writes a tethered butterfly's measurement and the matching scene.
+//!
+//! - Its conventions are flapsim's: with no noise the true model matches it closely.
+//! - The floor `compare` predicts (the fitted kinematics' and the force noise's together) is the
+//!   error the true model actually leaves, within a factor 1.3 either way, on a grid of 12 rigs:
+//!   marker noise 0.1 to 1 deg, force noise 1 to 5 %, wingbeat variation 0 to 5 %.
+//!
+//! The generator needs numpy: `tools/setup.sh` makes `.venv` with it (or set `FLAPSIM_PYTHON`).
+//! Without it the tests say so and pass, except under CI (`CI=true`), where they fail.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The Python that runs the generator, or `None` (with the reason printed) where there is none
+/// with numpy outside CI.
+fn python() -> Option<PathBuf> {
+    let candidate = std::env::var_os("FLAPSIM_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| common::repo().join(".venv/bin/python"));
+    let ok = Command::new(&candidate)
+        .args(["-c", "import numpy"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if ok {
+        return Some(candidate);
+    }
+    let why = format!(
+        "no Python with numpy at {} (tools/setup.sh makes .venv; or set FLAPSIM_PYTHON)",
+        candidate.display()
+    );
+    assert!(std::env::var("CI").as_deref() != Ok("true"), "{why}");
+    eprintln!("skipped: {why}");
+    None
+}
+
+/// Runs the generator into `dir` with `args`; returns the sidecar and the scene.
+fn generate(python: &Path, dir: &Path, args: &[&str]) -> (PathBuf, PathBuf) {
+    let o = Command::new(python)
+        .arg(common::repo().join("tools/tethered_rig.py"))
+        .arg("--out")
+        .arg(dir)
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "tools/tethered_rig.py: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    (dir.join("measurement.toml"), dir.join("scene.toml"))
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("flapsim-rig-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// Each channel's (normalised error, kinematics floor, noise floor, floor) on a generated rig.
+fn compare(sidecar: &Path, scene: &Path, fit: Option<&str>) -> Vec<(String, [f64; 4])> {
+    if let Some(f) = fit {
+        let text = std::fs::read_to_string(sidecar).unwrap();
+        std::fs::write(sidecar, format!("{text}\n[fit]\nkinematics = \"{f}\"\n")).unwrap();
+    }
+    let m = flapsim::measure::spec::load(sidecar).unwrap();
+    let s = flapsim::scene::Scene::load(scene).unwrap();
+    let b = flapsim::compare::baseline(&s, &m).unwrap();
+    eprintln!("{}", flapsim::compare::table(&b.comparison()));
+    b.comparison()
+        .channels
+        .iter()
+        .map(|c| {
+            (
+                c.channel.clone(),
+                [
+                    c.normalized_rms_error,
+                    c.kinematics_floor,
+                    c.force_noise_floor,
+                    c.floor,
+                ],
+            )
+        })
+        .collect()
+}
+
+/// The generator's conventions (frames, signs, the balance's reading, the tare) are flapsim's:
+/// on noise-free data of identical wingbeats, the true model driven by the periodic fit leaves
+/// under 0.3 % in every channel (measured 0.1 %), and driven by the smoothing spline of 125
+/// frames/s under 1 % (measured 0.2 to 0.5 %: the spline between frames).
+#[test]
+fn the_independent_generator_and_flapsim_agree_without_noise() {
+    let Some(py) = python() else { return };
+    for (fit, limit) in [("fourier", 0.003), ("spline", 0.01)] {
+        let dir = temp(&format!("quiet-{fit}"));
+        let (sidecar, scene) = generate(
+            &py,
+            &dir,
+            &[
+                "--marker-noise-deg",
+                "0",
+                "--force-noise",
+                "0",
+                "--variation",
+                "0",
+            ],
+        );
+        for (ch, [e, ..]) in compare(&sidecar, &scene, Some(fit)) {
+            assert!(e < limit, "{fit}: {ch} error {e}");
+        }
+    }
+}
+
+/// Issue 19, item 2: the floor is right. On 12 rigs (marker noise 0.1, 0.5, 1 deg; force noise
+/// 1 %, 5 %; wingbeat variation 0, 5 %), each channel's predicted floor lies within a factor
+/// 1.3 of the error the true model leaves, in both directions.
+#[test]
+fn the_predicted_floor_is_the_error_the_true_model_leaves() {
+    let Some(py) = python() else { return };
+    let mut worst: f64 = 1.0;
+    let mut seed = 100;
+    for marker in ["0.1", "0.5", "1.0"] {
+        for force in ["0.01", "0.05"] {
+            for variation in ["0", "0.05"] {
+                seed += 1;
+                let label = format!("m{marker}-f{force}-v{variation}");
+                let dir = temp(&label);
+                let (sidecar, scene) = generate(
+                    &py,
+                    &dir,
+                    &[
+                        "--seed",
+                        &seed.to_string(),
+                        "--marker-noise-deg",
+                        marker,
+                        "--force-noise",
+                        force,
+                        "--variation",
+                        variation,
+                    ],
+                );
+                for (ch, [e, k, n, floor]) in compare(&sidecar, &scene, None) {
+                    let ratio = floor / e;
+                    eprintln!(
+                        "{label} {ch}: error {e:.4}, floor {floor:.4} (kinematics {k:.4}, noise {n:.4}), ratio {ratio:.3}"
+                    );
+                    worst = worst.max(ratio).max(1.0 / ratio);
+                    assert!(
+                        (1.0 / 1.3..=1.3).contains(&ratio),
+                        "{label} {ch}: floor {floor:.4} against the error {e:.4}"
+                    );
+                }
+                let _ = std::fs::remove_dir_all(&dir);
+            }
+        }
+    }
+    eprintln!("the largest factor between floor and error: {worst:.3}");
+}

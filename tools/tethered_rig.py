@@ -1,0 +1,305 @@
+#!/usr/bin/env python3
+"""Synthetic tethered-butterfly measurements, written independently of flapsim.
+
+Nothing here is taken from flapsim's code: the physics is written again from the seed's
+equations and the conventions flapsim documents (README "Frames and signs"), with numpy.
+flapsim's tests use it as data nobody fitted flapsim to (issue 19): the floor that
+`flapsim compare` predicts is checked against the error the true model actually leaves.
+
+The rig (defaults: seed 000's balance, 1 m/s, 6 Hz, thorax at 31 deg):
+- a butterfly on a balance, thorax held at `theta_t`; two trapezoid wings, mirror images,
+  each on a flap (beta), lead-lag (eta) and feather (theta) hinge at its root;
+- wing angles beta = b0 + A_b a_b(t) cos(wt), eta = A_e sin(wt), theta = -A_t a_t(t) sin(wt),
+  where a(t) = 1 + variation * (drawn per wingbeat, blended by a quintic smoothstep) is the
+  wingbeat-to-wingbeat variation of the amplitude (C2 in time, so accelerations stay smooth);
+- aerodynamics: Senda et al.'s simple method (seed 000, Eq. 2), per spanwise strip of the wing
+  (80 strips), the normal force 1/2 rho C_n v_z |v_z| dS along the wing's normal, v_z the
+  normal component of the air's velocity relative to the strip's mid-chord point;
+- inertia: each wing's mass spread uniformly over its planform as 80 x 8 point masses, whose
+  accelerations are central differences of their positions (not flapsim's analytic inverse
+  dynamics); the balance reads the air's force minus the rate of change of the animal's
+  momentum, tared at rest in the t = 0 posture (so gravity enters only through the wings'
+  moment as they move);
+- the balance: y'' + 2 zeta w y' + w^2 y = w^2 F integrated by fourth-order Runge-Kutta on the
+  continuous force (4 kHz), read at 1 kHz; Gaussian force noise of `force_noise` times each
+  channel's RMS; kinematics at 125 frames/s with Gaussian marker noise on every angle.
+
+Frames and signs (flapsim's README): world X forward, Y to the animal's left, Z up; the air
+moves along -X; theta_t nose up about -Y; beta tip up about +X; eta tip forward about -Z
+(after flapping); theta leading edge up about -Y (after flapping and lead-lag); the wing frame
+has x towards the leading edge and y from root to tip, the feathering axis at x = 0. Lift is
+the balance force along +Z, drag along the air's motion (-X), the moment nose up about the
+tether point.
+
+Writes kinematics.csv, forces.csv, measurement.toml (the sidecar), scene.toml (the same rig as a
+flapsim scene: the true model) and truth.json (the rig's parameters and the noise-free channels'
+RMS). Usage: tools/tethered_rig.py --out DIR [--seed N] [--marker-noise-deg 0.5]
+[--force-noise 0.02] [--variation 0.03] [--wingbeats 8] [--c-n 2.2]
+"""
+
+import argparse
+import json
+import os
+
+import numpy as np
+
+RHO = 1.225
+G = 9.80665
+
+
+def rot_x(a):
+    c, s = np.cos(a), np.sin(a)
+    z, o = np.zeros_like(a), np.ones_like(a)
+    return np.stack([np.stack([o, z, z], -1), np.stack([z, c, -s], -1), np.stack([z, s, c], -1)], -2)
+
+
+def rot_y(a):
+    c, s = np.cos(a), np.sin(a)
+    z, o = np.zeros_like(a), np.ones_like(a)
+    return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1), np.stack([-s, z, c], -1)], -2)
+
+
+def rot_z(a):
+    c, s = np.cos(a), np.sin(a)
+    z, o = np.zeros_like(a), np.ones_like(a)
+    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2)
+
+
+class Rig:
+    def __init__(self, args):
+        self.a = args
+        self.f = args.frequency_hz
+        self.w = 2 * np.pi * self.f
+        self.theta_t = np.radians(args.thorax_deg)
+        self.root = np.array([0.0, 4e-3, 0.0])
+        self.span = 0.049
+        # trapezoid: leading edge from x = 8 mm (root) to 2 mm (tip), chord 32 mm to 16 mm
+        self.le = lambda y: 8e-3 - 6e-3 * y / self.span
+        self.chord = lambda y: 32e-3 - 16e-3 * y / self.span
+        self.area = self.span * (32e-3 + 16e-3) / 2
+        self.wing_mass = args.wing_mass_kg
+        rng = np.random.default_rng(args.seed)
+        beats = int(np.ceil(args.wingbeats)) + 2
+        self.scale_beta = 1 + args.variation * rng.standard_normal(beats)
+        self.scale_theta = 1 + args.variation * rng.standard_normal(beats)
+        self.rng = rng
+        # strips (aerodynamics) and point masses (inertia), left wing frame
+        n_s, n_c = 80, 8
+        y = (np.arange(n_s) + 0.5) * self.span / n_s
+        dy = self.span / n_s
+        c = self.chord(y)
+        self.strip_point = np.stack([self.le(y) - c / 2, y, 0 * y], -1)
+        self.strip_area = c * dy
+        frac = (np.arange(n_c) + 0.5) / n_c
+        xs = self.le(y)[:, None] - frac[None, :] * c[:, None]
+        ys = np.repeat(y[:, None], n_c, 1)
+        self.mass_point = np.stack([xs, ys, 0 * xs], -1).reshape(-1, 3)
+        self.mass = (self.wing_mass * (c[:, None] * dy / n_c) / self.area).repeat(n_c, 1).reshape(-1)
+
+    def amplitude(self, scales, t):
+        """1 + variation, blended between wingbeats by a quintic smoothstep (C2)."""
+        p = t * self.f
+        k = np.floor(p).astype(int)
+        u = p - k
+        b = u ** 3 * (10 - 15 * u + 6 * u ** 2)
+        return scales[k] * (1 - b) + scales[k + 1] * b
+
+    def angles(self, t):
+        a = self.a
+        wt = self.w * t
+        beta = np.radians(a.beta_mean_deg) + np.radians(a.beta_amp_deg) * self.amplitude(self.scale_beta, t) * np.cos(wt)
+        eta = np.radians(a.eta_amp_deg) * np.sin(wt)
+        theta = -np.radians(a.theta_amp_deg) * self.amplitude(self.scale_theta, t) * np.sin(wt)
+        return beta, eta, theta
+
+    def rotation(self, t):
+        beta, eta, theta = self.angles(t)
+        thorax = rot_y(np.full_like(t, -self.theta_t))
+        return thorax @ rot_x(beta) @ rot_z(-eta) @ rot_y(-theta), thorax
+
+    def positions(self, t, points):
+        """World positions (times x points x 3) of left-wing points."""
+        r, thorax = self.rotation(t)
+        root = np.einsum("tij,j->ti", thorax, self.root)
+        return root[:, None, :] + np.einsum("tij,pj->tpi", r, points)
+
+    def balance_force(self, t):
+        """The tared balance's lift, drag and moment of the true physics at times t (no instrument)."""
+        h_v, h_a = 1e-6, 1e-4
+        p = self.positions(t, self.strip_point)
+        v = (self.positions(t + h_v, self.strip_point) - self.positions(t - h_v, self.strip_point)) / (2 * h_v)
+        r, _ = self.rotation(t)
+        n = r[:, :, 2]  # the wing frame's z axis: the dorsal normal
+        air = np.array([-self.a.speed_m_s, 0.0, 0.0])
+        v_z = np.einsum("tpi,ti->tp", air[None, None, :] - v, n)
+        f_n = 0.5 * RHO * self.a.c_n * v_z * np.abs(v_z) * self.strip_area[None, :]
+        f = f_n[:, :, None] * n[:, None, :]
+        # both wings: the mirror image doubles X and Z forces and the pitching moment
+        fx, fz = 2 * f[:, :, 0].sum(1), 2 * f[:, :, 2].sum(1)
+        m_aero = 2 * (p[:, :, 0] * f[:, :, 2] - p[:, :, 2] * f[:, :, 0]).sum(1)
+        q = self.positions(t, self.mass_point)
+        acc = (self.positions(t + h_a, self.mass_point) - 2 * q + self.positions(t - h_a, self.mass_point)) / h_a ** 2
+        ix = 2 * (self.mass[None, :] * acc[:, :, 0]).sum(1)
+        iz = 2 * (self.mass[None, :] * acc[:, :, 2]).sum(1)
+        m_inertia = 2 * (self.mass[None, :] * (q[:, :, 0] * acc[:, :, 2] - q[:, :, 2] * acc[:, :, 0])).sum(1)
+        q0 = self.positions(np.zeros(1), self.mass_point)[0]
+        m_gravity = 2 * (self.mass[None, :] * (-G) * (q[:, :, 0] - q0[None, :, 0])).sum(1)
+        lift = fz - iz
+        drag = -(fx - ix)
+        moment = m_aero - m_inertia + m_gravity
+        return np.stack([lift, drag, moment], -1)
+
+    def balance_reading(self, duration):
+        """The balance's response at 1 kHz to the force on a 4 kHz grid (RK4 on y'' + 2 z w y' + w^2 y = w^2 F)."""
+        fine = 4000
+        t = np.arange(int(round(duration * fine)) + 1) / fine
+        force = np.concatenate([self.balance_force(chunk) for chunk in np.array_split(t, max(1, len(t) // 2000))])
+        if self.a.balance_hz <= 0:
+            return t[::4], force[::4]
+        wn, z = 2 * np.pi * self.a.balance_hz, self.a.balance_damping
+        dt = 2 / fine
+
+        def rhs(state, f):
+            y, yd = state
+            return np.stack([yd, wn * wn * (f - y) - 2 * z * wn * yd])
+
+        state = np.stack([force[0], np.zeros(3)])
+        out = [state[0].copy()]
+        for k in range(0, len(t) - 2, 2):
+            f0, f1, f2 = force[k], force[k + 1], force[k + 2]
+            k1 = rhs(state, f0)
+            k2 = rhs(state + 0.5 * dt * k1, f1)
+            k3 = rhs(state + 0.5 * dt * k2, f1)
+            k4 = rhs(state + dt * k3, f2)
+            state = state + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            out.append(state[0].copy())
+        reading = np.array(out)
+        return t[::2][: len(reading)][::2], reading[::2]
+
+
+def scene_text(a):
+    """The rig as a flapsim scene: the true model, no effect but the simple method's."""
+    return f"""# The rig of tools/tethered_rig.py as a flapsim scene (written by that script).
+name = "tethered_rig"
+description = "trapezoid-winged butterfly on a balance, simple method C_n {a.c_n}"
+
+[body.thorax]
+mass_kg = 0.095e-3
+length_m = 15e-3
+width_m = 8e-3
+com_offset_m = [0.0, 0.0, -4e-3]
+
+[body.abdomen]
+mass_kg = 0.105e-3
+length_m = 20e-3
+width_m = 5e-3
+hinge_m = [-7.5e-3, 0.0, -4e-3]
+
+[wing]
+mass_kg = {a.wing_mass_kg!r}
+root_m = [0.0, 4e-3, 0.0]
+strips = 40
+chordwise = 1
+
+[wing.planform]
+shape = "outline"
+points_m = [[0.008, 0.0], [0.002, 0.049], [-0.014, 0.049], [-0.024, 0.0]]
+
+[kinematics]
+frequency_hz = {a.frequency_hz!r}
+
+[kinematics.theta_t]
+constant_deg = {a.thorax_deg!r}
+
+[kinematics.beta]
+fourier_deg = {{ mean = {a.beta_mean_deg!r}, cos = [{a.beta_amp_deg!r}], sin = [0.0] }}
+
+[kinematics.eta]
+fourier_deg = {{ mean = 0.0, cos = [0.0], sin = [{a.eta_amp_deg!r}] }}
+
+[kinematics.theta]
+fourier_deg = {{ mean = 0.0, cos = [0.0], sin = [{-a.theta_amp_deg!r}] }}
+
+[flow]
+speed_m_s = {a.speed_m_s!r}
+direction = [-1.0, 0.0, 0.0]
+density_kg_m3 = {RHO!r}
+gravity_m_s2 = [0.0, 0.0, {-G!r}]
+
+[aero]
+model = "simple"
+c_n = {a.c_n!r}
+k = 0.0
+
+[aero.effects]
+added_mass = false
+
+[run]
+mode = "tethered"
+duration_s = {a.wingbeats / a.frequency_hz!r}
+dt_s = 1.0e-3
+integrator = "rk4"
+backend = "cpu-reference"
+tare = true
+"""
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--out", required=True)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--marker-noise-deg", type=float, default=0.5)
+    p.add_argument("--force-noise", type=float, default=0.02, help="fraction of each channel's RMS")
+    p.add_argument("--variation", type=float, default=0.03, help="wingbeat-to-wingbeat amplitude variation (sd, fraction)")
+    p.add_argument("--wingbeats", type=float, default=8.0)
+    p.add_argument("--c-n", type=float, default=2.2)
+    p.add_argument("--frequency-hz", type=float, default=6.0)
+    p.add_argument("--speed-m-s", type=float, default=1.0)
+    p.add_argument("--thorax-deg", type=float, default=31.0)
+    p.add_argument("--beta-mean-deg", type=float, default=20.0)
+    p.add_argument("--beta-amp-deg", type=float, default=55.0)
+    p.add_argument("--eta-amp-deg", type=float, default=10.0)
+    p.add_argument("--theta-amp-deg", type=float, default=20.0)
+    p.add_argument("--wing-mass-kg", type=float, default=0.019e-3)
+    p.add_argument("--balance-hz", type=float, default=52.3)
+    p.add_argument("--balance-damping", type=float, default=0.08)
+    p.add_argument("--video-hz", type=float, default=125.0)
+    a = p.parse_args()
+    rig = Rig(a)
+    os.makedirs(a.out, exist_ok=True)
+    duration = a.wingbeats / a.frequency_hz
+    # kinematics: every frame's angles with marker noise
+    tk = np.arange(int(np.floor(duration * a.video_hz)) + 1) / a.video_hz
+    angles = np.degrees(np.stack(rig.angles(tk), -1))
+    noisy = angles + a.marker_noise_deg * rig.rng.standard_normal(angles.shape)
+    with open(os.path.join(a.out, "kinematics.csv"), "w") as f:
+        f.write("t [s],beta [deg],eta [deg],theta [deg]\n")
+        for ti, row in zip(tk, noisy):
+            f.write(f"{ti:.6f},{row[0]:.6f},{row[1]:.6f},{row[2]:.6f}\n")
+    # forces: the balance's reading of the true force, with noise
+    tf, reading = rig.balance_reading(duration)
+    rms = np.sqrt((reading ** 2).mean(0))
+    noise = a.force_noise * rms[None, :] * rig.rng.standard_normal(reading.shape)
+    measured = reading + noise
+    with open(os.path.join(a.out, "forces.csv"), "w") as f:
+        f.write("t [s],lift [mN],drag [mN],moment [mN m]\n")
+        for ti, row in zip(tf, measured):
+            f.write(f"{ti:.6f},{1e3 * row[0]:.9e},{1e3 * row[1]:.9e},{1e3 * row[2]:.9e}\n")
+    with open(os.path.join(a.out, "measurement.toml"), "w") as f:
+        f.write(
+            '[files]\nkinematics = "kinematics.csv"\nforces = "forces.csv"\n\n'
+            f"[instrument]\nbalance_hz = {a.balance_hz!r}\nbalance_damping = {a.balance_damping!r}\n\n"
+            f"[rig]\nflow_speed_m_s = {a.speed_m_s!r}\nthorax_angle_deg = {a.thorax_deg!r}\n"
+            f"kinematics_hz = {a.video_hz!r}\nforces_hz = 1000.0\n"
+        )
+    with open(os.path.join(a.out, "scene.toml"), "w") as f:
+        f.write(scene_text(a))
+    truth = {k: v for k, v in vars(a).items() if k != "out"}
+    truth["channel_rms"] = {"lift": rms[0], "drag": rms[1], "moment": rms[2]}
+    truth["force_noise_sd"] = {"lift": a.force_noise * rms[0], "drag": a.force_noise * rms[1], "moment": a.force_noise * rms[2]}
+    with open(os.path.join(a.out, "truth.json"), "w") as f:
+        json.dump(truth, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
