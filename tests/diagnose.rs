@@ -421,13 +421,14 @@ fn the_error_ladder_adds_the_hidden_effects_and_the_error_falls_at_each_rung() {
         );
     }
     assert!(total(rungs.last().unwrap()) < 0.1 * total(&rungs[0]));
-    // each channel's error and its kinematics floor, dashed
+    // each channel's error and its floor (kinematics and force noise), dashed
     let plot = flapsim::diagnose::ladder_plot(&rungs);
     assert_eq!(plot.matches("<polyline").count(), 2 * rungs[0].errors.len());
-    assert!(plot.contains("kinematics floor"));
+    assert!(plot.contains("lift: floor"));
     assert!(rungs.iter().all(|r| r.floor.len() == r.errors.len()));
-    // and the last rung's errors are down at that floor (measured 0.037 / 0.107 / 0.134 against
-    // 0.042 / 0.130 / 0.178)
+    // and the last rung's errors are down at that floor (measured 2026-12-17 with the spline:
+    // 0.011 / 0.021 / 0.012 against 0.011 / 0.023 / 0.016; with the Fourier fit before issue
+    // 19: 0.037 / 0.107 / 0.134 against a kinematics floor of 0.042 / 0.130 / 0.178)
     let last = rungs.last().unwrap();
     for ((ch, e), f) in last.errors.iter().zip(&last.floor) {
         assert!(*e < 1.5 * f, "{ch}: {e} against the floor {f}");
