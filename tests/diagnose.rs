@@ -187,7 +187,7 @@ fn data_with_no_hidden_effect_give_nothing_significant() {
     assert!(
         d.verdict
             .to_string()
-            .contains("within the floor the fitted kinematics set in every channel"),
+            .contains("within the floor the measurement sets in every channel"),
         "{}",
         d.verdict
     );

@@ -21,7 +21,8 @@ pub enum FloorSubject {
     Residual,
 }
 
-/// Where an error stands against the floor the fitted kinematics set: the channels whose error
+/// Where an error stands against the floor the measurement sets (the fitted kinematics' and the
+/// force noise's together): the channels whose error
 /// is mostly above it (more than half of the error is excess, [`excess_over_floor`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FloorAssessment {
@@ -97,8 +98,9 @@ impl std::fmt::Display for FloorAssessment {
         if self.above.is_empty() {
             write!(
                 f,
-                "{subject} is within the floor the fitted kinematics set in every channel \
-                 (the model moves that much within their uncertainty)"
+                "{subject} is within the floor the measurement sets in every channel \
+                 (the fitted kinematics' uncertainty and the force noise: the true model would \
+                 leave that much)"
             )
         } else {
             let above: Vec<String> = self
@@ -108,7 +110,8 @@ impl std::fmt::Display for FloorAssessment {
                 .collect();
             write!(
                 f,
-                "{subject} is above the floor the fitted kinematics set in {}",
+                "{subject} is above the floor the measurement sets (fitted kinematics and force \
+                 noise) in {}",
                 above.join(", ")
             )
         }
