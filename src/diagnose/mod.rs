@@ -83,8 +83,8 @@ pub enum Finding {
     },
 }
 
-/// The verdict: the finding, and where the error it leaves stands against the floor the fitted
-/// kinematics set. Rendered to words by its `Display` (the terminal and the report).
+/// The verdict: the finding, and where the error it leaves stands against the floor the
+/// measurement sets (the fitted kinematics' and the force noise's together). Rendered to words by its `Display` (the terminal and the report).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Verdict {
     /// The best significant candidate, or the negative result.
