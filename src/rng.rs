@@ -25,4 +25,12 @@ impl SplitMix64 {
     pub fn symmetric(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
     }
+
+    /// Standard normal, by the Box-Muller transform (Box & Muller 1958, Ann. Math. Stat.
+    /// 29:610): two uniforms give one normal (the second of the pair is not kept).
+    pub fn standard_normal(&mut self) -> f64 {
+        let u1 = self.uniform().max(f64::MIN_POSITIVE);
+        let u2 = self.uniform();
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
 }

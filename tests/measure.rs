@@ -241,13 +241,7 @@ fn the_screen_names_each_bad_value_and_passes_clean_waveforms() {
 /// A standard normal sequence (Box-Muller on SplitMix64), for the noise of the tests below.
 fn normals(seed: u64, n: usize) -> Vec<f64> {
     let mut rng = flapsim::rng::SplitMix64(seed);
-    (0..n)
-        .map(|_| {
-            let u1 = rng.uniform().max(f64::MIN_POSITIVE);
-            let u2 = rng.uniform();
-            (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-        })
-        .collect()
+    (0..n).map(|_| rng.standard_normal()).collect()
 }
 
 /// Issue 19, item 1: the smoothing spline. A quadratic is in the null space of its penalty, so

@@ -363,12 +363,7 @@ pub fn kinematics_floor(
 ) -> Vec<f64> {
     let meas = measured(p, m);
     let mut rng = crate::rng::SplitMix64(0x6b69_6e65_6d61_7469);
-    // Box-Muller: two uniforms give one standard normal (the second is discarded)
-    let mut normal = move || {
-        let u1 = rng.uniform().max(f64::MIN_POSITIVE);
-        let u2 = rng.uniform();
-        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-    };
+    let mut normal = move || rng.standard_normal();
     let perturbed: Vec<Scene> = (0..draws)
         .filter_map(|_| {
             let mut s = scene.clone();

@@ -41,13 +41,7 @@ pub fn noise_sd(residual: &[f64], rate_hz: f64, f_c: f64) -> f64 {
         return 0.0;
     }
     let mut rng = crate::rng::SplitMix64(0x6e6f_6973_6566_6c72);
-    let white: Vec<f64> = (0..residual.len())
-        .map(|_| {
-            let u1 = rng.uniform().max(f64::MIN_POSITIVE);
-            let u2 = rng.uniform();
-            (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-        })
-        .collect();
+    let white: Vec<f64> = (0..residual.len()).map(|_| rng.standard_normal()).collect();
     let passed = rms(&above(&white, rate_hz, f_c)).powi(2) / rms(&white).powi(2);
     (rms(&above(residual, rate_hz, f_c)).powi(2) / passed.max(f64::MIN_POSITIVE)).sqrt()
 }
