@@ -14,51 +14,11 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-/// The Python that runs the generator, or `None` (with the reason printed) where there is none
-/// with numpy outside CI.
-fn python() -> Option<PathBuf> {
-    let candidate = std::env::var_os("FLAPSIM_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| common::repo().join(".venv/bin/python"));
-    let ok = Command::new(&candidate)
-        .args(["-c", "import numpy"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if ok {
-        return Some(candidate);
-    }
-    let why = format!(
-        "no Python with numpy at {} (tools/setup.sh makes .venv; or set FLAPSIM_PYTHON)",
-        candidate.display()
-    );
-    assert!(std::env::var("CI").as_deref() != Ok("true"), "{why}");
-    eprintln!("skipped: {why}");
-    None
-}
-
-/// Runs the generator into `dir` with `args`; returns the sidecar and the scene.
-fn generate(python: &Path, dir: &Path, args: &[&str]) -> (PathBuf, PathBuf) {
-    let o = Command::new(python)
-        .arg(common::repo().join("tools/tethered_rig.py"))
-        .arg("--out")
-        .arg(dir)
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "tools/tethered_rig.py: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    (dir.join("measurement.toml"), dir.join("scene.toml"))
-}
+use common::{generate_rig as generate, rig_python as python, temp_dir};
 
 fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("flapsim-rig-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    temp_dir(&format!("rig-{name}"))
 }
 
 /// Each channel's (normalised error, kinematics floor, noise floor, floor) on a generated rig.

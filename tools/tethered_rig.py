@@ -34,7 +34,9 @@ tether point.
 Writes kinematics.csv, forces.csv, measurement.toml (the sidecar), scene.toml (the same rig as a
 flapsim scene: the true model) and truth.json (the rig's parameters and the noise-free channels'
 RMS). Usage: tools/tethered_rig.py --out DIR [--seed N] [--marker-noise-deg 0.5]
-[--force-noise 0.02] [--variation 0.03] [--wingbeats 8] [--c-n 2.2]
+[--force-noise 0.02] [--variation 0.03] [--wingbeats 8] [--c-n 2.2]; hidden physics the scene
+lacks: [--added-mass A] [--damming A] [--rotational A] (see Rig.hidden_force); a clock offset
+[--time-offset-s T]; a wrong scene [--scene-c-n C].
 """
 
 import argparse
@@ -123,6 +125,63 @@ class Rig:
         root = np.einsum("tij,j->ti", thorax, self.root)
         return root[:, None, :] + np.einsum("tij,pj->tpi", r, points)
 
+    def hidden_force(self, t, p, v, r, air):
+        """The hidden effects' forces on the left wing's strips (times x strips x 3), world frame.
+
+        - added mass (`--added-mass A`): a flat plate's added mass per unit span, rho pi c^2 / 4
+          (Newman 1977, Marine Hydrodynamics, section 4.13), against the normal acceleration of
+          the strip's mid-chord point (central differences): -A rho pi c^2/4 dy (a . n) n;
+        - damming (`--damming A`): the air between the closing wings, V = sum A_j g_j with the gap
+          g_j = 2 |y_j| to the mirror image, leaves at Q = -dV/dt through the open edges
+          (area sum dy max(g_j, 1 mm)), three quarters through the trailing edge; the jets'
+          momentum fluxes give A rho Q^2 (f^2 - (1 - f)^2) / A_e along the chord towards the
+          leading edge, shared by the closing strips in proportion to their part of Q, half on
+          each wing (Senda et al.'s mechanism, seed 000 section 4, as flapsim's README states it);
+        - rotational force (`--rotational A`): the circulation of a wing pitching while it
+          translates, A C_rot rho |u| c^2 omega dy along -n, with C_rot = pi (3/4 - x0/c) for the
+          feathering axis x0 behind the leading edge, u the air's velocity in the plane normal to
+          the span and omega the wing's rate about its span (Sane & Dickinson 2002, J. Exp. Biol.
+          205:1087): not in flapsim's effect library.
+        """
+        a = self.a
+        out = np.zeros_like(p)
+        n = r[:, :, 2]
+        c = self.chord(self.strip_point[:, 1])
+        dy = self.span / len(c)
+        if a.added_mass:
+            h = 1e-4
+            acc = (self.positions(t + h, self.strip_point) - 2 * p + self.positions(t - h, self.strip_point)) / h ** 2
+            a_n = np.einsum("tpi,ti->tp", acc, n)
+            m_a = RHO * np.pi * c ** 2 / 4 * dy
+            out += -a.added_mass * (m_a[None, :] * a_n)[:, :, None] * n[:, None, :]
+        if a.damming:
+            y = p[:, :, 1]
+            gap = 2 * np.abs(y)
+            closing = -self.strip_area[None, :] * 2 * v[:, :, 1] * np.sign(y)
+            q = closing.sum(1)
+            share = np.where(closing > 0, closing, 0.0)
+            exit_area = (dy * np.maximum(gap, 1e-3)).sum(1)
+            f = 0.75
+            force = np.where(q > 0, a.damming * RHO * q ** 2 * (f * f - (1 - f) ** 2) / exit_area, 0.0)
+            part = 0.5 * force[:, None] * share / np.maximum(share.sum(1), 1e-300)[:, None]
+            out += part[:, :, None] * r[:, None, :, 0]
+        if a.rotational:
+            h = 1e-6
+            r_plus, _ = self.rotation(t + h)
+            r_minus, _ = self.rotation(t - h)
+            w_skew = np.einsum("tij,tkj->tik", (r_plus - r_minus) / (2 * h), r)
+            omega = np.stack([w_skew[:, 2, 1], w_skew[:, 0, 2], w_skew[:, 1, 0]], -1)
+            span = r[:, :, 1]
+            rate = np.einsum("ti,ti->t", omega, span)
+            u = air[None, None, :] - v
+            u_perp = u - np.einsum("tpi,ti->tp", u, span)[:, :, None] * span[:, None, :]
+            speed = np.linalg.norm(u_perp, axis=-1)
+            x0 = self.le(self.strip_point[:, 1]) / c
+            c_rot = np.pi * (0.75 - x0)
+            f_rot = -a.rotational * c_rot[None, :] * RHO * speed * c[None, :] ** 2 * rate[:, None] * dy
+            out += f_rot[:, :, None] * n[:, None, :]
+        return out
+
     def balance_force(self, t):
         """The tared balance's lift, drag and moment of the true physics at times t (no instrument)."""
         h_v, h_a = 1e-6, 1e-4
@@ -133,7 +192,7 @@ class Rig:
         air = np.array([-self.a.speed_m_s, 0.0, 0.0])
         v_z = np.einsum("tpi,ti->tp", air[None, None, :] - v, n)
         f_n = 0.5 * RHO * self.a.c_n * v_z * np.abs(v_z) * self.strip_area[None, :]
-        f = f_n[:, :, None] * n[:, None, :]
+        f = f_n[:, :, None] * n[:, None, :] + self.hidden_force(t, p, v, r, air)
         # both wings: the mirror image doubles X and Z forces and the pitching moment
         fx, fz = 2 * f[:, :, 0].sum(1), 2 * f[:, :, 2].sum(1)
         m_aero = 2 * (p[:, :, 0] * f[:, :, 2] - p[:, :, 2] * f[:, :, 0]).sum(1)
@@ -228,7 +287,7 @@ gravity_m_s2 = [0.0, 0.0, {-G!r}]
 
 [aero]
 model = "simple"
-c_n = {a.c_n!r}
+c_n = {a.c_n if a.scene_c_n is None else a.scene_c_n!r}
 k = 0.0
 
 [aero.effects]
@@ -264,6 +323,11 @@ def main():
     p.add_argument("--balance-hz", type=float, default=52.3)
     p.add_argument("--balance-damping", type=float, default=0.08)
     p.add_argument("--video-hz", type=float, default=125.0)
+    p.add_argument("--added-mass", type=float, default=0.0, help="hidden added mass, amplitude (1: a flat plate's)")
+    p.add_argument("--damming", type=float, default=0.0, help="hidden damming, amplitude of its momentum flux")
+    p.add_argument("--rotational", type=float, default=0.0, help="hidden rotational force (not in flapsim's library), amplitude")
+    p.add_argument("--time-offset-s", type=float, default=0.0, help="the force file's clock runs this far ahead of the kinematics'")
+    p.add_argument("--scene-c-n", type=float, default=None, help="C_n written into scene.toml (default: the rig's)")
     a = p.parse_args()
     rig = Rig(a)
     os.makedirs(a.out, exist_ok=True)
@@ -283,7 +347,7 @@ def main():
     measured = reading + noise
     with open(os.path.join(a.out, "forces.csv"), "w") as f:
         f.write("t [s],lift [mN],drag [mN],moment [mN m]\n")
-        for ti, row in zip(tf, measured):
+        for ti, row in zip(tf + a.time_offset_s, measured):
             f.write(f"{ti:.6f},{1e3 * row[0]:.9e},{1e3 * row[1]:.9e},{1e3 * row[2]:.9e}\n")
     with open(os.path.join(a.out, "measurement.toml"), "w") as f:
         f.write(

@@ -17,6 +17,7 @@ use crate::sim::{Model, Row, RunOutput, run::run};
 use rayon::prelude::*;
 use serde::Serialize;
 
+pub mod calibrate;
 pub mod noise;
 pub mod synth;
 
@@ -37,6 +38,14 @@ pub enum CompareError {
     /// The measurement has no balance channel the model gives.
     #[error("{0}: no lift, drag or moment column to compare")]
     NoChannel(String),
+    /// A parameter of `[calibrate]` that this scene or measurement does not have.
+    #[error("[calibrate] {parameter}: {why}")]
+    Calibration {
+        /// The parameter's name.
+        parameter: &'static str,
+        /// Why it cannot be calibrated here.
+        why: String,
+    },
 }
 
 /// One phase bin of a channel.
@@ -416,10 +425,57 @@ pub fn kinematics_floor(
 /// Runs a (prepared) scene and returns each compared channel at the compared samples, through
 /// the measurement's instrument, and the run.
 pub fn instrumented(p: &Prepared, scene: &Scene, m: &Measurement) -> (Vec<Vec<f64>>, RunOutput) {
+    instrumented_with(p, scene, m, &Reading::of(m))
+}
+
+/// [`instrumented`] read through `reading` (a calibrated instrument or clock offset).
+pub fn instrumented_with(
+    p: &Prepared,
+    scene: &Scene,
+    m: &Measurement,
+    reading: &Reading,
+) -> (Vec<Vec<f64>>, RunOutput) {
     let model = Model::from_scene(scene);
     let out = run(&model, scene, &mut |_| {});
+    let channels = read_through(p, scene, m, &out.rows, reading);
+    (channels, out)
+}
+
+/// How a run is read against the measurement: the instrument it goes through, and the offset
+/// of the force file's clock against the kinematics' (the calibration of `[calibrate]` may
+/// change both without running the model again).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reading {
+    /// The instrument.
+    pub instrument: crate::measure::spec::Instrument,
+    /// How far the force file's clock runs ahead of the kinematics', s: the model at force
+    /// time `t` is read at `t - time_offset`.
+    pub time_offset: f64,
+}
+
+impl Reading {
+    /// The measurement's own instrument, the clocks taken as one.
+    pub fn of(m: &Measurement) -> Self {
+        Reading {
+            instrument: m.instrument,
+            time_offset: 0.0,
+        }
+    }
+}
+
+/// A run's rows (of `scene`) as each compared channel at the compared samples, through the
+/// reading's instrument and clock offset.
+pub fn read_through(
+    p: &Prepared,
+    scene: &Scene,
+    m: &Measurement,
+    rows: &[Row],
+    reading: &Reading,
+) -> Vec<Vec<f64>> {
     let f = &m.forces;
     let times = p.grid.as_deref().unwrap_or(&f.t);
+    let instrument = &reading.instrument;
+    let shift = reading.time_offset;
     // the channel on the instrument's times, read at the compared samples
     let at_samples = |v: Vec<f64>| -> Vec<f64> {
         match &p.grid {
@@ -436,22 +492,21 @@ pub fn instrumented(p: &Prepared, scene: &Scene, m: &Measurement) -> (Vec<Vec<f6
                 .collect(),
         }
     };
-    let channels = p
-        .channels
+    p.channels
         .iter()
         .zip(&p.elements)
         .map(|(ch, element)| {
             let mut v: Vec<f64> = times
                 .iter()
-                .map(|&t| model_at(&out.rows, t, ch, *element))
+                .map(|&t| model_at(rows, t - shift, ch, *element))
                 .collect();
             if let (Some([dx, dz]), "moment") = (m.rig.moment_reference, ch.as_str()) {
                 // the moment about the rig's reference d (from the tether point o):
                 // M_q = M_o + (o - q) x F, nose-up = -y: M_nu + d_z F_x - d_x F_z
                 let (lift_dir, drag_dir) = crate::sim::run::lift_drag_axes(scene.air_velocity);
                 for (vk, &t) in v.iter_mut().zip(times) {
-                    let force = model_at(&out.rows, t, "lift", None) * lift_dir
-                        + model_at(&out.rows, t, "drag", None) * drag_dir;
+                    let force = model_at(rows, t - shift, "lift", None) * lift_dir
+                        + model_at(rows, t - shift, "drag", None) * drag_dir;
                     *vk += dz * force.x - dx * force.z;
                 }
             }
@@ -459,16 +514,15 @@ pub fn instrumented(p: &Prepared, scene: &Scene, m: &Measurement) -> (Vec<Vec<f6
                 // pressure ports: no balance in their path
                 return at_samples(v);
             }
-            if let Some(fn_hz) = m.instrument.balance_hz {
-                v = balance(&v, p.rate, fn_hz, m.instrument.balance_damping);
+            if let Some(fn_hz) = instrument.balance_hz {
+                v = balance(&v, p.rate, fn_hz, instrument.balance_damping);
             }
-            if let Some(fc) = m.instrument.lowpass_hz {
+            if let Some(fc) = instrument.lowpass_hz {
                 v = filtfilt_lowpass(&v, p.rate, fc, 1);
             }
             at_samples(v)
         })
-        .collect();
-    (channels, out)
+        .collect()
 }
 
 /// The measured channels at the compared samples.
@@ -513,6 +567,8 @@ pub struct Baseline {
     pub bin_windows: Vec<&'static str>,
     /// The stroke window of each compared sample (`outside` beyond the wingbeats found).
     pub sample_windows: Vec<&'static str>,
+    /// How the runs are read against the measurement (its instrument, or a calibrated one).
+    pub reading: Reading,
 }
 
 /// Runs the scene on the measured kinematics through the instrument: the [`Baseline`].
@@ -584,10 +640,36 @@ pub fn baseline(scene: &Scene, m: &Measurement) -> Result<Baseline, CompareError
         times,
         bin_windows,
         sample_windows,
+        reading: Reading::of(m),
     })
 }
 
 impl Baseline {
+    /// The baseline with the parameters `values` of `[calibrate]` set (SI, absolute; offsets
+    /// added) in `scene` (the prepared scene they are set from) and in the reading: the base
+    /// model run once more; the floors, weights and windows kept.
+    pub fn recalibrated(
+        &self,
+        scene: &Scene,
+        m: &Measurement,
+        values: &[(crate::measure::spec::CalibrationParameter, f64)],
+    ) -> Result<Baseline, CompareError> {
+        let (s, reading) = calibrate::calibrated(scene, m, values)?;
+        let (model, run) = instrumented_with(&self.prepared, &s, m, &reading);
+        let residual = model
+            .iter()
+            .zip(&self.measured)
+            .map(|(a, b)| a.iter().zip(b).map(|(x, y)| x - y).collect())
+            .collect();
+        let mut b = self.clone();
+        b.prepared.scene = s;
+        b.reading = reading;
+        b.model = model;
+        b.run = run;
+        b.residual = residual;
+        Ok(b)
+    }
+
     /// Each channel's normalised RMS error (RMS of the residual over the measured RMS).
     pub fn normalized_errors(&self) -> Vec<(String, f64)> {
         self.prepared

@@ -53,7 +53,7 @@ pub fn ladder_from(
     let mut base = first;
     let mut rungs = vec![Rung::of(&base, None, Vec::new())];
     for _ in 0..max_rungs {
-        let d = diagnose_baseline(&base, m);
+        let d = diagnose_baseline(&base, m)?;
         let Some(best) = d.best() else {
             break;
         };

@@ -13,11 +13,18 @@
 //! - ladder (`ladder.rs`, [`ladder()`]): the best significant effect added and the model diagnosed again;
 //! - report (`report.rs`): the typed [`Verdict`] and the tables, rendered to text at the edge.
 
+mod hints;
+mod joint;
 mod ladder;
 mod report;
 mod search;
 mod signature;
 mod significance;
+
+pub use hints::{DELAYS, Hint, Regressor};
+pub use joint::{
+    BOOTSTRAP_DRAWS, MIN_HELD_OUT_WINGBEATS, MIN_SHARE, Selected, Selection, Step, T_995, Term,
+};
 
 pub use ladder::{Rung, ladder, ladder_from};
 pub use report::{
@@ -25,8 +32,8 @@ pub use report::{
 };
 
 use crate::aero::effects::registry;
-use crate::compare::{Baseline, CompareError, baseline};
-use crate::measure::spec::Measurement;
+use crate::compare::{Baseline, CompareError, baseline, calibrate};
+use crate::measure::spec::{CalibrationParameter, Measurement};
 use crate::scene::Scene;
 use serde::Serialize;
 use signature::{SignatureFit, with_effect};
@@ -36,8 +43,14 @@ use signature::{SignatureFit, with_effect};
 pub struct Candidate {
     /// The effect.
     pub effect: String,
-    /// Fitted amplitude (1 = the effect as modelled at its defaults).
+    /// Fitted amplitude of its signature at the fitted parameters (1 = the effect as modelled
+    /// at those parameters).
     pub amplitude: f64,
+    /// The fitted force as a multiple of the effect at its defaults: the amplitude times the
+    /// projection of the signature at the fitted parameters on the one at the defaults
+    /// (`<s, s_0> / <s_0, s_0>`, weighted). Where parameters only scale the force (damming's
+    /// coefficient and rear fraction), this is the identifiable strength.
+    pub strength: f64,
     /// Share of the weighted residual power it explains, overall.
     pub explained: f64,
     /// Share per channel.
@@ -46,7 +59,8 @@ pub struct Candidate {
     pub explained_by_window: Vec<(String, f64)>,
     /// The effect's physical parameters at the best fit (name, value).
     pub parameters: Vec<(String, f64)>,
-    /// Whether it passes the significance test.
+    /// Whether the joint selection took it ([`Selection`]: on held-out wingbeats, with the
+    /// calibration and the other effects beside it).
     pub significant: bool,
     /// The stroke windows where it passes the same test on that window's samples alone: more
     /// than a quarter of the window's residual power explained, and the window's normalised RMS
@@ -70,6 +84,12 @@ pub enum Finding {
         /// Its fitted amplitude (1 = the effect as modelled).
         amplitude: f64,
     },
+    /// No effect is selected, but the calibration of `[calibrate]` explains the residual: the
+    /// model's own parameters are off, not its physics.
+    Calibration {
+        /// Share of the given model's residual power the calibration removes.
+        explained: f64,
+    },
     /// No candidate is significant.
     Unexplained {
         /// The channel with the largest error.
@@ -89,8 +109,27 @@ pub enum Finding {
 pub struct Verdict {
     /// The best significant candidate, or the negative result.
     pub finding: Finding,
+    /// The parameters of `[calibrate]` as fitted beside the effects, with their intervals.
+    pub calibration: Vec<CalibratedValue>,
+    /// The effects selected after the first, if any.
+    pub also: Vec<String>,
+    /// Whether what is left stands above the noise, where, and the regressors it follows.
+    pub hint: Hint,
     /// The error left against the kinematics floor.
     pub floor: FloorAssessment,
+}
+
+/// A calibrated parameter in the verdict.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CalibratedValue {
+    /// The parameter.
+    pub parameter: CalibrationParameter,
+    /// Its fitted value, in `[calibrate]`'s unit.
+    pub value: f64,
+    /// The bootstrap's 95 % interval.
+    pub interval: [f64; 2],
+    /// The value the scene or sidecar gave.
+    pub given: f64,
 }
 
 /// The whole diagnosis.
@@ -113,8 +152,14 @@ pub struct Diagnosis {
     /// ([`crate::compare::noise::combined`]): the error the true model would leave, which the
     /// verdict judges the error against.
     pub floor: Vec<(String, f64)>,
-    /// Candidates, best first.
+    /// Candidates, best first (each fitted alone to the residual, after the calibration where
+    /// `[calibrate]` names any).
     pub candidates: Vec<Candidate>,
+    /// The joint selection of effects and calibration on held-out wingbeats.
+    pub selection: Selection,
+    /// Each channel's normalised RMS error of the calibrated model (no effect added), when a
+    /// calibration was fitted.
+    pub calibrated_errors: Option<Vec<(String, f64)>>,
     /// The best significant candidate or the negative result (typed; `Display` gives words).
     pub verdict: Verdict,
     /// Harmonics 0 (the mean) to 5 of the phase-averaged residual of the channel with the
@@ -124,48 +169,159 @@ pub struct Diagnosis {
 
 /// Diagnoses the residual of `scene` against `m` (its [`baseline`] first).
 pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareError> {
-    Ok(diagnose_baseline(&baseline(scene, m)?, m))
+    diagnose_baseline(&baseline(scene, m)?, m)
 }
 
-/// Diagnoses a baseline's residual (the base model is not run again).
-pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Diagnosis {
-    let fit = SignatureFit::new(b, m);
-    let noise = significance::NoiseFloor::new(&fit, m);
-    let noise_floor = noise.by_channel();
-    let floor = noise_floor.iter().copied().fold(0.0, f64::max);
-    let window_floor = noise.by_window(&fit);
-    let mut candidates: Vec<Candidate> = registry()
+/// Passes of calibration at most: each sets the calibration found and fits again.
+pub const MAX_CALIBRATION_PASSES: usize = 3;
+
+/// Diagnoses a baseline's residual (the base model is not run again unless `[calibrate]` names
+/// parameters: then each pass sets the calibration found, runs the model once at it and fits
+/// again, until the calibration moves by less than a thousandth of its bounds or
+/// [`MAX_CALIBRATION_PASSES`]).
+pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, CompareError> {
+    let scene0 = &b.prepared.scene;
+    let nominal: Vec<f64> = m
+        .calibrate
         .iter()
-        .filter_map(|effect| {
-            let setting = b
-                .prepared
-                .scene
-                .effects
+        .map(|c| calibrate::nominal(c.parameter, scene0, m))
+        .collect::<Result<_, _>>()?;
+    let mut values = nominal.clone();
+    let mut carried: Vec<usize> = Vec::new();
+    let mut current = b.clone();
+    let mut pass = 0;
+    let (candidates, result, noise_floor, window_floor, added_mass) = loop {
+        pass += 1;
+        let fit = SignatureFit::new(&current, m);
+        let noise = significance::NoiseFloor::new(&fit, m);
+        let noise_floor = noise.by_channel();
+        let floor = noise_floor.iter().copied().fold(0.0, f64::max);
+        let window_floor = noise.by_window(&fit);
+        let fitted: Vec<(Candidate, Option<joint::EffectTerm>)> = registry()
+            .iter()
+            .filter_map(|effect| {
+                let setting = current
+                    .prepared
+                    .scene
+                    .effects
+                    .iter()
+                    .find(|e| e.effect.name() == effect.name() && !e.on)?;
+                Some(candidate(
+                    &fit,
+                    *effect,
+                    setting.values(),
+                    floor,
+                    &window_floor,
+                ))
+            })
+            .collect();
+        let effects = fitted
+            .iter()
+            .filter_map(|(_, t)| t.as_ref())
+            .map(|t| joint::EffectTerm {
+                name: t.name.clone(),
+                signature: t.signature.clone(),
+                strength_per_amplitude: t.strength_per_amplitude,
+            });
+        let result = joint::run_pass(&joint::Pass {
+            baseline: &current,
+            measurement: m,
+            scene: scene0,
+            effects: effects.collect(),
+            values: values.clone(),
+            nominal: nominal.clone(),
+            carried: carried.clone(),
+            floor,
+        })?;
+        let moved = m
+            .calibrate
+            .iter()
+            .zip(values.iter().zip(&result.values))
+            .any(|(c, (a, b))| (a - b).abs() > 1e-3 * (c.max - c.min));
+        let added_mass = fitted
+            .iter()
+            .filter_map(|(_, t)| t.as_ref())
+            .find(|t| t.name == "added_mass")
+            .map(|t| t.signature.clone());
+        let candidates: Vec<Candidate> = fitted.into_iter().map(|(c, _)| c).collect();
+        if !moved || pass >= MAX_CALIBRATION_PASSES {
+            break (candidates, result, noise_floor, window_floor, added_mass);
+        }
+        values = result.values.clone();
+        carried = result.calibrated.clone();
+        let pairs: Vec<(CalibrationParameter, f64)> = m
+            .calibrate
+            .iter()
+            .map(|c| c.parameter)
+            .zip(values.iter().copied())
+            .collect();
+        current = b.recalibrated(scene0, m, &pairs)?;
+    };
+    let mut selection = result.selection;
+    let given_power: f64 = joint::weighted_residual(b).iter().map(|x| x * x).sum();
+    let left_power: f64 = result.left.iter().map(|x| x * x).sum();
+    selection.explained_from_given = 1.0 - left_power / given_power.max(f64::MIN_POSITIVE);
+    let n = current.times.len();
+    let hint = hints::hint(
+        &current,
+        m,
+        &result.left,
+        added_mass.as_deref(),
+        &|values: &[f64]| {
+            significance::harmonics_of(&current, &values[..n.min(values.len())], 1.0)
                 .iter()
-                .find(|e| e.effect.name() == effect.name() && !e.on)?;
-            Some(candidate(
-                &fit,
-                *effect,
-                setting.values(),
-                floor,
-                &window_floor,
-            ))
-        })
-        .collect();
+                .enumerate()
+                .max_by(|a, b| a.1.total_cmp(b.1))
+                .map_or(1, |(i, _)| i)
+        },
+        selection.effects().next().is_none(),
+    );
+    let mut candidates = candidates;
+    for c in &mut candidates {
+        c.significant = selection
+            .effects()
+            .any(|s| matches!(&s.term, Term::Effect { effect } if *effect == c.effect));
+        if !c.significant {
+            c.significant_in_windows.clear();
+        }
+    }
     candidates.sort_by(|a, b| b.explained.total_cmp(&a.explained));
+    let fit = SignatureFit::new(&current, m);
     let worst = significance::worst_channel(&fit);
     let residual_harmonics = significance::residual_harmonics(&fit, worst);
     let channels = &b.prepared.channels;
     let baseline_errors = b.normalized_errors();
-    let finding = match candidates.iter().find(|c| c.significant) {
-        Some(c) => Finding::Effect {
-            effect: c.effect.clone(),
-            explained: c.explained,
-            amplitude: c.amplitude,
+    let calibration: Vec<CalibratedValue> = selection
+        .calibrations()
+        .filter_map(|s| match s.term {
+            Term::Calibration { parameter } => Some(CalibratedValue {
+                parameter,
+                value: s.value,
+                interval: s.interval,
+                given: s.reference,
+            }),
+            Term::Effect { .. } => None,
+        })
+        .collect();
+    let selected_effects: Vec<&Selected> = selection.effects().collect();
+    let finding = match selected_effects.first() {
+        Some(s) => {
+            let name = s.term.to_string();
+            Finding::Effect {
+                explained: candidates
+                    .iter()
+                    .find(|c| c.effect == name)
+                    .map_or(0.0, |c| c.explained),
+                amplitude: s.value,
+                effect: name,
+            }
+        }
+        None if !calibration.is_empty() => Finding::Calibration {
+            explained: selection.explained_from_given,
         },
         None => Finding::Unexplained {
             channel: channels[worst].clone(),
-            error: baseline_errors[worst].1,
+            error: current.normalized_errors()[worst].1,
             harmonic: residual_harmonics
                 .iter()
                 .enumerate()
@@ -177,6 +333,11 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Diagnosis {
                 .collect(),
         },
     };
+    let also = selected_effects
+        .iter()
+        .skip(1)
+        .map(|s| s.term.to_string())
+        .collect();
     let kinematics_floor: Vec<(String, f64)> = channels
         .iter()
         .cloned()
@@ -187,9 +348,12 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Diagnosis {
         .cloned()
         .zip(b.floor.iter().copied())
         .collect();
-    let best = candidates.iter().find(|c| c.significant);
-    let floor_assessment = FloorAssessment::new(&baseline_errors, best, &floor);
-    Diagnosis {
+    let floor_assessment = if selection.selected.is_empty() {
+        FloorAssessment::new(&baseline_errors, FloorSubject::Residual, &floor)
+    } else {
+        FloorAssessment::new(&selection.errors_after, FloorSubject::ErrorLeft, &floor)
+    };
+    Ok(Diagnosis {
         kinematics_floor,
         floor,
         baseline: baseline_errors,
@@ -201,28 +365,35 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Diagnosis {
             .zip(window_floor.iter().copied())
             .collect(),
         candidates,
+        calibrated_errors: (!calibration.is_empty()).then(|| current.normalized_errors()),
+        selection,
         verdict: Verdict {
             finding,
+            calibration,
+            also,
+            hint,
             floor: floor_assessment,
         },
         residual_harmonics,
-    }
+    })
 }
 
-/// One candidate: its signature at the defaults, its parameters fitted, its significance.
+/// One candidate: its signature at the defaults, its parameters fitted, its single-effect
+/// test; and its term for the joint stage (where it acts).
 fn candidate(
     fit: &SignatureFit,
     effect: &dyn crate::aero::effects::Effect,
     defaults: &[f64],
     floor: f64,
     window_floor: &[f64],
-) -> Candidate {
+) -> (Candidate, Option<joint::EffectTerm>) {
     let name = effect.name();
     let at_defaults = fit.fit(name, defaults);
     if !at_defaults.acts {
-        return Candidate {
+        let c = Candidate {
             effect: name.into(),
             amplitude: 0.0,
+            strength: 0.0,
             explained: 0.0,
             explained_by_channel: Vec::new(),
             explained_by_window: Vec::new(),
@@ -231,12 +402,22 @@ fn candidate(
             significant_in_windows: Vec::new(),
             note: Some("no effect on this model (its hook does not act here)".into()),
         };
+        return (c, None);
     }
     let specs = effect.parameters();
+    let s0 = at_defaults.signature.clone();
     let best = search::best_fit(at_defaults, specs, &|q| fit.fit(name, q));
-    Candidate {
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let per = dot(&best.signature, &s0) / dot(&s0, &s0).max(f64::MIN_POSITIVE);
+    let term = joint::EffectTerm {
+        name: name.into(),
+        signature: best.signature.clone(),
+        strength_per_amplitude: per,
+    };
+    let c = Candidate {
         effect: name.into(),
         amplitude: best.amplitude,
+        strength: best.amplitude * per,
         explained: best.explained,
         significant: significance::significant(fit, &best, floor),
         significant_in_windows: significance::significant_windows(&best, window_floor),
@@ -248,7 +429,8 @@ fn candidate(
             .map(|(s, v)| (s.name.to_string(), *v))
             .collect(),
         note: None,
-    }
+    };
+    (c, Some(term))
 }
 
 impl Diagnosis {

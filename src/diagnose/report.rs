@@ -2,7 +2,7 @@
 //! as a plot. Everything here renders typed values; nothing is computed that a caller could
 //! not read off the [`Diagnosis`] or the [`Rung`]s.
 
-use super::{Candidate, Diagnosis, Finding, Rung, Verdict, error_left};
+use super::{Candidate, Diagnosis, Finding, Rung, Verdict};
 use serde::Serialize;
 
 /// The part of a normalised error above a floor, `sqrt(max(0, e^2 - floor^2))`: independent
@@ -33,17 +33,13 @@ pub struct FloorAssessment {
 }
 
 impl FloorAssessment {
-    /// The assessment of the error `best` leaves (or of `baseline` without a best candidate)
-    /// against `floor` (the kinematics' and the force noise's together).
+    /// The assessment of `errors` (the residual's, or those the selected terms leave, as
+    /// `subject` says) against `floor` (the kinematics' and the force noise's together).
     pub(super) fn new(
-        baseline: &[(String, f64)],
-        best: Option<&Candidate>,
+        errors: &[(String, f64)],
+        subject: FloorSubject,
         floor: &[(String, f64)],
     ) -> Self {
-        let (errors, subject) = match best {
-            Some(c) => (error_left(baseline, c), FloorSubject::ErrorLeft),
-            None => (baseline.to_vec(), FloorSubject::Residual),
-        };
         let above = errors
             .iter()
             .zip(floor)
@@ -64,6 +60,12 @@ impl std::fmt::Display for Finding {
             } => write!(
                 f,
                 "{effect} explains {:.0} % of the residual (amplitude {amplitude:.2} of the effect as modelled)",
+                100.0 * explained
+            ),
+            Finding::Calibration { explained } => write!(
+                f,
+                "no missing mechanism is needed: the residual is a calibration of the model's own \
+                 parameters, which removes {:.0} % of it",
                 100.0 * explained
             ),
             Finding::Unexplained {
@@ -120,7 +122,28 @@ impl std::fmt::Display for FloorAssessment {
 
 impl std::fmt::Display for Verdict {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}; {}", self.finding, self.floor)
+        write!(f, "{}", self.finding)?;
+        if !self.also.is_empty() {
+            write!(f, ", together with {}", self.also.join(", "))?;
+        }
+        if !self.calibration.is_empty() {
+            let values: Vec<String> = self
+                .calibration
+                .iter()
+                .map(|c| {
+                    format!(
+                        "{} = {:.4} (95 % interval {:.4} to {:.4}; given {:.4})",
+                        c.parameter.name(),
+                        c.value,
+                        c.interval[0],
+                        c.interval[1],
+                        c.given
+                    )
+                })
+                .collect();
+            write!(f, "; calibrated: {}", values.join(", "))?;
+        }
+        write!(f, "; {}; {}", self.floor, self.hint)
     }
 }
 
@@ -194,9 +217,71 @@ pub fn table(d: &Diagnosis) -> String {
         "floor with the force measurement's noise (the error the true model would leave): {}\n",
         named_values(d.floor.iter().map(|(c, f)| (c, *f)), 3)
     ));
-    if let Some(c) = d.best() {
-        let left: Vec<String> = d
-            .error_left(c)
+    s.push_str(&selection_text(d));
+    s.push_str(&format!("verdict: {}\n", d.verdict));
+    s
+}
+
+/// The joint selection's lines of the table: its steps, the terms with their intervals, the
+/// error they leave.
+fn selection_text(d: &Diagnosis) -> String {
+    let sel = &d.selection;
+    let mut s = if sel.held_out {
+        format!(
+            "joint selection, judged on held-out wingbeats (each of {} left out in turn):\n",
+            sel.wingbeats
+        )
+    } else {
+        format!(
+            "joint selection, judged in-sample ({} wingbeat{} compared, fewer than {} for a held-out test):\n",
+            sel.wingbeats,
+            if sel.wingbeats == 1 { "" } else { "s" },
+            super::MIN_HELD_OUT_WINGBEATS
+        )
+    };
+    for (k, st) in sel.steps.iter().enumerate() {
+        let test = if st.t_statistic.is_nan() {
+            String::new()
+        } else {
+            format!(
+                ", consistency over wingbeats t = {:.1} (needs {:.2})",
+                st.t_statistic, st.t_threshold
+            )
+        };
+        s.push_str(&format!(
+            "  step {}: {} removes {:.0} % of what is left{test}: {}\n",
+            k + 1,
+            st.term,
+            100.0 * st.share,
+            if st.taken { "taken" } else { "not taken" }
+        ));
+    }
+    for t in &sel.selected {
+        match &t.term {
+            super::Term::Effect { effect } => s.push_str(&format!(
+                "  selected {effect}: amplitude {:.3} (95 % interval {:.3} to {:.3}), {:.3} times the effect at its defaults ({:.3} to {:.3})\n",
+                t.value,
+                t.interval[0],
+                t.interval[1],
+                t.reference,
+                t.reference_interval[0],
+                t.reference_interval[1]
+            )),
+            super::Term::Calibration { parameter } => s.push_str(&format!(
+                "  calibrated {} = {:.5} (95 % interval {:.5} to {:.5}; given {:.5}, bounds {} to {})\n",
+                parameter.name(),
+                t.value,
+                t.interval[0],
+                t.interval[1],
+                t.reference,
+                t.reference_interval[0],
+                t.reference_interval[1]
+            )),
+        }
+    }
+    if !sel.selected.is_empty() {
+        let left: Vec<String> = sel
+            .errors_after
             .iter()
             .zip(&d.floor)
             .map(|((ch, e), (_, f))| {
@@ -207,12 +292,11 @@ pub fn table(d: &Diagnosis) -> String {
             })
             .collect();
         s.push_str(&format!(
-            "error left with {}: {}\n",
-            c.effect,
+            "error left with the selected terms ({:.0} % of the given model's residual removed): {}\n",
+            100.0 * sel.explained_from_given,
             left.join(", ")
         ));
     }
-    s.push_str(&format!("verdict: {}\n", d.verdict));
     s
 }
 

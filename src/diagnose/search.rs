@@ -202,6 +202,7 @@ mod tests {
             window_drop: Vec::new(),
             acts: true,
             left,
+            signature: Vec::new(),
         }
     }
 

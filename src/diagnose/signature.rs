@@ -4,7 +4,7 @@
 //! RMS.
 
 use crate::aero::effects::ModelConfig;
-use crate::compare::{Baseline, instrumented};
+use crate::compare::{Baseline, instrumented_with};
 use crate::measure::spec::Measurement;
 use crate::scene::Scene;
 
@@ -28,6 +28,9 @@ pub(super) struct Fitted {
     /// The weighted residual left after the amplitude fit, all channels end to end: the
     /// vector whose squared norm the parameter fit minimises.
     pub left: Vec<f64>,
+    /// The weighted signature (the model with the effect minus without, through the
+    /// instrument, each channel over its measured RMS), all channels end to end.
+    pub signature: Vec<f64>,
 }
 
 impl Fitted {
@@ -42,6 +45,7 @@ impl Fitted {
             window_drop: Vec::new(),
             acts: false,
             left: Vec::new(),
+            signature: Vec::new(),
         }
     }
 }
@@ -108,7 +112,7 @@ impl<'a> SignatureFit<'a> {
     pub(super) fn fit(&self, name: &str, params: &[f64]) -> Fitted {
         let b = self.baseline;
         let on = with_effect(&b.prepared.scene, name, params);
-        let (with, run) = instrumented(&b.prepared, &on, self.measurement);
+        let (with, run) = instrumented_with(&b.prepared, &on, self.measurement, &b.reading);
         let signature: Vec<Vec<f64>> = with
             .iter()
             .zip(&b.model)
@@ -172,6 +176,11 @@ impl<'a> SignatureFit<'a> {
                 .iter()
                 .zip(&b.weights)
                 .flat_map(|(l, w)| l.iter().map(move |x| w * x))
+                .collect(),
+            signature: signature
+                .iter()
+                .zip(&b.weights)
+                .flat_map(|(s, w)| s.iter().map(move |x| w * x))
                 .collect(),
         }
     }

@@ -121,11 +121,17 @@ pub(super) fn worst_channel(fit: &SignatureFit) -> usize {
 }
 
 /// Harmonics 0 (the mean) to 5 of channel `worst`'s phase-averaged residual, as magnitudes over
-/// its measured RMS: `2 |sum_i v_i exp(-2 pi i k (i + 1/2) / n)| / n` (the discrete Fourier
-/// coefficients of the bins; harmonic 0 without the factor 2).
+/// its measured RMS ([`harmonics_of`]).
 pub(super) fn residual_harmonics(fit: &SignatureFit, worst: usize) -> Vec<f64> {
     let b = fit.baseline;
-    let bins = phase_average(&b.prepared.cycles, &b.times, &b.residual[worst], BINS);
+    harmonics_of(b, &b.residual[worst], b.weights[worst])
+}
+
+/// Harmonics 0 (the mean) to 5 of `values` (at the baseline's compared samples) phase-averaged,
+/// times `weight`: `2 |sum_i v_i exp(-2 pi i k (i + 1/2) / n)| / n` (the discrete Fourier
+/// coefficients of the bins; harmonic 0 without the factor 2).
+pub(super) fn harmonics_of(b: &crate::compare::Baseline, values: &[f64], weight: f64) -> Vec<f64> {
+    let bins = phase_average(&b.prepared.cycles, &b.times, values, BINS);
     let values: Vec<f64> = bins
         .iter()
         .map(|b| if b.0.is_finite() { b.0 } else { 0.0 })
@@ -140,7 +146,7 @@ pub(super) fn residual_harmonics(fit: &SignatureFit, worst: usize) -> Vec<f64> {
                     let ph = 2.0 * std::f64::consts::PI * k as f64 * (i as f64 + 0.5) / nb;
                     (c + v * ph.cos(), sn + v * ph.sin())
                 });
-            (if k == 0 { 1.0 } else { 2.0 }) * (c * c + sn * sn).sqrt() / nb * b.weights[worst]
+            (if k == 0 { 1.0 } else { 2.0 }) * (c * c + sn * sn).sqrt() / nb * weight
         })
         .collect()
 }

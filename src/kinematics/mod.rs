@@ -113,6 +113,23 @@ impl NeuralOscillator {
 }
 
 impl Motion {
+    /// The same motion moved by a constant `offset` (rad or m): a mount or calibration offset
+    /// of the angle. Every kind adds it exactly: a B-spline's basis sums to one, so adding it
+    /// to every coefficient adds it to the curve.
+    pub fn add_offset(&mut self, offset: f64) {
+        match self {
+            Motion::Constant(v) => *v += offset,
+            Motion::Fourier { mean, .. } => *mean += offset,
+            Motion::Spline(s) => s.add_offset(offset),
+            Motion::BSpline(curve) => {
+                for c in &mut curve.coefficients {
+                    *c += offset;
+                }
+            }
+            Motion::Oscillator(o) => o.bias_out += offset,
+        }
+    }
+
     /// Evaluates the motion at time `t` (s).
     pub fn sample(&self, t: f64) -> MotionSample {
         match self {

@@ -16,6 +16,13 @@ pub struct CubicSpline {
 }
 
 impl CubicSpline {
+    /// The same curve moved by `offset` (the knot values; the curvatures are unchanged).
+    pub fn add_offset(&mut self, offset: f64) {
+        for y in &mut self.y {
+            *y += offset;
+        }
+    }
+
     /// Builds the spline. `t` must be strictly increasing with at least 3 points (checked by the
     /// scene loader; violations here are programming errors and give a natural spline anyway).
     /// With `period = Some(T)` the curve wraps: the point after the last knot is `(t0 + T, y0)`.

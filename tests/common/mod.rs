@@ -89,3 +89,51 @@ pub(crate) fn flapsim(exe: &str, args: &[&str], dir: &Path) -> std::process::Out
         .output()
         .expect("flapsim runs")
 }
+
+// the independent generator tools/tethered_rig.py (tests/independent_rig.rs,
+// tests/independent_diagnosis.rs)
+
+/// The Python that runs the generator, or `None` (with the reason printed) where there is none
+/// with numpy outside CI.
+pub(crate) fn rig_python() -> Option<PathBuf> {
+    let candidate = std::env::var_os("FLAPSIM_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| repo().join(".venv/bin/python"));
+    let ok = std::process::Command::new(&candidate)
+        .args(["-c", "import numpy"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if ok {
+        return Some(candidate);
+    }
+    let why = format!(
+        "no Python with numpy at {} (tools/setup.sh makes .venv; or set FLAPSIM_PYTHON)",
+        candidate.display()
+    );
+    assert!(std::env::var("CI").as_deref() != Ok("true"), "{why}");
+    eprintln!("skipped: {why}");
+    None
+}
+
+/// Runs the generator into `dir` with `args`; returns the sidecar and the scene.
+pub(crate) fn generate_rig(python: &Path, dir: &Path, args: &[&str]) -> (PathBuf, PathBuf) {
+    let o = std::process::Command::new(python)
+        .arg(repo().join("tools/tethered_rig.py"))
+        .arg("--out")
+        .arg(dir)
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "tools/tethered_rig.py: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    (dir.join("measurement.toml"), dir.join("scene.toml"))
+}
+
+pub(crate) fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("flapsim-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}

@@ -1,0 +1,384 @@
+//! The hint stage (issue 19, item 5): when the library has nothing more, whether the residual
+//! left stands above the noise on held-out wingbeats, where it is, and which simple kinematic
+//! regressors it follows, ranked. A regressor is not a mechanism of the library and is never
+//! reported as a finding: it names the kind of mechanism to add.
+//!
+//! - Repeatability: a wingbeat's residual is predicted by the phase average (in [`BINS`] bins)
+//!   of the other wingbeats' residuals; the share of the held-out power that prediction
+//!   removes, and the consistency of the gains over wingbeats (the t-test of the joint stage),
+//!   say whether the residual is a systematic part of the wingbeat or noise.
+//! - Regressors, each a strip force written out here and run through the model and the
+//!   instrument like a signature (`Effect` hooks used as probes, never registered):
+//!   `pitch rate x speed`, `rho c^2 |u| (omega . s) n dy` (`omega . s` in each wing's own
+//!   sense, the mirror wing's triple being left-handed; the form of a rotational force,
+//!   Sane & Dickinson 2002, J. Exp. Biol. 205:1087, without its coefficient); `|v| v at the
+//!   quarter chord`, the simple method's normal force with the normal velocity taken at the
+//!   quarter chord instead of mid-chord, minus the mid-chord one (a centre of pressure that
+//!   moves, or the flow seen at another chord point); `normal force delayed by f wingbeats`,
+//!   `rho/2 v_n |v_n| dS n` read `f` wingbeats late minus read on time (a lag of the
+//!   circulation or of the induced inflow); `normal acceleration`, the added mass's signature
+//!   (where the scene leaves added mass off).
+
+use super::joint::{self, System};
+use crate::aero::effects::{Effect, EffectContext, EffectSetting, StripForce};
+use crate::compare::{BINS, Baseline, Reading, instrumented_with, read_through};
+use crate::measure::spec::Measurement;
+use crate::scene::Scene;
+use serde::Serialize;
+
+/// Probe: `rho c^2 |u| (omega . s) n dy`.
+struct PitchRateSpeed;
+
+impl Effect for PitchRateSpeed {
+    fn name(&self) -> &'static str {
+        "hint: pitch rate x speed"
+    }
+    fn description(&self) -> &'static str {
+        "probe of the diagnosis's hints: the form of a rotational force"
+    }
+    fn default_on(&self) -> bool {
+        false
+    }
+    fn loads(&self, ctx: &EffectContext, _params: &[f64]) -> Vec<StripForce> {
+        ctx.strips
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let w = s.relative_air_velocity(ctx.flow);
+                let u = w - w.dot(s.span_dir_world) * s.span_dir_world;
+                // the pitch rate about the span in the wing's own sense: the span, the chord and
+                // the normal of the mirror wing form a left-handed triple
+                let handed = s
+                    .span_dir_world
+                    .cross(-s.chord_dir_world)
+                    .dot(s.normal_world)
+                    .signum();
+                let rate = s.omega_world.dot(s.span_dir_world) * handed;
+                StripForce {
+                    strip: i,
+                    force_world: ctx.flow.density
+                        * s.chord
+                        * s.chord
+                        * s.width
+                        * u.length()
+                        * rate
+                        * s.normal_world,
+                }
+            })
+            .collect()
+    }
+}
+
+/// `rho/2 v_n |v_n| dS n`, `v_n` the normal velocity of the air at `chord_offset` chords ahead
+/// of mid-chord.
+fn normal_force(ctx: &EffectContext, i: usize, chord_offset: f64) -> glam::DVec3 {
+    let s = &ctx.strips[i];
+    let r = chord_offset * s.chord * s.chord_dir_world;
+    let v = ctx.flow.air_velocity_world - (s.velocity_world + s.omega_world.cross(r));
+    let v_n = v.dot(s.normal_world);
+    0.5 * ctx.flow.density * v_n * v_n.abs() * s.area * s.normal_world
+}
+
+/// Probe: the normal force with `C_n = 1` seen `chord_offset` chords ahead of mid-chord, less
+/// the mid-chord one when `relative`.
+struct NormalForceAt {
+    name: &'static str,
+    chord_offset: f64,
+    relative: bool,
+}
+
+impl Effect for NormalForceAt {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn description(&self) -> &'static str {
+        "probe of the diagnosis's hints: the simple method's normal force, C_n = 1"
+    }
+    fn default_on(&self) -> bool {
+        false
+    }
+    fn loads(&self, ctx: &EffectContext, _params: &[f64]) -> Vec<StripForce> {
+        (0..ctx.strips.len())
+            .map(|i| {
+                let mut force_world = normal_force(ctx, i, self.chord_offset);
+                if self.relative {
+                    force_world -= normal_force(ctx, i, 0.0);
+                }
+                StripForce {
+                    strip: i,
+                    force_world,
+                }
+            })
+            .collect()
+    }
+}
+
+static PITCH_RATE_SPEED: PitchRateSpeed = PitchRateSpeed;
+static NORMAL_FORCE: NormalForceAt = NormalForceAt {
+    name: "hint: normal force",
+    chord_offset: 0.0,
+    relative: false,
+};
+static QUARTER_CHORD: NormalForceAt = NormalForceAt {
+    name: "hint: |v| v at the quarter chord",
+    chord_offset: 0.25,
+    relative: true,
+};
+
+/// The delays of the delayed normal force, in wingbeats.
+pub const DELAYS: [f64; 2] = [0.05, 0.15];
+
+/// One regressor's rank.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Regressor {
+    /// What it is.
+    pub name: String,
+    /// The kind of mechanism it suggests.
+    pub suggests: String,
+    /// The share of the held-out residual left that it removes (fitted beside the selected
+    /// terms; in-sample where the wingbeats are too few).
+    pub share: f64,
+}
+
+/// Where the residual left stands and what it follows.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Hint {
+    /// Whether the residual left repeats from wingbeat to wingbeat beyond the noise.
+    pub above_noise: bool,
+    /// The share of a held-out wingbeat's residual that the other wingbeats' phase average
+    /// predicts.
+    pub repeatable_share: f64,
+    /// The consistency of that prediction over wingbeats (t, and its threshold).
+    pub t_statistic: f64,
+    /// The threshold of `t_statistic`.
+    pub t_threshold: f64,
+    /// The channel with the largest repeatable residual.
+    pub channel: String,
+    /// The stroke window holding the largest share of it.
+    pub window: String,
+    /// The harmonic of the wingbeat that dominates it in that channel.
+    pub harmonic: usize,
+    /// The regressors, best first (empty when the residual is noise).
+    pub regressors: Vec<Regressor>,
+}
+
+/// The weighted channels of `scene` with one probe on, minus the baseline's.
+fn probe_signature(
+    b: &Baseline,
+    m: &Measurement,
+    probe: &'static dyn Effect,
+    delay: Option<f64>,
+) -> Option<Vec<f64>> {
+    let mut s: Scene = b.prepared.scene.clone();
+    s.effects.push(EffectSetting {
+        effect: probe,
+        on: true,
+        params: [0.0; 8],
+    });
+    let (with, run) = instrumented_with(&b.prepared, &s, m, &b.reading);
+    if run.error.is_some() {
+        return None;
+    }
+    let mut d: Vec<Vec<f64>> = with
+        .iter()
+        .zip(&b.model)
+        .map(|(a, m)| a.iter().zip(m).map(|(x, y)| x - y).collect())
+        .collect();
+    if let Some(f) = delay {
+        let late = Reading {
+            time_offset: b.reading.time_offset + f * b.prepared.cycles.period,
+            ..b.reading
+        };
+        let with_late = read_through(&b.prepared, &s, m, &run.rows, &late);
+        let base_late = read_through(&b.prepared, &b.prepared.scene, m, &b.run.rows, &late);
+        for (c, dc) in d.iter_mut().enumerate() {
+            for (k, x) in dc.iter_mut().enumerate() {
+                *x = with_late[c][k] - base_late[c][k] - *x;
+            }
+        }
+    }
+    Some(
+        d.iter()
+            .zip(&b.weights)
+            .flat_map(|(v, w)| v.iter().map(move |x| w * x))
+            .collect(),
+    )
+}
+
+/// The hint for the residual `left` (weighted, channels end to end: what the selected terms
+/// leave) of baseline `b`; `added_mass` is the added mass's signature where it is a candidate.
+/// The regressors are run (four more runs of the model) only with `rank_regressors`: the
+/// diagnosis asks for them when no effect of the library was selected.
+pub(super) fn hint(
+    b: &Baseline,
+    m: &Measurement,
+    left: &[f64],
+    added_mass: Option<&[f64]>,
+    harmonics: &dyn Fn(&[f64]) -> usize,
+    rank_regressors: bool,
+) -> Hint {
+    let (beat_of_row, beats) = joint::beat_of_rows(b);
+    let n = b.times.len();
+    let channels = b.prepared.channels.len();
+    let bin_of: Vec<Option<usize>> = b
+        .times
+        .iter()
+        .map(|&t| {
+            b.prepared
+                .cycles
+                .phase(t)
+                .map(|p| ((p * BINS as f64) as usize).min(BINS - 1))
+        })
+        .collect();
+    // per channel, beat and bin: sums and counts of the residual
+    let mut sum = vec![vec![vec![0.0; BINS]; beats]; channels];
+    let mut count = vec![vec![vec![0usize; BINS]; beats]; channels];
+    for c in 0..channels {
+        for k in 0..n {
+            if let (Some(beat), Some(bin)) = (beat_of_row[c * n + k], bin_of[k]) {
+                sum[c][beat][bin] += left[c * n + k];
+                count[c][beat][bin] += 1;
+            }
+        }
+    }
+    // each beat predicted by the others' phase average
+    let mut gains = vec![0.0; beats];
+    let mut power = vec![0.0; beats];
+    let mut systematic = vec![0.0; channels];
+    let mut window_power: Vec<(String, f64)> = Vec::new();
+    for c in 0..channels {
+        for k in 0..n {
+            let (Some(beat), Some(bin)) = (beat_of_row[c * n + k], bin_of[k]) else {
+                continue;
+            };
+            let (s_all, n_all): (f64, usize) = (0..beats)
+                .map(|j| (sum[c][j][bin], count[c][j][bin]))
+                .fold((0.0, 0), |a, x| (a.0 + x.0, a.1 + x.1));
+            let others = n_all - count[c][beat][bin];
+            let r = left[c * n + k];
+            power[beat] += r * r;
+            if others > 0 {
+                let pred = (s_all - sum[c][beat][bin]) / others as f64;
+                gains[beat] += r * r - (r - pred) * (r - pred);
+            }
+            let mean = s_all / n_all.max(1) as f64;
+            systematic[c] += mean * mean;
+            let w = b.sample_windows[k];
+            match window_power.iter_mut().find(|(name, _)| name == w) {
+                Some(e) => e.1 += mean * mean,
+                None => window_power.push((w.to_string(), mean * mean)),
+            }
+        }
+    }
+    let (share, t) = joint::consistency(&gains, power.iter().sum());
+    let threshold = joint::t_quantile(beats.saturating_sub(1));
+    let held_out = beats >= joint::MIN_HELD_OUT_WINGBEATS;
+    let above_noise = share > joint::MIN_SHARE && (!held_out || t > threshold);
+    let worst = (0..channels)
+        .max_by(|&a, &b| systematic[a].total_cmp(&systematic[b]))
+        .unwrap_or(0);
+    let window = window_power
+        .iter()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map_or_else(String::new, |w| w.0.clone());
+    let mut regressors = Vec::new();
+    if above_noise && rank_regressors {
+        let mut candidates: Vec<(String, String, Vec<f64>)> = Vec::new();
+        if let Some(d) = probe_signature(b, m, &PITCH_RATE_SPEED, None) {
+            candidates.push((
+                "pitch rate x speed".into(),
+                "a rotational force (circulation of a wing pitching while it translates)".into(),
+                d,
+            ));
+        }
+        if let Some(d) = probe_signature(b, m, &QUARTER_CHORD, None) {
+            candidates.push((
+                "|v| v at the quarter chord".into(),
+                "a centre of pressure ahead of mid-chord, or the flow seen at another chord point"
+                    .into(),
+                d,
+            ));
+        }
+        for f in DELAYS {
+            if let Some(d) = probe_signature(b, m, &NORMAL_FORCE, Some(f)) {
+                candidates.push((
+                    format!("normal force delayed by {f} wingbeats"),
+                    "a lag: circulation building up, or an induced inflow that follows the force"
+                        .into(),
+                    d,
+                ));
+            }
+        }
+        if let Some(d) = added_mass {
+            candidates.push((
+                "normal acceleration".into(),
+                "an added mass (the air accelerated with the wing)".into(),
+                d.to_vec(),
+            ));
+        }
+        for (name, suggests, d) in candidates {
+            let system = System::new(
+                left,
+                &[&d],
+                &beat_of_row,
+                beats,
+                vec![f64::NEG_INFINITY],
+                vec![f64::INFINITY],
+            );
+            let before: f64 = system.errors(&[], held_out).iter().sum();
+            let after: f64 = system.errors(&[0], held_out).iter().sum();
+            regressors.push(Regressor {
+                name,
+                suggests,
+                share: 1.0 - after / before.max(f64::MIN_POSITIVE),
+            });
+        }
+        regressors.sort_by(|a, b| b.share.total_cmp(&a.share));
+    }
+    let channel_left: Vec<f64> = left[worst * n..(worst + 1) * n].to_vec();
+    Hint {
+        above_noise,
+        repeatable_share: share,
+        t_statistic: if held_out { t } else { f64::NAN },
+        t_threshold: threshold,
+        channel: b.prepared.channels[worst].clone(),
+        window,
+        harmonic: harmonics(&channel_left),
+        regressors,
+    }
+}
+
+impl std::fmt::Display for Hint {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if !self.above_noise {
+            return write!(
+                f,
+                "what is left does not stand above the noise on held-out wingbeats ({:.0} % of it repeats from wingbeat to wingbeat)",
+                100.0 * self.repeatable_share.max(0.0)
+            );
+        }
+        write!(
+            f,
+            "what is left stands above the noise on held-out wingbeats ({:.0} % of it repeats from wingbeat to wingbeat), largest in `{}`, in the {}, at harmonic {} of the wingbeat",
+            100.0 * self.repeatable_share,
+            self.channel,
+            self.window,
+            self.harmonic
+        )?;
+        if let Some(first) = self.regressors.first() {
+            let ranked: Vec<String> = self
+                .regressors
+                .iter()
+                .map(|r| format!("{} ({:.0} %)", r.name, 100.0 * r.share))
+                .collect();
+            write!(
+                f,
+                "; as a hint of the kind of mechanism to add, not a finding, it follows best {}, which suggests {} (ranked: {})",
+                first.name,
+                first.suggests,
+                ranked.join(", ")
+            )?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,243 @@
+//! The diagnosis on data nobody fitted flapsim to (issue 19's acceptance): `tools/tethered_rig.py`
+//! (numpy, no flapsim code) writes a tethered butterfly's balance record with hidden physics the
+//! scene it also writes lacks: an added mass, a damming (both in flapsim's library, written
+//! again there from their formulas), a rotational force (not in the library), a clock offset,
+//! a scene whose `C_n` is a fifth low. Seeded; 8 wingbeats (6 compared) unless said.
+//!
+//! The generator needs numpy: `tools/setup.sh` makes `.venv` with it (or set `FLAPSIM_PYTHON`).
+//! Without it the tests say so and pass, except under CI (`CI=true`), where they fail.
+
+mod common;
+
+use common::{generate_rig, rig_python, temp_dir};
+use flapsim::diagnose::{Diagnosis, Finding, Term, excess_over_floor};
+use std::path::Path;
+
+/// Generates a rig with `args` (and `[calibrate]` lines appended to its sidecar) and diagnoses it.
+fn diagnose(python: &Path, label: &str, args: &[&str], calibrate: &str) -> Diagnosis {
+    let dir = temp_dir(&format!("diag-{label}"));
+    let (sidecar, scene) = generate_rig(python, &dir, args);
+    if !calibrate.is_empty() {
+        let text = std::fs::read_to_string(&sidecar).unwrap();
+        std::fs::write(&sidecar, format!("{text}\n[calibrate]\n{calibrate}\n")).unwrap();
+    }
+    let m = flapsim::measure::spec::load(&sidecar).unwrap();
+    let s = flapsim::scene::Scene::load(&scene).unwrap();
+    let d = flapsim::diagnose::diagnose(&s, &m).unwrap();
+    eprintln!("{label}:\n{}", flapsim::diagnose::table(&d));
+    let _ = std::fs::remove_dir_all(&dir);
+    d
+}
+
+/// The effects the joint selection took.
+fn selected_effects(d: &Diagnosis) -> Vec<String> {
+    d.selection.effects().map(|s| s.term.to_string()).collect()
+}
+
+/// The error above the floor, all channels together: `sqrt(sum_c excess_c^2)`.
+fn excess(errors: &[(String, f64)], d: &Diagnosis) -> f64 {
+    errors
+        .iter()
+        .zip(&d.floor)
+        .map(|((_, e), (_, f))| excess_over_floor(*e, *f).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// The first point of the acceptance: `effect` ranked first, selected, its strength (the force
+/// as a multiple of the effect at its defaults, which is what the generator's amplitude 1 is)
+/// within 15 %, and the error above the floor down by at least three quarters with it.
+fn assert_found(d: &Diagnosis, effect: &str) {
+    assert_eq!(d.candidates[0].effect, effect, "{}", d.verdict);
+    assert!(d.candidates[0].significant, "{}", d.verdict);
+    let s = d
+        .selection
+        .effects()
+        .find(|s| s.term.to_string() == effect)
+        .expect("selected");
+    assert!(
+        (s.reference - 1.0).abs() < 0.15,
+        "{effect}: strength {} (amplitude {})",
+        s.reference,
+        s.value
+    );
+    assert!(
+        s.reference_interval[0] <= s.reference && s.reference <= s.reference_interval[1],
+        "{:?}",
+        s
+    );
+    let given = d.calibrated_errors.as_ref().unwrap_or(&d.baseline);
+    let (before, after) = (excess(given, d), excess(&d.selection.errors_after, d));
+    assert!(
+        after <= 0.25 * before,
+        "{effect}: error above the floor {before:.4} -> {after:.4}"
+    );
+}
+
+#[test]
+fn each_hidden_effect_of_the_library_is_found_with_its_strength() {
+    let Some(py) = rig_python() else { return };
+    for (flag, effect) in [("--added-mass", "added_mass"), ("--damming", "damming")] {
+        let d = diagnose(&py, effect, &["--seed", "11", flag, "1.0"], "");
+        assert_found(&d, effect);
+        assert_eq!(selected_effects(&d), [effect], "{}", d.verdict);
+        assert!(
+            matches!(&d.verdict.finding, Finding::Effect { effect: e, .. } if e == effect),
+            "{}",
+            d.verdict
+        );
+    }
+}
+
+#[test]
+fn two_hidden_effects_are_both_selected_and_nothing_else() {
+    let Some(py) = rig_python() else { return };
+    let d = diagnose(
+        &py,
+        "two",
+        &["--seed", "12", "--added-mass", "1.0", "--damming", "1.0"],
+        "",
+    );
+    let mut found = selected_effects(&d);
+    found.sort();
+    assert_eq!(found, ["added_mass", "damming"], "{}", d.verdict);
+    for s in d.selection.effects() {
+        assert!((s.reference - 1.0).abs() < 0.15, "{s:?}");
+    }
+}
+
+/// No hidden effect: nothing selected in at least 19 of 20 seeds, over marker noise 0.1 to 1
+/// deg, force noise 1 to 5 % and wingbeat variation 0 to 5 % (6 wingbeats, 4 compared: the
+/// fewest the held-out test takes, so the hardest case for it), and the verdict says so.
+#[test]
+fn with_no_hidden_effect_nothing_is_selected_in_19_of_20_seeds() {
+    let Some(py) = rig_python() else { return };
+    let mut rng = flapsim::rng::SplitMix64(19);
+    let mut false_finds = Vec::new();
+    for seed in 0..20 {
+        let marker = format!("{:.3}", 0.1 + 0.9 * rng.uniform());
+        let force = format!("{:.4}", 0.01 + 0.04 * rng.uniform());
+        let variation = format!("{:.4}", 0.05 * rng.uniform());
+        let d = diagnose(
+            &py,
+            &format!("none-{seed}"),
+            &[
+                "--seed",
+                &(200 + seed).to_string(),
+                "--wingbeats",
+                "6",
+                "--marker-noise-deg",
+                &marker,
+                "--force-noise",
+                &force,
+                "--variation",
+                &variation,
+            ],
+            "",
+        );
+        if d.selection.selected.is_empty() {
+            assert!(
+                matches!(d.verdict.finding, Finding::Unexplained { .. }),
+                "{}",
+                d.verdict
+            );
+            assert!(!d.verdict.hint.above_noise, "{}", d.verdict);
+        } else {
+            false_finds.push(format!("seed {seed}: {}", d.verdict));
+        }
+    }
+    assert!(false_finds.len() <= 1, "{false_finds:#?}");
+}
+
+/// A mechanism the library lacks (the rotational force): no effect selected, none explains more
+/// than a third of the residual, the residual stands above the noise on held-out wingbeats, and
+/// the hint ranks the generator's regressor (pitch rate times speed) first.
+#[test]
+fn a_mechanism_the_library_lacks_gets_the_right_hint_and_no_finding() {
+    let Some(py) = rig_python() else { return };
+    let d = diagnose(
+        &py,
+        "rotational",
+        &["--seed", "13", "--rotational", "1.0"],
+        "",
+    );
+    assert!(selected_effects(&d).is_empty(), "{}", d.verdict);
+    assert!(
+        d.candidates.iter().all(|c| c.explained < 1.0 / 3.0),
+        "{}",
+        d.verdict
+    );
+    assert!(matches!(d.verdict.finding, Finding::Unexplained { .. }));
+    let hint = &d.verdict.hint;
+    assert!(hint.above_noise, "{hint}");
+    assert_eq!(hint.regressors[0].name, "pitch rate x speed", "{hint}");
+    assert!(d.verdict.to_string().contains("not a finding"));
+}
+
+/// C_n a fifth low in the scene: with no hidden effect it is recovered within 5 % and the
+/// verdict calls the residual a calibration; with a hidden damming as well, the damming still
+/// meets the first point and C_n is still recovered.
+#[test]
+fn a_wrong_c_n_is_recovered_beside_a_hidden_effect() {
+    let Some(py) = rig_python() else { return };
+    let calibrate = "aero.c_n = [1.0, 4.0]";
+    let truth = 2.2;
+    let c_n = |d: &Diagnosis| {
+        d.selection
+            .calibrations()
+            .find(|s| {
+                s.term
+                    == Term::Calibration {
+                        parameter:
+                            flapsim::measure::spec::CalibrationParameter::NormalForceCoefficient,
+                    }
+            })
+            .map(|s| (s.value, s.interval))
+    };
+    let d = diagnose(
+        &py,
+        "cn",
+        &["--seed", "14", "--scene-c-n", "1.76"],
+        calibrate,
+    );
+    let (v, ci) = c_n(&d).expect("C_n calibrated");
+    assert!((v / truth - 1.0).abs() < 0.05, "C_n {v}");
+    assert!(ci[0] <= v && v <= ci[1], "{ci:?}");
+    assert!(selected_effects(&d).is_empty(), "{}", d.verdict);
+    assert!(
+        matches!(d.verdict.finding, Finding::Calibration { .. }),
+        "{}",
+        d.verdict
+    );
+    assert!(d.verdict.to_string().contains("calibration"));
+    let d = diagnose(
+        &py,
+        "cn-damming",
+        &["--seed", "15", "--scene-c-n", "1.76", "--damming", "1.0"],
+        calibrate,
+    );
+    let (v, _) = c_n(&d).expect("C_n calibrated");
+    assert!((v / truth - 1.0).abs() < 0.05, "C_n {v}");
+    assert_found(&d, "damming");
+}
+
+/// The clocks of the cameras and the balance 4 ms apart: the offset is recovered within 0.5 ms.
+#[test]
+fn a_clock_offset_between_the_files_is_recovered() {
+    let Some(py) = rig_python() else { return };
+    let d = diagnose(
+        &py,
+        "clock",
+        &["--seed", "16", "--time-offset-s", "0.004"],
+        "time_offset_s = [-0.01, 0.01]",
+    );
+    let offset = d
+        .verdict
+        .calibration
+        .iter()
+        .find(|c| c.parameter.name() == "time_offset_s")
+        .map(|c| c.value)
+        .expect("calibrated");
+    assert!((offset - 0.004).abs() < 5e-4, "offset {offset}");
+    assert!(selected_effects(&d).is_empty(), "{}", d.verdict);
+}
