@@ -15,6 +15,7 @@ use serde::Serialize;
 use std::time::Instant;
 
 mod batch;
+mod diagnosis;
 mod engine;
 mod peak;
 mod sources;
@@ -22,6 +23,7 @@ mod sweep;
 mod vortex;
 
 pub use batch::BatchedCalls;
+pub use diagnosis::{DiagnosisCase, DiagnosisTiming};
 pub use peak::{Peak, fma_peak};
 use sources::{cloud, particles, segments, time_per_call};
 pub use sweep::{SweepCase, SweepThroughput};
@@ -85,6 +87,8 @@ pub struct Report {
     pub batched_calls: Vec<BatchedCalls>,
     /// Sweep throughput.
     pub sweeps: Vec<SweepThroughput>,
+    /// Diagnoses of synthetic tethered records.
+    pub diagnoses: Vec<DiagnosisTiming>,
     /// Adapters that could not be opened.
     pub unavailable: Vec<String>,
 }
@@ -111,6 +115,24 @@ pub struct Settings {
     pub sweep_cases: Vec<SweepCase>,
     /// Batched calls: problems per batch.
     pub batch_problems: usize,
+    /// Diagnosis cases.
+    pub diagnosis_cases: Vec<DiagnosisCase>,
+    /// Only the diagnosis cases (`flapsim bench --diagnosis`): the engine's throughput, the
+    /// runs, the batches and the sweeps are left out.
+    pub diagnosis_only: bool,
+}
+
+/// The diagnosis cases of the full benchmark: 8 wingbeats of the simple method's butterfly,
+/// without and with a calibration of `C_n` and the clocks.
+fn diagnosis_cases() -> Vec<DiagnosisCase> {
+    ["", "aero.c_n = [1.0, 4.0]\ntime_offset_s = [-0.01, 0.01]"]
+        .into_iter()
+        .map(|calibrate| DiagnosisCase {
+            scene: "scenes/butterfly_senda.toml",
+            wingbeats: 8.0,
+            calibrate,
+        })
+        .collect()
 }
 
 impl Settings {
@@ -173,6 +195,16 @@ impl Settings {
                 },
             ],
             batch_problems: 8,
+            diagnosis_cases: diagnosis_cases(),
+            diagnosis_only: false,
+        }
+    }
+
+    /// The diagnosis cases alone (`flapsim bench --diagnosis`).
+    pub fn diagnosis() -> Self {
+        Self {
+            diagnosis_only: true,
+            ..Self::full()
         }
     }
     /// A seconds-long smoke run (tests, CI).
@@ -198,6 +230,12 @@ impl Settings {
                 },
             ],
             batch_problems: 4,
+            diagnosis_cases: vec![DiagnosisCase {
+                scene: "scenes/butterfly_senda.toml",
+                wingbeats: 5.0,
+                calibrate: "",
+            }],
+            diagnosis_only: false,
         }
     }
 }
@@ -223,11 +261,37 @@ pub fn run(settings: &Settings, log: &mut dyn FnMut(&str)) -> Report {
             Err(e) => unavailable.push(format!("{name}: {e}")),
         }
     }
-    let throughput = engine::throughput(settings, &mut engines, &peak, log);
-    let step_calls = engine::step_calls(settings, &mut engines, log);
-    let vortex_runs = vortex::vortex_runs(settings, log);
-    let batched_calls = batch::batched_calls(settings, &mut engines, log);
-    let sweeps = sweep::sweeps(settings, &peak, log);
+    let (throughput, step_calls, vortex_runs, batched_calls, sweeps) = if settings.diagnosis_only {
+        Default::default()
+    } else {
+        (
+            engine::throughput(settings, &mut engines, &peak, log),
+            engine::step_calls(settings, &mut engines, log),
+            vortex::vortex_runs(settings, log),
+            batch::batched_calls(settings, &mut engines, log),
+            sweep::sweeps(settings, &peak, log),
+        )
+    };
+    let diagnoses = settings
+        .diagnosis_cases
+        .iter()
+        .map(|c| {
+            let t = diagnosis::diagnosis_timing(c);
+            log(&format!(
+                "diagnosis {} ({} wingbeats{}): {:.2} s + {:.2} s",
+                t.scene,
+                t.wingbeats,
+                if t.calibrate.is_empty() {
+                    ""
+                } else {
+                    ", calibrated"
+                },
+                t.baseline_s,
+                t.diagnose_s
+            ));
+            t
+        })
+        .collect();
     Report {
         cpu: cpu_model(),
         cores: peak.threads,
@@ -239,6 +303,7 @@ pub fn run(settings: &Settings, log: &mut dyn FnMut(&str)) -> Report {
         vortex_runs,
         batched_calls,
         sweeps,
+        diagnoses,
         unavailable,
     }
 }
@@ -334,6 +399,34 @@ pub fn table(r: &Report) -> String {
             None => s.push_str(&format!(
                 "  {:<22} {how:<40} {:>5} runs {:>3} workers {:>8.3} s {:>9.3} runs/s {:>9.3} runs/s/core\n",
                 w.case, w.runs, w.workers, w.wall_s, w.runs_per_s, w.runs_per_s_per_core
+            )),
+        }
+    }
+    if !r.diagnoses.is_empty() {
+        s.push_str(
+            "diagnosis of a synthetic tethered record (hidden damming; s for the baseline + the diagnosis):\n",
+        );
+    }
+    for d in &r.diagnoses {
+        let calibrated = if d.calibrate.is_empty() {
+            "no calibration".to_string()
+        } else {
+            format!("calibrating {}", d.calibrate.replace('\n', ", "))
+        };
+        match &d.note {
+            Some(n) => s.push_str(&format!("  {:<30} {n}\n", d.scene)),
+            None => s.push_str(&format!(
+                "  {:<30} {:>4} wingbeats, {calibrated:<58} {:>7.2} + {:>7.2} = {:>7.2} s, selected: {}\n",
+                d.scene,
+                d.wingbeats,
+                d.baseline_s,
+                d.diagnose_s,
+                d.baseline_s + d.diagnose_s,
+                if d.selected.is_empty() {
+                    "nothing".to_string()
+                } else {
+                    d.selected.join(", ")
+                }
             )),
         }
     }

@@ -14,6 +14,10 @@ pub(crate) struct BenchArgs {
     /// Wall-clock budget of the throughput sweep, s.
     #[arg(long)]
     budget_s: Option<f64>,
+    /// Only the diagnosis benchmark (8 wingbeats of a strip-model butterfly, without and with
+    /// a calibration).
+    #[arg(long, conflicts_with = "quick")]
+    diagnosis: bool,
 }
 
 impl BenchArgs {
@@ -23,9 +27,12 @@ impl BenchArgs {
             out,
             quick,
             budget_s,
+            diagnosis,
         } = self;
         let mut settings = if quick {
             flapsim::bench::Settings::quick()
+        } else if diagnosis {
+            flapsim::bench::Settings::diagnosis()
         } else {
             flapsim::bench::Settings::full()
         };

@@ -100,6 +100,28 @@ impl Multibody {
             .collect()
     }
 
+    /// The component along `direction` of [`Self::point_jacobian`] (column `k`:
+    /// `d(v_point . direction)/d(qd_k)`), the tree's columns written into `scratch` (a buffer
+    /// the caller reuses over many points).
+    pub fn point_jacobian_along(
+        &self,
+        states: &[BodyState],
+        body: usize,
+        point: DVec3,
+        direction: DVec3,
+        scratch: &mut Vec<(DVec3, DVec3)>,
+    ) -> DVector<f64> {
+        self.tree.point_jacobian_into(states, body, point, scratch);
+        DVector::from_fn(self.dof(), |k, _| {
+            scratch
+                .iter()
+                .enumerate()
+                .map(|(i, (v, _))| *v * self.coupling[(i, k)])
+                .sum::<DVec3>()
+                .dot(direction)
+        })
+    }
+
     /// Velocity-product accelerations of every tree body (their accelerations at `qdd = 0`).
     pub fn bias_accelerations(&self, states: &[BodyState], qd: &[f64]) -> Vec<BodyAcceleration> {
         self.tree.body_accelerations(

@@ -245,8 +245,24 @@ impl RigidBodyTree {
         body: usize,
         point_world: DVec3,
     ) -> Vec<(DVec3, DVec3)> {
-        let mut cols = vec![(DVec3::ZERO, DVec3::ZERO); self.bodies.len()];
-        for k in self.ancestors(body) {
+        let mut cols = Vec::new();
+        self.point_jacobian_into(states, body, point_world, &mut cols);
+        cols
+    }
+
+    /// [`Self::point_jacobian`] written into `cols` (resized to the number of bodies), so that
+    /// a caller evaluating many points reuses one buffer.
+    pub fn point_jacobian_into(
+        &self,
+        states: &[BodyState],
+        body: usize,
+        point_world: DVec3,
+        cols: &mut Vec<(DVec3, DVec3)>,
+    ) {
+        cols.clear();
+        cols.resize(self.bodies.len(), (DVec3::ZERO, DVec3::ZERO));
+        let mut next = Some(body);
+        while let Some(k) = next {
             let s = &states[k];
             cols[k] = match self.bodies[k].joint.kind {
                 JointKind::Revolute => (
@@ -255,8 +271,8 @@ impl RigidBodyTree {
                 ),
                 JointKind::Prismatic => (s.axis_world, DVec3::ZERO),
             };
+            next = self.bodies[k].joint.parent;
         }
-        cols
     }
 
     /// World inertia tensor of a body about its centre of mass.

@@ -436,20 +436,34 @@ impl Model {
         let mut normal_jacobian = Vec::with_capacity(strips.len());
         let mut normal_bias = Vec::with_capacity(strips.len());
         let bias_acc = self.added_mass.then(|| mb.bias_accelerations(states, qd));
+        let mut jacobian_columns = Vec::new();
         for (i, s) in strips.iter().enumerate() {
             let Some(bias_acc) = &bias_acc else {
                 normal_jacobian.push(DVector::zeros(n));
                 normal_bias.push(0.0);
                 continue;
             };
-            let jac = mb.point_jacobian(states, s.body, s.point_world);
-            let jn = DVector::from_iterator(n, jac.iter().map(|c| c.dot(s.normal_world)));
+            let jn = mb.point_jacobian_along(
+                states,
+                s.body,
+                s.point_world,
+                s.normal_world,
+                &mut jacobian_columns,
+            );
             let an = bias_acc[s.body]
                 .point_acceleration(&states[s.body], s.point_world)
                 .dot(s.normal_world);
             let ma = added_mass::strip_added_mass(s, &self.flow);
-            added += ma * &jn * jn.transpose();
-            added_bias += ma * an * &jn;
+            // the rank-one updates in place (the same products and sums as
+            // `ma * jn * jn^T` and `ma * an * jn`, without an n x n temporary per strip)
+            let scaled = ma * an;
+            for i in 0..n {
+                let v_i = ma * jn[i];
+                for j in 0..n {
+                    added[(i, j)] += v_i * jn[j];
+                }
+                added_bias[i] += scaled * jn[i];
+            }
             strip_added_mass[i] = ma;
             normal_jacobian.push(jn);
             normal_bias.push(an);
