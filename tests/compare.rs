@@ -336,3 +336,86 @@ fn clap_and_peel_are_named_only_where_the_wings_meet() {
         b.bin_windows
     );
 }
+
+/// The sidecar's `[calibrate]` (issue 19, item 3): dotted and quoted names read into SI bounds,
+/// bad entries refused with the sidecar named, and the values set where they belong: an
+/// offset added to the thorax angle, `C_n` into the simple method, a clock offset that reads
+/// the run one force sample late (the instrument is linear and time-invariant, so the channels
+/// come out one sample late), and `C_n` refused on a model without one.
+#[test]
+fn the_calibrate_table_is_read_checked_and_applied() {
+    use flapsim::measure::spec::CalibrationParameter as P;
+    let dir = temp("calibrate");
+    let spec = synthesize(&dir, 6.0);
+    let base = std::fs::read_to_string(&spec).unwrap();
+    let with = dir.join("calibrate.toml");
+    let load = |table: &str| {
+        std::fs::write(&with, format!("{base}\n[calibrate]\n{table}\n")).unwrap();
+        flapsim::measure::spec::load(&with)
+    };
+    let m = load(
+        "aero.c_n = [1, 4]\n\"thorax_offset_deg\" = [-5.0, 5.0]\ntime_offset_s = [-0.01, 0.01]",
+    )
+    .unwrap();
+    let names: Vec<P> = m.calibrate.iter().map(|c| c.parameter).collect();
+    assert!(names.contains(&P::NormalForceCoefficient) && names.contains(&P::TimeOffset));
+    let thorax = m
+        .calibrate
+        .iter()
+        .find(|c| c.parameter == P::ThoraxOffset)
+        .unwrap();
+    assert!((thorax.max - 5f64.to_radians()).abs() < 1e-15, "{thorax:?}");
+    for (table, says) in [
+        ("aero.cn = [1, 4]", "calibrate.aero.cn: unknown parameter"),
+        ("aero.c_n = [4, 1]", "expected [min, max] with min < max"),
+        ("wing.mass_kg = [0.0, 1e-4]", "expected positive bounds"),
+        ("aero.c_n = 2.0", "expected [min, max]"),
+    ] {
+        let e = load(table).unwrap_err().to_string();
+        assert!(
+            e.contains("calibrate.toml") && e.contains(says),
+            "{table}: {e}"
+        );
+    }
+    let scene = common::scene(&common::butterfly_text());
+    let p = flapsim::compare::prepare(&scene, &m).unwrap();
+    let (s, reading) =
+        flapsim::compare::calibrate::calibrated(&p.scene, &m, &[(P::ThoraxOffset, 0.1)]).unwrap();
+    let before = p.scene.motions[2].sample(0.05).value;
+    assert!((s.motions[2].sample(0.05).value - before - 0.1).abs() < 1e-12);
+    assert_eq!(reading, flapsim::compare::Reading::of(&m));
+    let (s, _) =
+        flapsim::compare::calibrate::calibrated(&p.scene, &m, &[(P::NormalForceCoefficient, 3.3)])
+            .unwrap();
+    assert!(matches!(
+        s.aero,
+        flapsim::aero::AeroModel::Strips(flapsim::aero::StripModel::Simple(ref q)) if q.c_n == 3.3
+    ));
+    // the clock: one force sample late
+    let (nominal, out) = flapsim::compare::instrumented(&p, &p.scene, &m);
+    let late = flapsim::compare::Reading {
+        time_offset: 1.0 / p.rate,
+        ..flapsim::compare::Reading::of(&m)
+    };
+    let shifted = flapsim::compare::read_through(&p, &p.scene, &m, &out.rows, &late);
+    for (a, b) in nominal.iter().zip(&shifted) {
+        let scale = a.iter().fold(0.0f64, |x, v| x.max(v.abs()));
+        // the two inputs differ only at the record's first instant (read before the run
+        // starts), whose trace the balance (1 / (zeta w) = 61 ms) carries at e^(-t / 61 ms):
+        // under 1e-3 of the scale by the second half, where one sample moves the channel by
+        // about 2 pi 6 Hz x 1 ms = 4 % of it
+        let (mut late_err, mut moved) = (0.0f64, 0.0f64);
+        for k in a.len() / 2..a.len() {
+            late_err = late_err.max((b[k] - a[k - 1]).abs());
+            moved = moved.max((b[k] - a[k]).abs());
+        }
+        assert!(late_err <= 1e-3 * scale, "{late_err} of {scale}");
+        assert!(moved > 10.0 * late_err, "{moved} vs {late_err}");
+    }
+    // C_n on the vortex method
+    let vortex = common::scene(&common::cheap_vortex_butterfly().to_string());
+    let e = flapsim::compare::calibrate::nominal(P::NormalForceCoefficient, &vortex, &m)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("aero.c_n") && e.contains("vortex"), "{e}");
+}
