@@ -241,3 +241,26 @@ fn a_clock_offset_between_the_files_is_recovered() {
     assert!((offset - 0.004).abs() < 5e-4, "offset {offset}");
     assert!(selected_effects(&d).is_empty(), "{}", d.verdict);
 }
+
+/// Markers that read the feathering angle 2 deg high: the feathering offset is calibrated to
+/// -2 deg within a quarter degree, and the thorax offset offered beside it is not taken.
+#[test]
+fn a_feathering_marker_offset_is_recovered_and_the_thorax_left_alone() {
+    let Some(py) = rig_python() else { return };
+    let d = diagnose(
+        &py,
+        "feathering",
+        &["--seed", "18", "--feathering-marker-offset-deg", "2.0"],
+        "feathering_offset_deg = [-5.0, 5.0]\nthorax_offset_deg = [-5.0, 5.0]",
+    );
+    let names: Vec<&str> = d
+        .verdict
+        .calibration
+        .iter()
+        .map(|c| c.parameter.name())
+        .collect();
+    assert_eq!(names, ["feathering_offset_deg"], "{}", d.verdict);
+    let v = d.verdict.calibration[0].value;
+    assert!((v + 2.0).abs() < 0.25, "feathering offset {v}");
+    assert!(matches!(d.verdict.finding, Finding::Calibration { .. }));
+}

@@ -36,7 +36,8 @@ flapsim scene: the true model) and truth.json (the rig's parameters and the nois
 RMS). Usage: tools/tethered_rig.py --out DIR [--seed N] [--marker-noise-deg 0.5]
 [--force-noise 0.02] [--variation 0.03] [--wingbeats 8] [--c-n 2.2]; hidden physics the scene
 lacks: [--added-mass A] [--damming A] [--rotational A] (see Rig.hidden_force); a clock offset
-[--time-offset-s T]; a wrong scene [--scene-c-n C].
+[--time-offset-s T]; a feathering marker offset [--feathering-marker-offset-deg D]; a wrong scene
+[--scene-c-n C].
 """
 
 import argparse
@@ -327,6 +328,7 @@ def main():
     p.add_argument("--damming", type=float, default=0.0, help="hidden damming, amplitude of its momentum flux")
     p.add_argument("--rotational", type=float, default=0.0, help="hidden rotational force (not in flapsim's library), amplitude")
     p.add_argument("--time-offset-s", type=float, default=0.0, help="the force file's clock runs this far ahead of the kinematics'")
+    p.add_argument("--feathering-marker-offset-deg", type=float, default=0.0, help="the markers read the feathering angle this much high")
     p.add_argument("--scene-c-n", type=float, default=None, help="C_n written into scene.toml (default: the rig's)")
     a = p.parse_args()
     rig = Rig(a)
@@ -336,6 +338,8 @@ def main():
     tk = np.arange(int(np.floor(duration * a.video_hz)) + 1) / a.video_hz
     angles = np.degrees(np.stack(rig.angles(tk), -1))
     noisy = angles + a.marker_noise_deg * rig.rng.standard_normal(angles.shape)
+    # a marker reference that reads the feathering angle this much high
+    noisy[:, 2] += a.feathering_marker_offset_deg
     with open(os.path.join(a.out, "kinematics.csv"), "w") as f:
         f.write("t [s],beta [deg],eta [deg],theta [deg]\n")
         for ti, row in zip(tk, noisy):

@@ -175,11 +175,91 @@ pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareErro
 /// Passes of calibration at most: each sets the calibration found and fits again.
 pub const MAX_CALIBRATION_PASSES: usize = 3;
 
-/// Diagnoses a baseline's residual (the base model is not run again unless `[calibrate]` names
-/// parameters: then each pass sets the calibration found, runs the model once at it and fits
-/// again, until the calibration moves by less than a thousandth of its bounds or
-/// [`MAX_CALIBRATION_PASSES`]).
-pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, CompareError> {
+/// The candidates of one baseline: each effect the scene leaves off fitted alone (its
+/// parameters searched, or `kept` from an earlier pass), with its term for the joint stage; and
+/// the cycle-to-cycle noise floors (per channel, and per window).
+struct Candidates {
+    fitted: Vec<(Candidate, Option<joint::EffectTerm>)>,
+    noise_floor: Vec<f64>,
+    window_floor: Vec<f64>,
+}
+
+impl Candidates {
+    fn of(current: &Baseline, m: &Measurement, kept: Option<&[(String, Vec<f64>)]>) -> Self {
+        let fit = SignatureFit::new(current, m);
+        let noise = significance::NoiseFloor::new(&fit, m);
+        let noise_floor = noise.by_channel();
+        let floor = noise_floor.iter().copied().fold(0.0, f64::max);
+        let window_floor = noise.by_window(&fit);
+        let fitted = registry()
+            .iter()
+            .filter_map(|effect| {
+                let setting = current
+                    .prepared
+                    .scene
+                    .effects
+                    .iter()
+                    .find(|e| e.effect.name() == effect.name() && !e.on)?;
+                let params = kept
+                    .and_then(|k| k.iter().find(|(n, _)| n == effect.name()))
+                    .map(|(_, p)| p.as_slice());
+                Some(candidate(
+                    &fit,
+                    *effect,
+                    setting.values(),
+                    params,
+                    floor,
+                    &window_floor,
+                ))
+            })
+            .collect();
+        Candidates {
+            fitted,
+            noise_floor,
+            window_floor,
+        }
+    }
+
+    /// The largest channel's noise floor (the single-effect rule's).
+    fn floor(&self) -> f64 {
+        self.noise_floor.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// Each acting effect's term for the joint stage.
+    fn terms(&self) -> Vec<joint::EffectTerm> {
+        self.fitted
+            .iter()
+            .filter_map(|(_, t)| t.as_ref())
+            .map(|t| joint::EffectTerm {
+                name: t.name.clone(),
+                signature: t.signature.clone(),
+                strength_per_amplitude: t.strength_per_amplitude,
+            })
+            .collect()
+    }
+
+    /// The parameters each candidate was fitted at.
+    fn parameters(&self) -> Vec<(String, Vec<f64>)> {
+        self.fitted
+            .iter()
+            .map(|(c, _)| (c.effect.clone(), c.parameters.iter().map(|p| p.1).collect()))
+            .collect()
+    }
+}
+
+/// The last pass of the calibration loop: its baseline, candidates and joint result.
+struct LastPass {
+    baseline: Baseline,
+    candidates: Candidates,
+    result: joint::PassResult,
+}
+
+/// The candidates and the joint selection, pass after pass: each pass that moves the
+/// calibration sets it, runs the model once at it and fits again, until the calibration moves
+/// by less than a thousandth of its bounds or [`MAX_CALIBRATION_PASSES`]. From the third pass
+/// on the calibration only creeps: each effect keeps the parameters the second pass searched,
+/// and only its amplitude is refitted.
+fn calibration_passes(b: &Baseline, m: &Measurement) -> Result<LastPass, CompareError> {
     let scene0 = &b.prepared.scene;
     let nominal: Vec<f64> = m
         .calibrate
@@ -189,63 +269,35 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, Com
     let mut values = nominal.clone();
     let mut carried: Vec<usize> = Vec::new();
     let mut current = b.clone();
+    let mut searched: Vec<(String, Vec<f64>)> = Vec::new();
     let mut pass = 0;
-    let (candidates, result, noise_floor, window_floor, added_mass) = loop {
+    loop {
         pass += 1;
-        let fit = SignatureFit::new(&current, m);
-        let noise = significance::NoiseFloor::new(&fit, m);
-        let noise_floor = noise.by_channel();
-        let floor = noise_floor.iter().copied().fold(0.0, f64::max);
-        let window_floor = noise.by_window(&fit);
-        let fitted: Vec<(Candidate, Option<joint::EffectTerm>)> = registry()
-            .iter()
-            .filter_map(|effect| {
-                let setting = current
-                    .prepared
-                    .scene
-                    .effects
-                    .iter()
-                    .find(|e| e.effect.name() == effect.name() && !e.on)?;
-                Some(candidate(
-                    &fit,
-                    *effect,
-                    setting.values(),
-                    floor,
-                    &window_floor,
-                ))
-            })
-            .collect();
-        let effects = fitted
-            .iter()
-            .filter_map(|(_, t)| t.as_ref())
-            .map(|t| joint::EffectTerm {
-                name: t.name.clone(),
-                signature: t.signature.clone(),
-                strength_per_amplitude: t.strength_per_amplitude,
-            });
+        let candidates = Candidates::of(&current, m, (pass >= 3).then_some(searched.as_slice()));
+        if pass <= 2 {
+            searched = candidates.parameters();
+        }
         let result = joint::run_pass(&joint::Pass {
             baseline: &current,
             measurement: m,
             scene: scene0,
-            effects: effects.collect(),
+            effects: candidates.terms(),
             values: values.clone(),
             nominal: nominal.clone(),
             carried: carried.clone(),
-            floor,
+            floor: candidates.floor(),
         })?;
         let moved = m
             .calibrate
             .iter()
             .zip(values.iter().zip(&result.values))
             .any(|(c, (a, b))| (a - b).abs() > 1e-3 * (c.max - c.min));
-        let added_mass = fitted
-            .iter()
-            .filter_map(|(_, t)| t.as_ref())
-            .find(|t| t.name == "added_mass")
-            .map(|t| t.signature.clone());
-        let candidates: Vec<Candidate> = fitted.into_iter().map(|(c, _)| c).collect();
         if !moved || pass >= MAX_CALIBRATION_PASSES {
-            break (candidates, result, noise_floor, window_floor, added_mass);
+            return Ok(LastPass {
+                baseline: current,
+                candidates,
+                result,
+            });
         }
         values = result.values.clone();
         carried = result.calibrated.clone();
@@ -256,7 +308,25 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, Com
             .zip(values.iter().copied())
             .collect();
         current = b.recalibrated(scene0, m, &pairs)?;
-    };
+    }
+}
+
+/// Diagnoses a baseline's residual (the base model is not run again unless `[calibrate]` names
+/// parameters: then [`calibration_passes`] runs it once per pass at the calibration found).
+pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, CompareError> {
+    let LastPass {
+        baseline: current,
+        candidates: last,
+        result,
+    } = calibration_passes(b, m)?;
+    let added_mass = last
+        .fitted
+        .iter()
+        .filter_map(|(_, t)| t.as_ref())
+        .find(|t| t.name == "added_mass")
+        .map(|t| t.signature.clone());
+    let (noise_floor, window_floor) = (last.noise_floor, last.window_floor);
+    let candidates: Vec<Candidate> = last.fitted.into_iter().map(|(c, _)| c).collect();
     let mut selection = result.selection;
     let given_power: f64 = joint::weighted_residual(b).iter().map(|x| x * x).sum();
     let left_power: f64 = result.left.iter().map(|x| x * x).sum();
@@ -378,12 +448,14 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, Com
     })
 }
 
-/// One candidate: its signature at the defaults, its parameters fitted, its single-effect
-/// test; and its term for the joint stage (where it acts).
+/// One candidate: its signature at the defaults, its parameters fitted (or `kept` from an
+/// earlier pass, only the amplitude refitted), its single-effect test; and its term for the
+/// joint stage (where it acts).
 fn candidate(
     fit: &SignatureFit,
     effect: &dyn crate::aero::effects::Effect,
     defaults: &[f64],
+    kept: Option<&[f64]>,
     floor: f64,
     window_floor: &[f64],
 ) -> (Candidate, Option<joint::EffectTerm>) {
@@ -406,7 +478,13 @@ fn candidate(
     }
     let specs = effect.parameters();
     let s0 = at_defaults.signature.clone();
-    let best = search::best_fit(at_defaults, specs, &|q| fit.fit(name, q));
+    let best = match kept {
+        Some(params) if params.len() == specs.len() => {
+            let f = fit.fit(name, params);
+            if f.acts { f } else { at_defaults }
+        }
+        _ => search::best_fit(at_defaults, specs, &|q| fit.fit(name, q)),
+    };
     let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
     let per = dot(&best.signature, &s0) / dot(&s0, &s0).max(f64::MIN_POSITIVE);
     let term = joint::EffectTerm {
