@@ -1,7 +1,7 @@
 //! The diagnosis on data nobody fitted flapsim to (issue 19's acceptance): `tools/tethered_rig.py`
 //! (numpy, no flapsim code) writes a tethered butterfly's balance record with hidden physics the
-//! scene it also writes lacks: an added mass, a damming (both in flapsim's library, written
-//! again there from their formulas), a rotational force (not in the library), a clock offset,
+//! scene it also writes lacks: an added mass, a damming, a skin friction (in flapsim's library,
+//! written again there from their formulas), a rotational force (not in the library), a clock offset,
 //! a scene whose `C_n` is a fifth low. Seeded; 8 wingbeats (6 compared) unless said.
 //!
 //! The generator needs numpy: `tools/setup.sh` makes `.venv` with it (or set `FLAPSIM_PYTHON`).
@@ -45,9 +45,10 @@ fn excess(errors: &[(String, f64)], d: &Diagnosis) -> f64 {
 }
 
 /// The first point of the acceptance: `effect` ranked first, selected, its strength (the force
-/// as a multiple of the effect at its defaults, which is what the generator's amplitude 1 is)
-/// within 15 %, and the error above the floor down by at least three quarters with it.
-fn assert_found(d: &Diagnosis, effect: &str) {
+/// as a multiple of the effect at its defaults: the generator's amplitude, or its `C_f` over
+/// flapsim's default 0.02) within 15 % of `truth`, and the error above the floor down by at
+/// least three quarters with it.
+fn assert_found(d: &Diagnosis, effect: &str, truth: f64) {
     assert_eq!(d.candidates[0].effect, effect, "{}", d.verdict);
     assert!(d.candidates[0].significant, "{}", d.verdict);
     let s = d
@@ -56,8 +57,8 @@ fn assert_found(d: &Diagnosis, effect: &str) {
         .find(|s| s.term.to_string() == effect)
         .expect("selected");
     assert!(
-        (s.reference - 1.0).abs() < 0.15,
-        "{effect}: strength {} (amplitude {})",
+        (s.reference / truth - 1.0).abs() < 0.15,
+        "{effect}: strength {} against {truth} (amplitude {})",
         s.reference,
         s.value
     );
@@ -77,9 +78,13 @@ fn assert_found(d: &Diagnosis, effect: &str) {
 #[test]
 fn each_hidden_effect_of_the_library_is_found_with_its_strength() {
     let Some(py) = rig_python() else { return };
-    for (flag, effect) in [("--added-mass", "added_mass"), ("--damming", "damming")] {
-        let d = diagnose(&py, effect, &["--seed", "11", flag, "1.0"], "");
-        assert_found(&d, effect);
+    for (flag, value, effect, truth) in [
+        ("--added-mass", "1.0", "added_mass", 1.0),
+        ("--damming", "1.0", "damming", 1.0),
+        ("--skin-friction", "0.04", "skin_friction", 2.0),
+    ] {
+        let d = diagnose(&py, effect, &["--seed", "11", flag, value], "");
+        assert_found(&d, effect, truth);
         assert_eq!(selected_effects(&d), [effect], "{}", d.verdict);
         assert!(
             matches!(&d.verdict.finding, Finding::Effect { effect: e, .. } if e == effect),
@@ -218,7 +223,7 @@ fn a_wrong_c_n_is_recovered_beside_a_hidden_effect() {
     );
     let (v, _) = c_n(&d).expect("C_n calibrated");
     assert!((v / truth - 1.0).abs() < 0.05, "C_n {v}");
-    assert_found(&d, "damming");
+    assert_found(&d, "damming", 1.0);
 }
 
 /// The clocks of the cameras and the balance 4 ms apart: the offset is recovered within 0.5 ms.

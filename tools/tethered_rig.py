@@ -35,7 +35,7 @@ Writes kinematics.csv, forces.csv, measurement.toml (the sidecar), scene.toml (t
 flapsim scene: the true model) and truth.json (the rig's parameters and the noise-free channels'
 RMS). Usage: tools/tethered_rig.py --out DIR [--seed N] [--marker-noise-deg 0.5]
 [--force-noise 0.02] [--variation 0.03] [--wingbeats 8] [--c-n 2.2]; hidden physics the scene
-lacks: [--added-mass A] [--damming A] [--rotational A] (see Rig.hidden_force); a clock offset
+lacks: [--added-mass A] [--damming A] [--skin-friction C_f] [--rotational A] (see Rig.hidden_force); a clock offset
 [--time-offset-s T]; a feathering marker offset [--feathering-marker-offset-deg D]; a wrong scene
 [--scene-c-n C].
 """
@@ -138,6 +138,9 @@ class Rig:
           momentum fluxes give A rho Q^2 (f^2 - (1 - f)^2) / A_e along the chord towards the
           leading edge, shared by the closing strips in proportion to their part of Q, half on
           each wing (Senda et al.'s mechanism, seed 000 section 4, as flapsim's README states it);
+        - skin friction (`--skin-friction C_f`): laminar friction on both sides of each strip,
+          rho C_f |u_t| u_t dS along the air's velocity u_t in the wing's plane (Blasius's flat
+          plate, C_f = 1.328 / sqrt(Re) per side; flapsim's default is 0.02);
         - rotational force (`--rotational A`): the circulation of a wing pitching while it
           translates, A C_rot rho |u| c^2 omega dy along -n, with C_rot = pi (3/4 - x0/c) for the
           feathering axis x0 behind the leading edge, u the air's velocity in the plane normal to
@@ -166,6 +169,11 @@ class Rig:
             force = np.where(q > 0, a.damming * RHO * q ** 2 * (f * f - (1 - f) ** 2) / exit_area, 0.0)
             part = 0.5 * force[:, None] * share / np.maximum(share.sum(1), 1e-300)[:, None]
             out += part[:, :, None] * r[:, None, :, 0]
+        if a.skin_friction:
+            u = air[None, None, :] - v
+            u_t = u - np.einsum("tpi,ti->tp", u, n)[:, :, None] * n[:, None, :]
+            speed_t = np.linalg.norm(u_t, axis=-1)
+            out += (RHO * a.skin_friction * speed_t * self.strip_area[None, :])[:, :, None] * u_t
         if a.rotational:
             h = 1e-6
             r_plus, _ = self.rotation(t + h)
@@ -326,6 +334,7 @@ def main():
     p.add_argument("--video-hz", type=float, default=125.0)
     p.add_argument("--added-mass", type=float, default=0.0, help="hidden added mass, amplitude (1: a flat plate's)")
     p.add_argument("--damming", type=float, default=0.0, help="hidden damming, amplitude of its momentum flux")
+    p.add_argument("--skin-friction", type=float, default=0.0, help="hidden skin friction, C_f per side")
     p.add_argument("--rotational", type=float, default=0.0, help="hidden rotational force (not in flapsim's library), amplitude")
     p.add_argument("--time-offset-s", type=float, default=0.0, help="the force file's clock runs this far ahead of the kinematics'")
     p.add_argument("--feathering-marker-offset-deg", type=float, default=0.0, help="the markers read the feathering angle this much high")

@@ -312,7 +312,8 @@ fn calibration_passes(b: &Baseline, m: &Measurement) -> Result<LastPass, Compare
 }
 
 /// Diagnoses a baseline's residual (the base model is not run again unless `[calibrate]` names
-/// parameters: then [`calibration_passes`] runs it once per pass at the calibration found).
+/// parameters: then it runs once per calibration pass at the calibration found, until the
+/// calibration moves by less than a thousandth of its bounds or [`MAX_CALIBRATION_PASSES`]).
 pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, CompareError> {
     let LastPass {
         baseline: current,
