@@ -7,9 +7,14 @@
 //!   weighted by its measured RMS);
 //! - fit (`search.rs`): the effect's physical parameters searched over their bounds;
 //! - significance (`significance.rs`): candidates ranked by the share of the residual they
-//!   explain; one is significant when it removes more than a quarter of the residual and more
-//!   than the measurement's own cycle-to-cycle spread could account for. When none is, the
-//!   verdict says so, with where in the stroke the residual is and its harmonics;
+//!   explain alone; the single-effect rule (more than a quarter of the residual, and more than
+//!   the measurement's own cycle-to-cycle spread could account for) and the noise floors;
+//! - joint selection (`joint.rs`): the effects' signatures and the calibration directions of
+//!   the sidecar's `[calibrate]` selected together, forward, each step judged on held-out
+//!   wingbeats, with bootstrap intervals; a calibration taken is set and the stages run again
+//!   (at most [`MAX_CALIBRATION_PASSES`]); a candidate is significant when this stage takes it;
+//! - hints (`hints.rs`): whether what is left stands above the noise on held-out wingbeats,
+//!   where, and (when no effect was taken) the simple kinematic regressors it follows, ranked;
 //! - ladder (`ladder.rs`, [`ladder()`]): the best significant effect added and the model diagnosed again;
 //! - report (`report.rs`): the typed [`Verdict`] and the tables, rendered to text at the edge.
 
