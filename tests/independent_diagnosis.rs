@@ -269,3 +269,44 @@ fn a_feathering_marker_offset_is_recovered_and_the_thorax_left_alone() {
     assert!((v + 2.0).abs() < 0.25, "feathering offset {v}");
     assert!(matches!(d.verdict.finding, Finding::Calibration { .. }));
 }
+
+/// The ladder on C_n a fifth low and a hidden damming: each rung is also reported with the
+/// calibration fitted to it; the calibrated errors of the model as given stand above those of
+/// the rung with damming, which come down to the floor (within 1.3 times it, the floor test's
+/// factor), while the uncalibrated ones stay high (C_n is still wrong in the scene).
+#[test]
+fn the_ladder_reports_each_rung_calibrated() {
+    let Some(py) = rig_python() else { return };
+    let dir = temp_dir("diag-ladder");
+    let (sidecar, scene) = generate_rig(
+        &py,
+        &dir,
+        &["--seed", "20", "--scene-c-n", "1.76", "--damming", "1.0"],
+    );
+    let text = std::fs::read_to_string(&sidecar).unwrap();
+    std::fs::write(
+        &sidecar,
+        format!("{text}\n[calibrate]\naero.c_n = [1.0, 4.0]\n"),
+    )
+    .unwrap();
+    let m = flapsim::measure::spec::load(&sidecar).unwrap();
+    let s = flapsim::scene::Scene::load(&scene).unwrap();
+    let rungs = flapsim::diagnose::ladder(&s, &m, 2).unwrap();
+    eprintln!("{}", flapsim::diagnose::ladder_table(&rungs));
+    assert_eq!(
+        rungs.len(),
+        2,
+        "{}",
+        flapsim::diagnose::ladder_table(&rungs)
+    );
+    assert_eq!(rungs[1].added.as_deref(), Some("damming"));
+    let first = rungs[0].calibrated_errors.as_ref().expect("calibrated");
+    let last = rungs[1].calibrated_errors.as_ref().expect("calibrated");
+    for (((ch, e0), (_, e1)), f) in first.iter().zip(last).zip(&rungs[1].floor) {
+        assert!(e1 < e0, "{ch}: {e0} -> {e1}");
+        assert!(*e1 < 1.3 * f, "{ch}: {e1} against the floor {f}");
+    }
+    let raw = &rungs[1].errors;
+    assert!(raw.iter().zip(last).any(|((_, r), (_, c))| *r > 2.0 * c));
+    let _ = std::fs::remove_dir_all(&dir);
+}

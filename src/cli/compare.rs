@@ -64,11 +64,19 @@ impl CompareArgs {
                 code: EXIT_BAD_INPUT,
                 error: e.into(),
             })?;
-            let mut csv_text = String::from("rung,added,channel,normalized_rms_error,floor\n");
+            let mut csv_text = String::from(
+                "rung,added,channel,normalized_rms_error,floor,calibrated_normalized_rms_error\n",
+            );
             for (k, r) in rungs.iter().enumerate() {
-                for ((ch, v), f) in r.errors.iter().zip(&r.floor) {
+                for (c, ((ch, v), f)) in r.errors.iter().zip(&r.floor).enumerate() {
+                    // empty where nothing was calibrated
+                    let calibrated = r
+                        .calibrated_errors
+                        .as_ref()
+                        .and_then(|e| e.get(c))
+                        .map_or(String::new(), |(_, e)| format!("{e:.6}"));
                     csv_text.push_str(&format!(
-                        "{k},{},{ch},{v:.6},{f:.6}\n",
+                        "{k},{},{ch},{v:.6},{f:.6},{calibrated}\n",
                         r.added.as_deref().unwrap_or("none")
                     ));
                 }

@@ -1,6 +1,9 @@
 //! The ladder stage: the diagnosis's best significant effect added to the model (at its fitted
 //! parameters), the new model's baseline computed (its one run through the instrument and its
-//! kinematics floor) and diagnosed again, until no candidate is significant.
+//! kinematics floor) and diagnosed again, until no candidate is significant. Each rung's
+//! diagnosis fits the sidecar's `[calibrate]` parameters afresh, and the rung reports its errors
+//! both as run and so calibrated (the calibration is not carried into the next rung's scene:
+//! offsets and the clock belong to the measurement's reading, not to a scene).
 
 use super::diagnose_baseline;
 use super::signature::with_effect;
@@ -21,6 +24,10 @@ pub struct Rung {
     /// The floor of each channel's error at this rung: the fitted kinematics' and the force
     /// noise's together ([`crate::compare::Baseline::floor`]).
     pub floor: Vec<f64>,
+    /// Each channel's error once the sidecar's `[calibrate]` parameters are fitted to this
+    /// rung's model (its diagnosis's [`super::Diagnosis::calibrated_errors`]); `None` where
+    /// nothing was calibrated.
+    pub calibrated_errors: Option<Vec<(String, f64)>>,
 }
 
 impl Rung {
@@ -30,6 +37,7 @@ impl Rung {
             parameters,
             errors: b.normalized_errors(),
             floor: b.floor.clone(),
+            calibrated_errors: None,
         }
     }
 }
@@ -54,6 +62,9 @@ pub fn ladder_from(
     let mut rungs = vec![Rung::of(&base, None, Vec::new())];
     for _ in 0..max_rungs {
         let d = diagnose_baseline(&base, m)?;
+        if let Some(last) = rungs.last_mut() {
+            last.calibrated_errors = d.calibrated_errors.clone();
+        }
         let Some(best) = d.best() else {
             break;
         };

@@ -306,9 +306,16 @@ pub fn ladder_table(rungs: &[Rung]) -> String {
     for (k, r) in rungs.iter().enumerate() {
         let name = r.added.as_deref().unwrap_or("the model as given");
         s.push_str(&format!(
-            "  {k}. {name:<22} {}\n",
+            "  {k}. {name:<22} {}",
             named_values(r.errors.iter().map(|(c, v)| (c, *v)), 3)
         ));
+        if let Some(cal) = &r.calibrated_errors {
+            s.push_str(&format!(
+                "; calibrated: {}",
+                named_values(cal.iter().map(|(c, v)| (c, *v)), 3)
+            ));
+        }
+        s.push('\n');
     }
     if let Some(last) = rungs.last() {
         s.push_str(&format!(
