@@ -426,17 +426,28 @@ pub(super) fn calibration_directions(
             let mut moved = values.to_vec();
             moved[i] += h;
             let (s, reading) = calibrate::calibrated(scene, m, &pairs(&moved))?;
-            let channels = if c.parameter.needs_run() {
-                crate::compare::instrumented_with(&b.prepared, &s, m, &reading).0
+            let (channels, failed) = if c.parameter.needs_run() {
+                let (channels, out) =
+                    crate::compare::instrumented_with(&b.prepared, &s, m, &reading);
+                (channels, out.error.is_some())
             } else {
-                read_through(&b.prepared, &s, m, &b.run.rows, &reading)
+                (
+                    read_through(&b.prepared, &s, m, &b.run.rows, &reading),
+                    false,
+                )
             };
-            Ok(channels
+            let d: Vec<f64> = channels
                 .iter()
                 .zip(&b.model)
                 .zip(&b.weights)
                 .flat_map(|((a, base), w)| a.iter().zip(base).map(move |(x, y)| w * (x - y) / h))
-                .collect())
+                .collect();
+            // a run that stopped early (the model diverging at the moved value) or a direction
+            // that is not finite explains nothing: a zero direction is never taken
+            if failed || d.iter().any(|x| !x.is_finite()) {
+                return Ok(vec![0.0; d.len()]);
+            }
+            Ok(d)
         })
         .collect()
 }

@@ -312,7 +312,16 @@ fn calibration_passes(b: &Baseline, m: &Measurement) -> Result<LastPass, Compare
             .map(|c| c.parameter)
             .zip(values.iter().copied())
             .collect();
-        current = b.recalibrated(scene0, m, &pairs)?;
+        let next = b.recalibrated(scene0, m, &pairs)?;
+        if next.run.error.is_some() || next.residual.iter().flatten().any(|x| !x.is_finite()) {
+            // the model does not run to the end at the calibration found: this pass stands
+            return Ok(LastPass {
+                baseline: current,
+                candidates,
+                result,
+            });
+        }
+        current = next;
     }
 }
 
