@@ -133,8 +133,9 @@ pub struct Selection {
     /// Share of the (held-out) error the selected terms remove together, from this pass's
     /// baseline (after the calibration carried from earlier passes).
     pub explained: f64,
-    /// Share of the given model's residual power (before any calibration) that the
-    /// calibration and the selected terms remove together, fitted on all wingbeats.
+    /// Share of the given model's residual power (before any calibration, the pass's
+    /// `given_power`) that the calibration and the selected terms remove together, fitted on
+    /// all wingbeats.
     pub explained_from_given: f64,
     /// Each channel's normalised RMS error after the selected terms (fitted on all wingbeats).
     pub errors_after: Vec<(String, f64)>,
@@ -534,6 +535,8 @@ pub(super) struct Pass<'a> {
     pub carried: Vec<usize>,
     /// The single-effect rule's floor (in-sample case).
     pub floor: f64,
+    /// The weighted residual power of the model as given (before any calibration).
+    pub given_power: f64,
 }
 
 /// One pass's result: the selection, and the calibration's values after it (absolute, SI).
@@ -674,7 +677,8 @@ pub(super) fn run_pass(pass: &Pass) -> Result<PassResult, CompareError> {
             steps,
             selected,
             explained: 1.0 - after / before.max(f64::MIN_POSITIVE),
-            explained_from_given: f64::NAN,
+            explained_from_given: 1.0
+                - left.iter().map(|x| x * x).sum::<f64>() / pass.given_power.max(f64::MIN_POSITIVE),
             errors_after,
         },
         values,

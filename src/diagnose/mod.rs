@@ -271,6 +271,7 @@ fn calibration_passes(b: &Baseline, m: &Measurement) -> Result<LastPass, Compare
         .iter()
         .map(|c| calibrate::nominal(c.parameter, scene0, m))
         .collect::<Result<_, _>>()?;
+    let given_power: f64 = joint::weighted_residual(b).iter().map(|x| x * x).sum();
     let mut values = nominal.clone();
     let mut carried: Vec<usize> = Vec::new();
     let mut current = b.clone();
@@ -291,6 +292,7 @@ fn calibration_passes(b: &Baseline, m: &Measurement) -> Result<LastPass, Compare
             nominal: nominal.clone(),
             carried: carried.clone(),
             floor: candidates.floor(),
+            given_power,
         })?;
         let moved = m
             .calibrate
@@ -342,10 +344,7 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, Com
         .map(|t| t.signature.clone());
     let (noise_floor, window_floor) = (last.noise_floor, last.window_floor);
     let candidates: Vec<Candidate> = last.fitted.into_iter().map(|(c, _)| c).collect();
-    let mut selection = result.selection;
-    let given_power: f64 = joint::weighted_residual(b).iter().map(|x| x * x).sum();
-    let left_power: f64 = result.left.iter().map(|x| x * x).sum();
-    selection.explained_from_given = 1.0 - left_power / given_power.max(f64::MIN_POSITIVE);
+    let selection = result.selection;
     let n = current.times.len();
     let hint = hints::hint(
         &current,
