@@ -35,8 +35,49 @@ pub enum AdapterChoice {
 
 /// Opens an adapter of the chosen kind (a hardware one refuses a CPU adapter, a software one
 /// anything else) and a device on it with the adapter's limits. Shared by the induced-velocity
-/// engine and the frame renderer.
+/// engine and the frame renderer. An adapter kind found absent stays absent for the process
+/// (the `ABSENT_ADAPTERS` cache): it is not asked for again.
 pub fn open_device(
+    choice: AdapterChoice,
+    label: &str,
+) -> Result<(wgpu::Device, wgpu::Queue, wgpu::AdapterInfo), DeviceError> {
+    if let Some(absent) = absent_adapter(choice) {
+        return Err(absent);
+    }
+    let opened = open_device_uncached(choice, label);
+    if let Err(e @ DeviceError::NoAdapter(_)) = &opened {
+        remember_absent_adapter(choice, e.clone());
+    }
+    opened
+}
+
+/// The adapter kinds this process found absent, with the error they gave. An adapter does not
+/// appear while a process runs, and asking again costs a new wgpu instance, the Vulkan loader's
+/// enumeration of its drivers and their loading (on a machine without a GPU, about a fifth of
+/// a diagnosis of a small vortex scene went there, one probe per model run, before this cache).
+static ABSENT_ADAPTERS: std::sync::Mutex<Vec<(AdapterChoice, DeviceError)>> =
+    std::sync::Mutex::new(Vec::new());
+
+fn absent_adapter(choice: AdapterChoice) -> Option<DeviceError> {
+    let absent = ABSENT_ADAPTERS
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    absent
+        .iter()
+        .find(|(c, _)| *c == choice)
+        .map(|(_, e)| e.clone())
+}
+
+fn remember_absent_adapter(choice: AdapterChoice, error: DeviceError) {
+    let mut absent = ABSENT_ADAPTERS
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    if !absent.iter().any(|(c, _)| *c == choice) {
+        absent.push((choice, error));
+    }
+}
+
+fn open_device_uncached(
     choice: AdapterChoice,
     label: &str,
 ) -> Result<(wgpu::Device, wgpu::Queue, wgpu::AdapterInfo), DeviceError> {
@@ -99,5 +140,32 @@ pub fn map_for_reading(
         Err(_) => Err(DeviceError::DeviceLost(
             "the readback never completed".into(),
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An adapter kind found absent is remembered with its error, and the next request gives
+    /// that error without asking wgpu again (on a machine with a hardware GPU there is nothing
+    /// to remember, and the test says so).
+    #[test]
+    fn an_absent_adapter_is_asked_for_once() {
+        match open_device(AdapterChoice::Hardware, "test") {
+            Ok((_, _, info)) => {
+                eprintln!(
+                    "a hardware adapter is present ({}): nothing to remember",
+                    info.name
+                );
+                assert!(absent_adapter(AdapterChoice::Hardware).is_none());
+            }
+            Err(first @ DeviceError::NoAdapter(_)) => {
+                assert_eq!(absent_adapter(AdapterChoice::Hardware), Some(first.clone()));
+                let again = open_device(AdapterChoice::Hardware, "test").err();
+                assert_eq!(again, Some(first));
+            }
+            Err(other) => eprintln!("the adapter is there but refused a device: {other}"),
+        }
     }
 }

@@ -74,7 +74,7 @@ fn floquet_multipliers_of_a_constant_system_are_exponentials() {
     // eigenvalues -0.2 +- 1.5 i and 0.1
     let a = DMatrix::from_row_slice(3, 3, &[-0.2, 1.5, 0.0, -1.5, -0.2, 0.0, 0.0, 0.0, 0.1]);
     let period = 2.7;
-    let map = |x: &[f64]| -> Result<Vec<f64>, String> {
+    let map = |x: &[f64]| -> Result<Vec<f64>, std::convert::Infallible> {
         let f = |_t: f64, y: &[f64]| {
             (&a * nalgebra::DVector::from_column_slice(y))
                 .as_slice()
@@ -129,7 +129,8 @@ fn floquet_multipliers_of_a_rotating_periodic_system() {
             m[1][0] * y[0] + m[1][1] * y[1],
         ]
     };
-    let map = |x: &[f64]| -> Result<Vec<f64>, String> { Ok(flow(&f, x, period, 4000)) };
+    let map =
+        |x: &[f64]| -> Result<Vec<f64>, std::convert::Infallible> { Ok(flow(&f, x, period, 4000)) };
     let m = monodromy(&map, &[0.0, 0.0], &[1e-3; 2]).unwrap();
     // exp((A0 - w J) T) with J = [[0, -1], [1, 0]]: its eigenvalues are exp(eig * T)
     let b = DMatrix::from_row_slice(2, 2, &[a0[0][0], a0[0][1] + w, a0[1][0] - w, a0[1][1]]);

@@ -442,3 +442,61 @@ fn a_diverging_run_keeps_its_frames() {
     let manifest = std::fs::read_to_string(dir.join("f/frames.json")).unwrap();
     assert!(manifest.contains("diverged"));
 }
+
+/// Each image says what it shows: the time in wingbeats at the top left (ink there) and, for a
+/// vortex run, the wing elements' colour bar on the right (a column running red to blue); a
+/// strip-model frame, whose wings carry no circulation, has the time and no bar.
+#[test]
+fn frames_carry_the_time_and_the_colour_bar() {
+    // a column of the bar holds both ends of the map: 30 pixels or more each of red and of blue
+    let bar_columns = |img: &Image| {
+        (img.width / 2..img.width)
+            .filter(|&x| {
+                let (mut red, mut blue) = (0, 0);
+                for y in 0..img.height {
+                    let p = pixel(img, x, y).map(i32::from);
+                    red += usize::from(p[0] > p[2] + 40);
+                    blue += usize::from(p[2] > p[0] + 40);
+                }
+                red >= 30 && blue >= 30
+            })
+            .count()
+    };
+    let inked_corner = |img: &Image| {
+        (0..img.width / 4)
+            .flat_map(|x| (0..16).map(move |y| (x, y)))
+            .filter(|&(x, y)| pixel(img, x, y) == [0, 0, 0])
+            .count()
+    };
+    let mut doc = common::cheap_vortex_butterfly();
+    doc["run"]["cycles"] = toml_edit::value(0.5);
+    let strip_text = common::edited(&[("run.cycles", Some("0.25"))]);
+    for (text, vortex) in [(doc.to_string(), true), (strip_text, false)] {
+        let scene = common::scene(&text);
+        let dir = temp_dir(if vortex {
+            "legend-vortex"
+        } else {
+            "legend-strips"
+        });
+        let opts = frames::FrameOptions {
+            out: dir.clone(),
+            every: Some(1000),
+            view: "oblique".into(),
+            extent: None,
+            colouring: Colouring::Pressure,
+            width: 320,
+            height: 240,
+            renderer: Some(frames::RendererChoice::Cpu),
+            vtk: false,
+        };
+        frames::dump(&scene, &opts).unwrap();
+        let img = png_file::read(&dir.join("frame_000000.png")).unwrap();
+        assert!(inked_corner(&img) > 40, "vortex {vortex}: no time written");
+        let bar = bar_columns(&img);
+        if vortex {
+            assert!(bar >= 10, "no colour bar: {bar} columns run red to blue");
+        } else {
+            assert_eq!(bar, 0, "a strip frame got a bar");
+        }
+    }
+}

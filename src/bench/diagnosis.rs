@@ -51,36 +51,36 @@ pub(super) fn diagnosis_timing(case: &DiagnosisCase) -> DiagnosisTiming {
         note: None,
     };
     let dir = std::env::temp_dir().join(format!("flapsim-bench-diagnosis-{}", std::process::id()));
-    let result = (|| -> Result<(), String> {
-        let scene = crate::scene::Scene::load(std::path::Path::new(case.scene))
-            .map_err(|e| e.to_string())?;
-        let truth =
-            crate::diagnose::with_effects(&scene, &["damming"]).map_err(|e| e.to_string())?;
+    use anyhow::Context;
+    let result = (|| -> anyhow::Result<()> {
+        let scene = crate::scene::Scene::load(std::path::Path::new(case.scene))?;
+        let truth = crate::diagnose::with_effects(&scene, &["damming"])?;
         let rig = Rig {
             wingbeats: case.wingbeats,
             ..Rig::default()
         };
-        let sidecar = synthesize(&truth, &rig, &dir).map_err(|e| e.to_string())?;
+        let sidecar = synthesize(&truth, &rig, &dir)?;
         if !case.calibrate.is_empty() {
-            let text = std::fs::read_to_string(&sidecar).map_err(|e| e.to_string())?;
+            let text =
+                std::fs::read_to_string(&sidecar).with_context(|| sidecar.display().to_string())?;
             std::fs::write(
                 &sidecar,
                 format!("{text}\n[calibrate]\n{}\n", case.calibrate),
             )
-            .map_err(|e| e.to_string())?;
+            .with_context(|| sidecar.display().to_string())?;
         }
-        let m = crate::measure::spec::load(&sidecar).map_err(|e| e.to_string())?;
+        let m = crate::measure::spec::load(&sidecar)?;
         let start = Instant::now();
-        let b = crate::compare::baseline(&scene, &m).map_err(|e| e.to_string())?;
+        let b = crate::compare::baseline(&scene, &m)?;
         row.baseline_s = start.elapsed().as_secs_f64();
         let start = Instant::now();
-        let d = crate::diagnose::diagnose_baseline(&b, &m).map_err(|e| e.to_string())?;
+        let d = crate::diagnose::diagnose_baseline(&b, &m)?;
         row.diagnose_s = start.elapsed().as_secs_f64();
         row.selected = d.selection.effects().map(|s| s.term.to_string()).collect();
         Ok(())
     })();
     if let Err(e) = result {
-        row.note = Some(format!("failed: {e}"));
+        row.note = Some(format!("failed: {e:#}"));
     }
     let _ = std::fs::remove_dir_all(&dir);
     row

@@ -66,7 +66,7 @@ pub(super) fn sweep_throughput(case: &SweepCase, workers: usize, batch: bool) ->
     let base = match base_scene(case, &out) {
         Ok(b) => b,
         Err(e) => {
-            row.note = Some(format!("skipped: {path}: {e}"));
+            row.note = Some(format!("skipped: {path}: {e:#}"));
             return row;
         }
     };
@@ -127,12 +127,13 @@ pub(super) fn sweep_throughput(case: &SweepCase, workers: usize, batch: bool) ->
 pub(super) fn base_scene(
     case: &SweepCase,
     dir: &std::path::Path,
-) -> Result<std::path::PathBuf, String> {
-    let path = std::fs::canonicalize(case.scene).map_err(|e| e.to_string())?;
+) -> anyhow::Result<std::path::PathBuf> {
+    use anyhow::Context;
+    let path = std::fs::canonicalize(case.scene).with_context(|| case.scene.to_string())?;
     let Some(backend) = case.gpu else {
         return Ok(path);
     };
-    let src = std::fs::read_to_string(&path).map_err(|e| e.to_string())?;
+    let src = std::fs::read_to_string(&path).with_context(|| path.display().to_string())?;
     let edited = crate::scene::edit::apply(
         &src,
         &[
@@ -140,10 +141,10 @@ pub(super) fn base_scene(
             ("run.cycles", &toml::Value::Float(1.0)),
         ],
     )
-    .map_err(|e| e.to_string())?;
-    std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
+    .with_context(|| path.display().to_string())?;
+    std::fs::create_dir_all(dir).with_context(|| dir.display().to_string())?;
     let copy = dir.join("base.toml");
-    std::fs::write(&copy, edited).map_err(|e| e.to_string())?;
+    std::fs::write(&copy, edited).with_context(|| copy.display().to_string())?;
     Ok(copy)
 }
 

@@ -40,6 +40,7 @@ use crate::aero::effects::registry;
 use crate::compare::{Baseline, CompareError, baseline, calibrate};
 use crate::measure::spec::{CalibrationParameter, Measurement};
 use crate::scene::Scene;
+use rayon::prelude::*;
 use serde::Serialize;
 use signature::{SignatureFit, with_effect};
 
@@ -199,8 +200,10 @@ impl Candidates {
         let noise_floor = noise.by_channel();
         let floor = noise_floor.iter().copied().fold(0.0, f64::max);
         let window_floor = noise.by_window(&fit);
+        // the candidates are fitted in parallel (each is a few hundred model runs; rayon keeps
+        // their order): on two cores a diagnosis otherwise used about one and a half
         let fitted = registry()
-            .iter()
+            .par_iter()
             .filter(|effect| effect.applies(&current.prepared.scene.aero))
             .filter_map(|effect| {
                 let setting = current

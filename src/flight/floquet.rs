@@ -7,14 +7,39 @@
 use nalgebra::{Complex, DMatrix, DVector};
 use rayon::prelude::*;
 
-/// A Poincare map: the state after one period from the state `x0`, or why it failed.
-pub type PoincareMap<'a> = dyn Fn(&[f64]) -> Result<Vec<f64>, String> + Sync + 'a;
+/// A Poincare map: the state after one period from the state `x0`, or why it failed (`E`).
+pub type PoincareMap<'a, E> = dyn Fn(&[f64]) -> Result<Vec<f64>, E> + Sync + 'a;
+
+/// Why the monodromy matrix could not be formed.
+#[derive(Debug, thiserror::Error)]
+pub enum MonodromyError<E: std::error::Error + 'static> {
+    /// The map failed from a perturbed start.
+    #[error("perturbing state {state}: {source}")]
+    Map {
+        /// The index of the perturbed state.
+        state: usize,
+        /// The map's error.
+        source: E,
+    },
+    /// The map returned a state of another length.
+    #[error("the map returned {returned} states for {expected}")]
+    Length {
+        /// States returned.
+        returned: usize,
+        /// States in the start.
+        expected: usize,
+    },
+}
 
 /// The monodromy matrix `dP/dx` at `x0` by central differences, column `j` with step `steps[j]`
 /// (error O(step^2)); the columns are evaluated in parallel.
-pub fn monodromy(map: &PoincareMap, x0: &[f64], steps: &[f64]) -> Result<DMatrix<f64>, String> {
+pub fn monodromy<E: std::error::Error + Send>(
+    map: &PoincareMap<E>,
+    x0: &[f64],
+    steps: &[f64],
+) -> Result<DMatrix<f64>, MonodromyError<E>> {
     let n = x0.len();
-    let columns: Vec<Result<Vec<f64>, String>> = (0..n)
+    let columns: Vec<Result<Vec<f64>, E>> = (0..n)
         .into_par_iter()
         .map(|j| {
             let mut plus = x0.to_vec();
@@ -30,9 +55,12 @@ pub fn monodromy(map: &PoincareMap, x0: &[f64], steps: &[f64]) -> Result<DMatrix
         .collect();
     let mut m = DMatrix::zeros(n, n);
     for (j, c) in columns.into_iter().enumerate() {
-        let c = c.map_err(|e| format!("perturbing state {j}: {e}"))?;
+        let c = c.map_err(|source| MonodromyError::Map { state: j, source })?;
         if c.len() != n {
-            return Err(format!("the map returned {} states for {n}", c.len()));
+            return Err(MonodromyError::Length {
+                returned: c.len(),
+                expected: n,
+            });
         }
         for i in 0..n {
             m[(i, j)] = c[i];

@@ -8,7 +8,7 @@
 use crate::optimise::{self, Stop};
 
 /// The residuals `r(p)` whose squares sum to `E`, or why they could not be computed.
-pub type Residuals<'a> = dyn Fn(&[f64]) -> Result<Vec<f64>, String> + Sync + 'a;
+pub type Residuals<'a, E> = dyn Fn(&[f64]) -> Result<Vec<f64>, E> + Sync + 'a;
 
 /// Settings of the search.
 #[derive(Debug, Clone)]
@@ -43,7 +43,11 @@ pub struct SearchResult {
 /// Minimises `sum r_i(p)^2` from `p0` ([`crate::optimise::levenberg_marquardt`], unbounded:
 /// λ from 1e-3, tenfold up after a rejected step, a third down after an accepted one, twelve
 /// tries per iteration).
-pub fn levenberg_marquardt(f: &Residuals, p0: &[f64], opts: &SearchOptions) -> SearchResult {
+pub fn levenberg_marquardt<E: ToString + Send>(
+    f: &Residuals<E>,
+    p0: &[f64],
+    opts: &SearchOptions,
+) -> SearchResult {
     let settings = optimise::LevenbergMarquardt {
         max_iterations: opts.max_iterations,
         tolerance: opts.tolerance,

@@ -10,11 +10,93 @@
 
 use super::floquet::{self, Multiplier};
 use super::orbit::{SearchOptions, SearchResult, levenberg_marquardt};
-use crate::scene::edit;
+use crate::scene::edit::{self, EditError};
 use crate::scene::error::split_index;
-use crate::scene::{RunMode, Scene, TRIM_STATES, TrimSpec};
+use crate::scene::{RunMode, Scene, SceneError, TRIM_STATES, TrimSpec};
 use crate::sim::Model;
-use crate::sim::run::{Row, run};
+use crate::sim::run::{Row, SimError, run};
+use std::path::PathBuf;
+
+/// Why a periodic-orbit search or a Floquet analysis could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum TrimError {
+    /// The scene file could not be read.
+    #[error("{}: cannot read the scene: {source}", path.display())]
+    Read {
+        /// The scene file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The scene has passive joints, whose state the thorax's map does not carry.
+    #[error(
+        "{}: the periodic-orbit search and the Floquet map cover the thorax state only; a passive joint's angle and rate would restart at rest every period, so scenes with passive joints are refused (prescribe the joint, as fruitfly_wang_prescribed.toml does)",
+        path.display()
+    )]
+    PassiveJoints {
+        /// The scene file.
+        path: PathBuf,
+    },
+    /// The scene is tethered.
+    #[error("{}: a periodic orbit is a free flight; set run.mode = \"free\"", path.display())]
+    NotFreeFlight {
+        /// The scene file.
+        path: PathBuf,
+    },
+    /// A parameter's value could not be written into the scene's text.
+    #[error(transparent)]
+    Edit(#[from] EditError),
+    /// The edited scene does not validate.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// A parameter path is not a dotted scene path.
+    #[error("`{path}`: bad segment `{segment}`")]
+    BadPath {
+        /// The path.
+        path: String,
+        /// The segment that is neither `name` nor `name[i]`.
+        segment: String,
+    },
+    /// A parameter names a field that holds no number.
+    #[error("`{path}` is {found}, not a number")]
+    NotANumber {
+        /// The path.
+        path: String,
+        /// What the field holds, as TOML.
+        found: String,
+    },
+    /// A parameter names a field the scene lacks (and no `run.initial.*` default exists).
+    #[error("`{path}` is not in the scene; write its starting value there")]
+    NotInScene {
+        /// The path.
+        path: String,
+    },
+    /// The run of one period stopped.
+    #[error("the period run failed: {0}")]
+    RunFailed(SimError),
+    /// The run of one period recorded fewer than two rows.
+    #[error("the period run recorded fewer than two rows")]
+    TooFewRows,
+    /// The Floquet analysis was asked of a start that does not return after the period.
+    #[error(
+        "{}: not a periodic orbit (E = {error:.3e} > 10 x the trim tolerance {tolerance:.1e}; change over the period: {}); run `flapsim trim` and use its trimmed scene",
+        path.display(),
+        changes.iter().map(|(n, d)| format!("{n} {d:+.3e}")).collect::<Vec<_>>().join(", ")
+    )]
+    NotPeriodic {
+        /// The scene file.
+        path: PathBuf,
+        /// `E` over the period.
+        error: f64,
+        /// The trim tolerance.
+        tolerance: f64,
+        /// Each state's change over the period, SI.
+        changes: Vec<(String, f64)>,
+    },
+    /// A perturbed start of the monodromy's finite differences failed.
+    #[error(transparent)]
+    Monodromy(#[from] floquet::MonodromyError<Box<TrimError>>),
+}
 
 /// A state of the thorax from a row, SI (`TRIM_STATES` names).
 pub fn state(row: &Row, name: &str) -> f64 {
@@ -52,25 +134,25 @@ pub struct PeriodicProblem<'a> {
 
 impl<'a> PeriodicProblem<'a> {
     /// Reads the scene's text from its file; the scene must fly free.
-    pub fn new(scene: &'a Scene, periods: usize) -> Result<Self, String> {
-        let src = std::fs::read_to_string(&scene.path)
-            .map_err(|e| format!("{}: cannot read the scene: {e}", scene.path.display()))?;
+    pub fn new(scene: &'a Scene, periods: usize) -> Result<Self, TrimError> {
+        let src = std::fs::read_to_string(&scene.path).map_err(|source| TrimError::Read {
+            path: scene.path.clone(),
+            source,
+        })?;
         Self::with_text(scene, src, periods)
     }
 
     /// The problem of a scene given its text (a sweep's run, edited in memory).
-    pub fn with_text(scene: &'a Scene, src: String, periods: usize) -> Result<Self, String> {
+    pub fn with_text(scene: &'a Scene, src: String, periods: usize) -> Result<Self, TrimError> {
         if !scene.passive.is_empty() {
-            return Err(format!(
-                "{}: the periodic-orbit search and the Floquet map cover the thorax state only; a passive joint's angle and rate would restart at rest every period, so scenes with passive joints are refused (prescribe the joint, as fruitfly_wang_prescribed.toml does)",
-                scene.path.display()
-            ));
+            return Err(TrimError::PassiveJoints {
+                path: scene.path.clone(),
+            });
         }
         if scene.mode != RunMode::Free {
-            return Err(format!(
-                "{}: a periodic orbit is a free flight; set run.mode = \"free\"",
-                scene.path.display()
-            ));
+            return Err(TrimError::NotFreeFlight {
+                path: scene.path.clone(),
+            });
         }
         Ok(Self {
             scene,
@@ -80,8 +162,8 @@ impl<'a> PeriodicProblem<'a> {
     }
 
     /// The scene text with `assignments` set and the run one period long.
-    pub fn text(&self, assignments: &[(&str, f64)]) -> Result<String, String> {
-        let doc: toml::Table = self.src.parse().map_err(|e| format!("{e}"))?;
+    pub fn text(&self, assignments: &[(&str, f64)]) -> Result<String, TrimError> {
+        let doc: toml::Table = self.src.parse().map_err(not_toml)?;
         let period = self.periods as f64 / self.scene.frequency_hz;
         let has_duration = doc.get("run").and_then(|r| r.get("duration_s")).is_some();
         let length = if has_duration {
@@ -95,30 +177,33 @@ impl<'a> PeriodicProblem<'a> {
             .chain(std::iter::once(length))
             .collect();
         let refs: Vec<(&str, &toml::Value)> = values.iter().map(|(p, v)| (*p, v)).collect();
-        edit::apply(&self.src, &refs).map_err(|e| e.to_string())
+        Ok(edit::apply(&self.src, &refs)?)
     }
 
     /// First and last rows of one period with `assignments` set.
-    pub fn period(&self, assignments: &[(&str, f64)]) -> Result<(Row, Row), String> {
+    pub fn period(&self, assignments: &[(&str, f64)]) -> Result<(Row, Row), TrimError> {
         let text = self.text(assignments)?;
-        let scene = Scene::parse(&self.scene.path, &text).map_err(|e| e.to_string())?;
+        let scene = Scene::parse(&self.scene.path, &text)?;
         let out = run(&Model::from_scene(&scene), &scene, &mut |_| {});
         if let Some(e) = out.error {
-            return Err(format!("the period run failed: {e}"));
+            return Err(TrimError::RunFailed(e));
         }
         match (out.rows.first(), out.rows.last()) {
             (Some(a), Some(b)) if out.rows.len() > 1 => Ok((a.clone(), b.clone())),
-            _ => Err("the period run recorded fewer than two rows".into()),
+            _ => Err(TrimError::TooFewRows),
         }
     }
 
     /// The current value of a parameter in the scene's text, in the field's unit; a missing
     /// `run.initial.*` field takes the state the run starts from.
-    pub fn value(&self, path: &str) -> Result<f64, String> {
-        let doc: toml::Value = toml::Value::Table(self.src.parse().map_err(|e| format!("{e}"))?);
+    pub fn value(&self, path: &str) -> Result<f64, TrimError> {
+        let doc: toml::Value = toml::Value::Table(self.src.parse().map_err(not_toml)?);
         let mut v = Some(&doc);
         for seg in path.split('.') {
-            let (key, index) = split_index(seg).ok_or_else(|| format!("bad segment `{seg}`"))?;
+            let (key, index) = split_index(seg).ok_or_else(|| TrimError::BadPath {
+                path: path.to_string(),
+                segment: seg.to_string(),
+            })?;
             v = v.and_then(|x| x.get(key));
             if let Some(i) = index {
                 v = v.and_then(|x| x.get(i));
@@ -127,13 +212,16 @@ impl<'a> PeriodicProblem<'a> {
         match v {
             Some(toml::Value::Float(f)) => Ok(*f),
             Some(toml::Value::Integer(i)) => Ok(*i as f64),
-            Some(other) => Err(format!("`{path}` is {other}, not a number")),
+            Some(other) => Err(TrimError::NotANumber {
+                path: path.to_string(),
+                found: other.to_string(),
+            }),
             None => {
                 let k = INITIAL_FIELDS
                     .iter()
                     .position(|(p, _)| *p == path)
-                    .ok_or_else(|| {
-                        format!("`{path}` is not in the scene; write its starting value there")
+                    .ok_or_else(|| TrimError::NotInScene {
+                        path: path.to_string(),
                     })?;
                 // the state the run starts from: TRIM_STATES[k] is thorax entry k + 1
                 let start = crate::sim::free::initial_thorax_state(
@@ -144,6 +232,11 @@ impl<'a> PeriodicProblem<'a> {
             }
         }
     }
+}
+
+/// The scene's text does not parse as TOML (it validated, so only an edited text can fail).
+fn not_toml(e: toml::de::Error) -> TrimError {
+    TrimError::Edit(EditError::NotToml(e.to_string()))
 }
 
 /// What `flapsim trim` found.
@@ -160,12 +253,12 @@ pub struct TrimResult {
 }
 
 /// Runs the search of a scene's `[trim]`.
-pub fn trim(scene: &Scene, spec: &TrimSpec) -> Result<TrimResult, String> {
+pub fn trim(scene: &Scene, spec: &TrimSpec) -> Result<TrimResult, TrimError> {
     trim_problem(&PeriodicProblem::new(scene, spec.periods)?, spec)
 }
 
 /// Runs the search of `[trim]` on a problem (a scene and its text).
-pub fn trim_problem(problem: &PeriodicProblem, spec: &TrimSpec) -> Result<TrimResult, String> {
+pub fn trim_problem(problem: &PeriodicProblem, spec: &TrimSpec) -> Result<TrimResult, TrimError> {
     let p0: Vec<f64> = spec
         .parameters
         .iter()
@@ -175,7 +268,7 @@ pub fn trim_problem(problem: &PeriodicProblem, spec: &TrimSpec) -> Result<TrimRe
         .steps
         .clone()
         .unwrap_or_else(|| p0.iter().map(|v| 1e-4 * v.abs().max(1.0)).collect());
-    let residuals = |p: &[f64]| -> Result<Vec<f64>, String> {
+    let residuals = |p: &[f64]| -> Result<Vec<f64>, TrimError> {
         let a: Vec<(&str, f64)> = spec
             .parameters
             .iter()
@@ -215,7 +308,7 @@ pub fn trim_problem(problem: &PeriodicProblem, spec: &TrimSpec) -> Result<TrimRe
         .map(|(p, v)| (*p, toml::Value::Float(*v)))
         .collect();
     let refs: Vec<(&str, &toml::Value)> = values.iter().map(|(p, v)| (*p, v)).collect();
-    let trimmed = edit::apply(&problem.src, &refs).map_err(|e| e.to_string())?;
+    let trimmed = edit::apply(&problem.src, &refs)?;
     Ok(TrimResult {
         search,
         paths: spec.parameters.clone(),
@@ -304,7 +397,7 @@ fn mode_name(mode: &[nalgebra::Complex<f64>], scales: &[f64; 5]) -> &'static str
 
 /// The Floquet multipliers of the scene's periodic orbit. Refuses a start that is not periodic
 /// (`E` above 10 x the trim tolerance): multipliers of a non-orbit mean nothing.
-pub fn stability(scene: &Scene, spec: &TrimSpec) -> Result<StabilityResult, String> {
+pub fn stability(scene: &Scene, spec: &TrimSpec) -> Result<StabilityResult, TrimError> {
     stability_problem(&PeriodicProblem::new(scene, spec.periods)?, spec)
 }
 
@@ -312,7 +405,7 @@ pub fn stability(scene: &Scene, spec: &TrimSpec) -> Result<StabilityResult, Stri
 pub fn stability_problem(
     problem: &PeriodicProblem,
     spec: &TrimSpec,
-) -> Result<StabilityResult, String> {
+) -> Result<StabilityResult, TrimError> {
     let scene = problem.scene;
     let (first, last) = problem.period(&[])?;
     let start: Vec<f64> = TRIM_STATES.iter().map(|n| state(&first, n)).collect();
@@ -323,25 +416,24 @@ pub fn stability_problem(
         .map(|(n, k)| k * (state(&last, n) - state(&first, n)).powi(2))
         .sum();
     if orbit_error.is_nan() || orbit_error > 10.0 * spec.tolerance {
-        let per: Vec<String> = TRIM_STATES
-            .iter()
-            .zip(start.iter().zip(&end))
-            .map(|(n, (a, b))| format!("{n} {:+.3e}", b - a))
-            .collect();
-        return Err(format!(
-            "{}: not a periodic orbit (E = {orbit_error:.3e} > 10 x the trim tolerance {:.1e}; change over the period: {}); run `flapsim trim` and use its trimmed scene",
-            scene.path.display(),
-            spec.tolerance,
-            per.join(", ")
-        ));
+        return Err(TrimError::NotPeriodic {
+            path: scene.path.clone(),
+            error: orbit_error,
+            tolerance: spec.tolerance,
+            changes: TRIM_STATES
+                .iter()
+                .zip(start.iter().zip(&end))
+                .map(|(n, (a, b))| (n.to_string(), b - a))
+                .collect(),
+        });
     }
-    let map = |s: &[f64]| -> Result<Vec<f64>, String> {
+    let map = |s: &[f64]| -> Result<Vec<f64>, Box<TrimError>> {
         let a: Vec<(&str, f64)> = INITIAL_FIELDS
             .iter()
             .zip(s)
             .map(|((p, f), v)| (*p, v * f))
             .collect();
-        let (_, last) = problem.period(&a)?;
+        let (_, last) = problem.period(&a).map_err(Box::new)?;
         Ok(TRIM_STATES.iter().map(|n| state(&last, n)).collect())
     };
     let scales = state_scales(scene);

@@ -4,8 +4,11 @@
 //!
 //! The run goes first and keeps every N-th step's geometry; colour scales are then taken over
 //! all kept frames (so a colour means the same value in every image) and the frames are drawn,
-//! on a GPU through wgpu when asked or available, else by the CPU rasteriser.
+//! on a GPU through wgpu when asked or available, else by the CPU rasteriser. Each image then
+//! gets its time in wingbeats and the wing elements' colour bar (quantity, unit, round ticks:
+//! `annotate`).
 
+use super::annotate::{Legend, annotate};
 use super::geometry::{self, FrameGeometry};
 use super::gpu::GpuRenderer;
 use super::raster::{self, Camera, Colouring, Image, Scales};
@@ -217,6 +220,13 @@ pub fn dump(scene: &Scene, opts: &FrameOptions) -> Result<FrameSummary, FrameErr
     };
     let cam = camera(scene, first, &opts.view, opts.extent).expect("view checked above");
     let scales = Scales::of(&frames, opts.colouring);
+    // strip models' elements carry no circulation or pressure (NaN, drawn tan): no colour bar
+    let coloured = frames.iter().any(|f| {
+        f.panels.iter().any(|p| match opts.colouring {
+            Colouring::Circulation => p.circulation.is_finite(),
+            Colouring::Pressure => p.pressure.is_finite(),
+        })
+    });
     let mut series = Vec::new();
     if let Some((r, note)) = &renderer {
         summary.renderer = Some(r.describe());
@@ -232,7 +242,14 @@ pub fn dump(scene: &Scene, opts: &FrameOptions) -> Result<FrameSummary, FrameErr
         }
         if let Some((r, _)) = &renderer {
             let tris = raster::triangles(f, &cam, opts.colouring, &scales, opts.width, opts.height);
-            let image = r.draw(&tris, opts.width, opts.height)?;
+            let mut image = r.draw(&tris, opts.width, opts.height)?;
+            let legend = Legend::new(
+                opts.colouring,
+                coloured.then_some(scales.panel),
+                f.t,
+                scene.frequency_hz,
+            );
+            annotate(&mut image, &legend);
             let name = format!("{stem}.png");
             let path = opts.out.join(&name);
             super::png_file::write(&path, &image).map_err(|e| FrameError::Io {

@@ -2,6 +2,7 @@
 //! frame's geometry (`geometry`), its triangles and the CPU rasteriser (`raster`), the wgpu
 //! offscreen renderer (`gpu`), PNG files (`png_file`) and ParaView's VTK PolyData (`vtk`).
 
+pub mod annotate;
 pub mod frames;
 pub mod geometry;
 pub mod gpu;

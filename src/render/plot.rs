@@ -61,7 +61,7 @@ pub fn nice_ticks(lo: f64, hi: f64, n: usize) -> f64 {
 }
 
 /// The multiples of `step` within `[lo, hi]`.
-fn ticks_within(lo: f64, hi: f64, step: f64) -> impl Iterator<Item = f64> {
+pub(crate) fn ticks_within(lo: f64, hi: f64, step: f64) -> impl Iterator<Item = f64> {
     let first = (lo / step).ceil() as i64;
     let last = (hi / step).floor() as i64;
     (first..=last.max(first - 1)).map(move |k| k as f64 * step)

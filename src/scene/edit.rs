@@ -84,6 +84,42 @@ pub enum EditError {
     },
 }
 
+/// Why a dotted scene path is malformed.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum PathSyntaxError {
+    /// A segment is neither `name` nor `name[index]`.
+    #[error("`{path}`: segment `{segment}` is not `name` or `name[index]`")]
+    BadSegment {
+        /// The dotted path.
+        path: String,
+        /// The segment.
+        segment: String,
+    },
+    /// A segment's name is empty or holds other characters than letters, digits and `_`.
+    #[error("`{path}`: expected a dotted scene path like `kinematics.theta_t.constant_deg`")]
+    NotAName {
+        /// The dotted path.
+        path: String,
+    },
+}
+
+/// Checks a dotted scene path's syntax: segments of letters, digits and `_`, each optionally
+/// indexed `[i]` (whether the scene has the field is [`apply`]'s and the validation's to say).
+pub fn check_path(path: &str) -> Result<(), PathSyntaxError> {
+    for seg in path.split('.') {
+        let (key, _) = split_index(seg).ok_or_else(|| PathSyntaxError::BadSegment {
+            path: path.to_string(),
+            segment: seg.to_string(),
+        })?;
+        if key.is_empty() || !key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+            return Err(PathSyntaxError::NotAName {
+                path: path.to_string(),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// The base scene text with every `(path, value)` set. Missing tables on the way are created
 /// (`aero.effects.damming.enabled` in a base without `[aero.effects]`); an index must name an
 /// existing element. A number goes in with the type of the value it replaces: an integral

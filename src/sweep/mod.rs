@@ -10,7 +10,9 @@ pub mod figures;
 pub mod plots;
 pub mod spec;
 
-use crate::scene::{Scene, edit};
+use crate::flight::trim::TrimError;
+use crate::scene::Scene;
+use crate::scene::edit::{self, EditError};
 use crate::sim::Model;
 use spec::SweepSpec;
 use std::collections::{BTreeMap, BTreeSet};
@@ -211,22 +213,45 @@ pub const STABILITY_FIGURES: [&str; 2] = ["stability_margin", "floquet_max_modul
 
 /// The largest Floquet multiplier modulus of a run's orbit: the run's `[trim]` search, then the
 /// stability of the trimmed scene; `Err` says why there is none.
-fn floquet_max(scene: &Scene, src: &str) -> Result<f64, String> {
-    let spec = scene.trim.clone().ok_or("no [trim] table")?;
-    let problem =
-        crate::flight::trim::PeriodicProblem::with_text(scene, src.to_string(), spec.periods)?;
-    let found = crate::flight::trim::trim_problem(&problem, &spec)?;
+fn floquet_max(scene: &Scene, src: &str) -> Result<f64, StabilityFigureError> {
+    use crate::flight::trim::{PeriodicProblem, stability_problem, trim_problem};
+    let spec = scene
+        .trim
+        .clone()
+        .ok_or(StabilityFigureError::NoTrimTable)?;
+    let problem = PeriodicProblem::with_text(scene, src.to_string(), spec.periods)?;
+    let found = trim_problem(&problem, &spec)?;
     if !found.search.converged {
-        return Err(format!("no periodic orbit: {}", found.search.message));
+        return Err(StabilityFigureError::NoOrbit(found.search.message));
     }
-    let trimmed = Scene::parse(&scene.path, &found.trimmed).map_err(|e| e.to_string())?;
-    let problem = crate::flight::trim::PeriodicProblem::with_text(
-        &trimmed,
-        found.trimmed.clone(),
-        spec.periods,
-    )?;
-    let st = crate::flight::trim::stability_problem(&problem, &spec)?;
-    Ok(st.largest_non_neutral())
+    let trimmed = Scene::parse(&scene.path, &found.trimmed).map_err(TrimError::from)?;
+    let problem = PeriodicProblem::with_text(&trimmed, found.trimmed.clone(), spec.periods)?;
+    Ok(stability_problem(&problem, &spec)?.largest_non_neutral())
+}
+
+/// Why a run has no stability figures (written on its row).
+#[derive(Debug, thiserror::Error)]
+enum StabilityFigureError {
+    /// The scene has no `[trim]` table to search its orbit by.
+    #[error("no [trim] table")]
+    NoTrimTable,
+    /// The search did not converge (its message).
+    #[error("no periodic orbit: {0}")]
+    NoOrbit(String),
+    /// The search or the Floquet analysis could not be made.
+    #[error(transparent)]
+    Trim(#[from] TrimError),
+}
+
+/// Why one run of a sweep has no scene (written on its row, not raised: the sweep goes on).
+#[derive(Debug, thiserror::Error)]
+pub enum RunSceneError {
+    /// The run's values cannot be written into the base scene's text.
+    #[error(transparent)]
+    Edit(#[from] EditError),
+    /// The edited scene does not validate.
+    #[error(transparent)]
+    Scene(#[from] crate::scene::SceneError),
 }
 
 /// What one run gave.
@@ -334,12 +359,12 @@ impl Sweep {
 
     /// The scene of run `id`: the base with the run's values set, validated. An error names the
     /// base file and the field, like any scene error (the row carries the run and its values).
-    pub fn scene(&self, id: usize) -> Result<Scene, String> {
+    pub fn scene(&self, id: usize) -> Result<Scene, RunSceneError> {
         self.scene_and_text(id).map(|(s, _)| s)
     }
 
     /// The scene of run `id` and its text.
-    pub fn scene_and_text(&self, id: usize) -> Result<(Scene, String), String> {
+    pub fn scene_and_text(&self, id: usize) -> Result<(Scene, String), RunSceneError> {
         let values = &self.spec.runs[id];
         let assignments: Vec<(&str, &toml::Value)> = self
             .spec
@@ -348,8 +373,8 @@ impl Sweep {
             .map(String::as_str)
             .zip(values)
             .collect();
-        let src = edit::apply(&self.spec.base_src, &assignments).map_err(|e| e.to_string())?;
-        let scene = Scene::parse(&self.spec.base, &src).map_err(|e| e.to_string())?;
+        let src = edit::apply(&self.spec.base_src, &assignments)?;
+        let scene = Scene::parse(&self.spec.base, &src)?;
         Ok((scene, src))
     }
 
@@ -361,7 +386,12 @@ impl Sweep {
         let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| self.evaluate(id)));
         let (error, figures, steps, t_end) = match outcome {
             Ok(Ok(e)) => (e.error, e.figures, e.steps, e.t_end),
-            Ok(Err(e)) => (Some(e), vec![f64::NAN; self.columns.figures.len()], 0, 0.0),
+            Ok(Err(e)) => (
+                Some(e.to_string()),
+                vec![f64::NAN; self.columns.figures.len()],
+                0,
+                0.0,
+            ),
             Err(p) => {
                 let msg = p
                     .downcast_ref::<String>()
@@ -388,7 +418,7 @@ impl Sweep {
     }
 
     /// The run's figures, steps, end time and run error; `Err` when its scene is invalid.
-    fn evaluate(&self, id: usize) -> Result<Evaluated, String> {
+    fn evaluate(&self, id: usize) -> Result<Evaluated, RunSceneError> {
         let (scene, src) = self.scene_and_text(id)?;
         let model = Model::from_scene(&scene);
         let out = crate::sim::run::run(&model, &scene, &mut |_| {});

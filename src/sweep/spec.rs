@@ -31,7 +31,7 @@
 
 use crate::rng::SplitMix64;
 use crate::scene::SceneError;
-use crate::scene::error::{ErrorContext, line_col, split_index};
+use crate::scene::error::{ErrorContext, line_col};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -177,7 +177,8 @@ impl SweepSpec {
         let mut names: Vec<String> = Vec::new();
         for (i, p) in file.parameter.iter().enumerate() {
             let at = |f: &str| format!("parameter[{i}].{f}");
-            check_path(&p.path).map_err(|m| ctx.field(&at("path"), m))?;
+            crate::scene::edit::check_path(&p.path)
+                .map_err(|e| ctx.field(&at("path"), e.to_string()))?;
             if names.contains(&p.path) {
                 return Err(ctx.field(&at("path"), format!("`{}` is swept twice", p.path)));
             }
@@ -238,20 +239,6 @@ impl SweepSpec {
             runs,
         })
     }
-}
-
-/// A dotted scene path: segments of letters, digits and `_`, each optionally indexed `[i]`.
-fn check_path(path: &str) -> Result<(), String> {
-    for seg in path.split('.') {
-        let (key, _) = split_index(seg)
-            .ok_or_else(|| format!("`{path}`: segment `{seg}` is not `name` or `name[index]`"))?;
-        if key.is_empty() || !key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-            return Err(format!(
-                "`{path}`: expected a dotted scene path like `kinematics.theta_t.constant_deg`"
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// One parameter's values (grid, list) or an empty axis (latin hypercube, which draws later).
