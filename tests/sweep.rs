@@ -188,6 +188,35 @@ fn bad_sweep_files_name_the_file_the_place_and_what_was_expected() {
     );
 }
 
+/// A float field written as an integer (`cycles = 3`) takes a fractional value through an edit
+/// (written as a float, the scene validates); an integer field (`wing.strips`) refuses one with
+/// the edit's words, naming the path.
+#[test]
+fn an_edited_scene_takes_a_fraction_where_the_field_is_a_float() {
+    let base = common::butterfly_text();
+    assert!(
+        base.contains("\ncycles = 3"),
+        "the base writes cycles as an integer"
+    );
+    let f = |x: f64| toml::Value::Float(x);
+    let path = Path::new("base.toml");
+    let (scene, text) = edit::edited_scene(path, &base, &[("run.cycles", &f(0.5))]).unwrap();
+    assert!(text.contains("cycles = 0.5"), "{text}");
+    assert!((scene.duration_s * scene.frequency_hz - 0.5).abs() < 1e-12);
+    let err = edit::edited_scene(path, &base, &[("wing.strips", &f(12.5))]).unwrap_err();
+    assert!(
+        matches!(
+            &err,
+            edit::EditedSceneError::Edit(edit::EditError::NotAnInteger { value: 12.5, .. })
+        ),
+        "{err}"
+    );
+    assert!(
+        err.to_string().contains("`wing.strips` is an integer"),
+        "{err}"
+    );
+}
+
 #[test]
 fn edits_set_nested_indexed_and_missing_fields_and_keep_integers_integers() {
     let base = common::butterfly_text();

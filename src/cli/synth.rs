@@ -40,14 +40,13 @@ impl SynthArgs {
             seed,
         } = self;
         let sc = Scene::load(&scene)?;
-        let rig = flapsim::compare::synth::Rig {
+        let rig = flapsim::compare::synth::Rig::with_settings(
             wingbeats,
-            angle_noise: angle_noise_deg.to_radians(),
-            force_noise: force_noise_n,
+            angle_noise_deg,
+            force_noise_n,
             amplitude_variation,
             seed,
-            ..Default::default()
-        };
+        );
         let path = flapsim::compare::synth::synthesize(&sc, &rig, &out)
             .with_context(|| format!("cannot write the measurement in {}", out.display()))
             .map_err(io_failure)?;

@@ -47,6 +47,27 @@ impl Default for Rig {
     }
 }
 
+impl Rig {
+    /// The seed's rig ([`Rig::default`]) with the settings `flapsim synth` takes, in the units
+    /// it takes them (the marker noise in degrees).
+    pub fn with_settings(
+        wingbeats: f64,
+        angle_noise_deg: f64,
+        force_noise_n: f64,
+        amplitude_variation: f64,
+        seed: u64,
+    ) -> Self {
+        Rig {
+            wingbeats,
+            angle_noise: angle_noise_deg.to_radians(),
+            force_noise: force_noise_n,
+            amplitude_variation,
+            seed,
+            ..Rig::default()
+        }
+    }
+}
+
 /// Writes `kinematics.csv`, `forces.csv` and `measurement.toml` into `dir` from `scene` (run
 /// tethered for `rig.wingbeats`); returns the sidecar's path.
 pub fn synthesize(scene: &Scene, rig: &Rig, dir: &Path) -> std::io::Result<PathBuf> {

@@ -173,6 +173,20 @@ impl Manifest {
     }
 }
 
+/// The columns of `element_pressure.csv`: time, then `w{wing}_c{chordwise}_s{spanwise} [Pa]`
+/// for every element, wing by wing, chordwise row by row.
+pub fn element_pressure_header(lattices: &[crate::aero::vortex::Lattice]) -> Vec<String> {
+    let mut header = vec!["t [s]".to_string()];
+    for (wing, l) in lattices.iter().enumerate() {
+        for i in 0..l.nc {
+            for j in 0..l.ns {
+                header.push(format!("w{wing}_c{i}_s{j} [Pa]"));
+            }
+        }
+    }
+    header
+}
+
 /// Writes the vortex method's element pressures (`element_pressure.csv`: time, then one column
 /// per element `w{wing}_c{chordwise}_s{spanwise} [Pa]`, lower minus upper) and the elements
 /// themselves (`elements.csv`: wing, indices, area and the four corners in the wing's frame,
@@ -197,7 +211,6 @@ pub fn write_element_csv(
         "x3 [m]",
         "y3 [m]",
     ])?;
-    let mut header = vec!["t [s]".to_string()];
     for (wing, l) in lattices.iter().enumerate() {
         for i in 0..l.nc {
             for j in 0..l.ns {
@@ -213,11 +226,11 @@ pub fn write_element_csv(
                     rec.push(format!("{:.9e}", c.y));
                 }
                 w.write_record(rec)?;
-                header.push(format!("w{wing}_c{i}_s{j} [Pa]"));
             }
         }
     }
     w.flush()?;
+    let header = element_pressure_header(lattices);
     let mut p = csv::Writer::from_writer(std::io::BufWriter::new(std::fs::File::create(
         dir.join("element_pressure.csv"),
     )?));

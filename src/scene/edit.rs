@@ -84,6 +84,22 @@ pub enum EditError {
     },
 }
 
+impl EditError {
+    /// The dotted path the error is about, where it names one.
+    pub fn path(&self) -> Option<&str> {
+        match self {
+            EditError::NotToml(_) | EditError::EmptyPath | EditError::BadSegment(_) => None,
+            EditError::MissingIndexed { path, .. }
+            | EditError::NoTableElement { path, .. }
+            | EditError::NotATable { path, .. }
+            | EditError::NotAnArray { path, .. }
+            | EditError::IndexOutOfRange { path, .. }
+            | EditError::NotAnInteger { path, .. }
+            | EditError::Unwritable { path, .. } => Some(path),
+        }
+    }
+}
+
 /// Why a dotted scene path is malformed.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum PathSyntaxError {
@@ -125,16 +141,73 @@ pub fn check_path(path: &str) -> Result<(), PathSyntaxError> {
 /// existing element. A number goes in with the type of the value it replaces: an integral
 /// float into an integer field becomes an integer, a fractional one is an error.
 pub fn apply(base_src: &str, assignments: &[(&str, &toml::Value)]) -> Result<String, EditError> {
+    apply_with(base_src, assignments, Integers::Kept)
+}
+
+/// What a fractional number does to an integer it replaces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Integers {
+    /// It is an error ([`EditError::NotAnInteger`]).
+    Kept,
+    /// It is written as a float (the validation judges it).
+    Loose,
+}
+
+fn apply_with(
+    base_src: &str,
+    assignments: &[(&str, &toml::Value)],
+    integers: Integers,
+) -> Result<String, EditError> {
     let mut doc: DocumentMut = base_src
         .parse()
         .map_err(|e: toml_edit::TomlError| EditError::NotToml(e.to_string()))?;
     for (path, value) in assignments {
-        set(doc.as_table_mut(), path, value)?;
+        set(doc.as_table_mut(), path, value, integers)?;
     }
     Ok(doc.to_string())
 }
 
-fn set(root: &mut Table, path: &str, value: &toml::Value) -> Result<(), EditError> {
+/// The scene `base_src` (read as the file `path`) with every `(path, value)` set, validated.
+/// An integer literal in the base may stand for a float field (`cycles = 3`): a fractional value
+/// replacing it is written as a float when the scene then validates, and is
+/// [`EditError::NotAnInteger`] when it does not (`wing.strips = 2.5`). Used by the sweep's runs
+/// and the Python package's `Scene.with_edits`.
+pub fn edited_scene(
+    path: &std::path::Path,
+    base_src: &str,
+    assignments: &[(&str, &toml::Value)],
+) -> Result<(super::Scene, String), EditedSceneError> {
+    let text = match apply(base_src, assignments) {
+        Err(strict @ EditError::NotAnInteger { .. }) => {
+            let loose = apply_with(base_src, assignments, Integers::Loose)?;
+            match super::Scene::parse(path, &loose) {
+                Ok(scene) => return Ok((scene, loose)),
+                Err(_) => return Err(strict.into()),
+            }
+        }
+        other => other?,
+    };
+    let scene = super::Scene::parse(path, &text)?;
+    Ok((scene, text))
+}
+
+/// Why an edited scene could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum EditedSceneError {
+    /// A value cannot be written into the base scene's text.
+    #[error(transparent)]
+    Edit(#[from] EditError),
+    /// The edited scene does not validate.
+    #[error(transparent)]
+    Scene(#[from] super::SceneError),
+}
+
+fn set(
+    root: &mut Table,
+    path: &str,
+    value: &toml::Value,
+    integers: Integers,
+) -> Result<(), EditError> {
     let segments: Vec<&str> = path.split('.').collect();
     let (last, parents) = segments.split_last().ok_or(EditError::EmptyPath)?;
     let mut table: &mut dyn toml_edit::TableLike = root;
@@ -172,7 +245,7 @@ fn set(root: &mut Table, path: &str, value: &toml::Value) -> Result<(), EditErro
     match index {
         None => {
             let old = table.get(key).and_then(Item::as_value);
-            let new = typed_like(old, value, path)?;
+            let new = typed_like(old, value, path, integers)?;
             match table.get_mut(key).and_then(Item::as_value_mut) {
                 Some(slot) => {
                     let decor = slot.decor().clone();
@@ -198,7 +271,7 @@ fn set(root: &mut Table, path: &str, value: &toml::Value) -> Result<(), EditErro
                 len: array.len(),
                 index: i,
             })?;
-            let new = typed_like(Some(old), value, path)?;
+            let new = typed_like(Some(old), value, path, integers)?;
             array.replace(i, new);
         }
     }
@@ -214,10 +287,19 @@ fn index_item(item: &mut Item, i: usize) -> Option<&mut Item> {
 }
 
 /// `value` as a TOML value of the type `old` has (integer stays integer).
-fn typed_like(old: Option<&Value>, value: &toml::Value, path: &str) -> Result<Value, EditError> {
+fn typed_like(
+    old: Option<&Value>,
+    value: &toml::Value,
+    path: &str,
+    integers: Integers,
+) -> Result<Value, EditError> {
     Ok(match (old, value) {
         (Some(Value::Integer(_)), toml::Value::Float(f)) => {
-            if f.fract() != 0.0 || !f.is_finite() || f.abs() > 9.0e15 {
+            let integral = f.fract() == 0.0 && f.is_finite() && f.abs() <= 9.0e15;
+            if !integral && integers == Integers::Loose {
+                return Ok(Value::from(*f));
+            }
+            if !integral {
                 return Err(EditError::NotAnInteger {
                     path: path.into(),
                     value: *f,

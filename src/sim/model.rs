@@ -148,9 +148,9 @@ pub struct AeroEvaluation {
     pub strips: Vec<StripKinematics>,
     /// Added mass of each strip (kg; zero when off).
     pub strip_added_mass: Vec<f64>,
-    /// `n . J` of each strip centroid (generalized row).
+    /// `n . J` of each strip centroid (generalized row); empty when added mass is off.
     pub normal_jacobian: Vec<DVector<f64>>,
-    /// `n . a_bias` of each strip centroid.
+    /// `n . a_bias` of each strip centroid; empty when added mass is off.
     pub normal_bias: Vec<f64>,
     /// The velocity-dependent forces on wing elements: the aerodynamic model's (strips or
     /// vortex elements), then the effects' load hooks; all already in `loads`.
@@ -468,16 +468,18 @@ impl Model {
         let mut added = DMatrix::zeros(n, n);
         let mut added_bias = DVector::zeros(n);
         let mut strip_added_mass = vec![0.0; strips.len()];
-        let mut normal_jacobian = Vec::with_capacity(strips.len());
-        let mut normal_bias = Vec::with_capacity(strips.len());
-        let bias_acc = self.added_mass.then(|| mb.bias_accelerations(states, qd));
+        let mut normal_jacobian = Vec::new();
+        let mut normal_bias = Vec::new();
+        // without added mass nothing reads the strips' normal rows (`summarize` skips strips
+        // of zero added mass): none is made (a step of a strip model made a vector per strip)
+        let bias_acc = if self.added_mass {
+            mb.bias_accelerations(states, qd)
+        } else {
+            Vec::new()
+        };
         let mut jacobian_columns = Vec::new();
-        for (i, s) in strips.iter().enumerate() {
-            let Some(bias_acc) = &bias_acc else {
-                normal_jacobian.push(DVector::zeros(n));
-                normal_bias.push(0.0);
-                continue;
-            };
+        let with_added_mass = if self.added_mass { strips.len() } else { 0 };
+        for (i, s) in strips.iter().enumerate().take(with_added_mass) {
             let jn = mb.point_jacobian_along(
                 states,
                 s.body,

@@ -12,7 +12,7 @@ pub mod spec;
 
 use crate::flight::trim::TrimError;
 use crate::scene::Scene;
-use crate::scene::edit::{self, EditError};
+use crate::scene::edit;
 use crate::sim::Model;
 use spec::SweepSpec;
 use std::collections::{BTreeMap, BTreeSet};
@@ -243,16 +243,9 @@ enum StabilityFigureError {
     Trim(#[from] TrimError),
 }
 
-/// Why one run of a sweep has no scene (written on its row, not raised: the sweep goes on).
-#[derive(Debug, thiserror::Error)]
-pub enum RunSceneError {
-    /// The run's values cannot be written into the base scene's text.
-    #[error(transparent)]
-    Edit(#[from] EditError),
-    /// The edited scene does not validate.
-    #[error(transparent)]
-    Scene(#[from] crate::scene::SceneError),
-}
+/// Why one run of a sweep has no scene (written on its row, not raised: the sweep goes on):
+/// a value that cannot be written, or an edited scene that does not validate.
+pub type RunSceneError = edit::EditedSceneError;
 
 /// What one run gave.
 struct Evaluated {
@@ -373,9 +366,7 @@ impl Sweep {
             .map(String::as_str)
             .zip(values)
             .collect();
-        let src = edit::apply(&self.spec.base_src, &assignments)?;
-        let scene = Scene::parse(&self.spec.base, &src)?;
-        Ok((scene, src))
+        edit::edited_scene(&self.spec.base, &self.spec.base_src, &assignments)
     }
 
     /// Runs one sample and gathers its figures. Never panics: a panic inside the run is caught

@@ -1,0 +1,441 @@
+"""flapsim from Python: scenes, runs, the model-measurement loop and sweeps.
+
+Every computation is the Rust library's (the same code the ``flapsim`` command line runs);
+this package turns its results into numpy arrays and small typed objects. See
+``python/README.md`` for a tour.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _native
+from ._native import CompareFailed, FlapsimError, MeasurementError, SceneError
+
+__version__ = _native.__version__
+
+__all__ = [
+    "CompareFailed",
+    "Comparison",
+    "Diagnosis",
+    "FlapsimError",
+    "Measurement",
+    "MeasurementError",
+    "Run",
+    "RunFailed",
+    "Rung",
+    "Scene",
+    "SceneError",
+    "SweepResult",
+    "compare",
+    "diagnose",
+    "ladder",
+    "run",
+    "split_unit",
+    "sweep",
+    "synth",
+]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def split_unit(column: str) -> "tuple[str, str]":
+    """``"lift [N]"`` -> ``("lift", "N")``; a name without a unit gets ``""``."""
+    name, sep, rest = column.partition(" [")
+    if not sep or not rest.endswith("]"):
+        return column, ""
+    return name, rest[:-1]
+
+
+class Scene:
+    """A validated scene (the TOML file of ``docs/SCENES.md``).
+
+    Build one with :meth:`load`, :meth:`from_toml` or :meth:`from_dict`; change fields with
+    :meth:`with_edits` (the sweep's dotted paths). Every constructor validates, and an invalid
+    scene raises :class:`SceneError` with ``file``, ``line``, ``column``, ``field`` and
+    ``message`` as the command line prints them.
+    """
+
+    __slots__ = ("_native",)
+
+    def __init__(self, native: "_native.NativeScene"):
+        self._native = native
+
+    @classmethod
+    def load(cls, path: PathLike) -> "Scene":
+        """Reads and validates a scene file."""
+        return cls(_native.scene_load(os.fspath(path)))
+
+    @classmethod
+    def from_toml(cls, text: str, path: PathLike = "scene.toml") -> "Scene":
+        """Validates scene text, read as if it were the file ``path`` (relative paths inside
+        the scene resolve against that file's folder)."""
+        return cls(_native.scene_parse(text, os.fspath(path)))
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any], path: PathLike = "scene.toml") -> "Scene":
+        """A scene from a dict shaped as the TOML file (tables as nested dicts)."""
+        return cls(_native.scene_from_json(json.dumps(d), os.fspath(path)))
+
+    def with_edits(self, edits: Mapping[str, Any]) -> "Scene":
+        """This scene with the dotted paths set (``{"kinematics.theta_t.constant_deg": 20.0}``),
+        validated again."""
+        return Scene(self._native.with_edits(json.dumps(dict(edits))))
+
+    def to_toml(self) -> str:
+        """The scene's TOML text."""
+        return self._native.to_toml()
+
+    @property
+    def name(self) -> str:
+        """The scene's name."""
+        return self._native.name
+
+    @property
+    def path(self) -> str:
+        """The file the scene is read as."""
+        return self._native.path
+
+    @property
+    def hash(self) -> str:
+        """The hash the run manifest records."""
+        return self._native.hash
+
+    @property
+    def frequency_hz(self) -> float:
+        """The flapping frequency, Hz (time in wingbeats is ``t * frequency_hz``)."""
+        return self._native.frequency_hz
+
+    def __repr__(self) -> str:
+        return f"Scene({self.name!r}, path={self.path!r})"
+
+    def __reduce__(self):
+        # pickled as its text and file name (what a cluster scheduler ships to its workers)
+        return (Scene.from_toml, (self.to_toml(), self.path))
+
+
+def _columns(names: Sequence[str], data: Sequence[bytes]) -> "tuple[Dict[str, np.ndarray], Dict[str, str]]":
+    arrays: Dict[str, np.ndarray] = {}
+    units: Dict[str, str] = {}
+    for column, raw in zip(names, data):
+        name, unit = split_unit(column)
+        arrays[name] = np.frombuffer(raw, dtype="<f8").copy()
+        units[name] = unit
+    return arrays, units
+
+
+@dataclass
+class Run:
+    """A run's results.
+
+    ``timeseries`` maps each column of ``timeseries.csv`` (its name without the unit) to a
+    numpy array, ``units`` the same names to their units; ``manifest`` is ``manifest.json``'s
+    content; ``element_pressure`` (vortex runs) maps ``t`` and every element's column of
+    ``element_pressure.csv`` to arrays, with ``element_pressure_units``; ``error`` says why
+    the run stopped early, when it did.
+    """
+
+    timeseries: Dict[str, np.ndarray]
+    units: Dict[str, str]
+    manifest: Dict[str, Any]
+    element_pressure: Optional[Dict[str, np.ndarray]] = None
+    element_pressure_units: Optional[Dict[str, str]] = None
+    error: Optional[str] = None
+
+    def to_pandas(self):
+        """The time series as a pandas DataFrame (columns named as in the CSV, units included);
+        needs pandas."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("Run.to_pandas needs pandas (pip install pandas)") from e
+        return pd.DataFrame(
+            {f"{n} [{self.units[n]}]" if self.units[n] else n: v for n, v in self.timeseries.items()}
+        )
+
+    def __len__(self) -> int:
+        return len(self.timeseries.get("t", ()))
+
+
+class RunFailed(FlapsimError):
+    """A run that stopped early (a diverged vortex solution, a non-finite state). The rows
+    computed before the failure are in ``run`` (a :class:`Run`)."""
+
+    def __init__(self, message: str, run: Run):
+        super().__init__(message)
+        self.run = run
+
+
+def run(scene: Scene, backend: str = "auto") -> Run:
+    """Runs ``scene`` as ``flapsim run --backend BACKEND`` does (``auto``, ``cpu``, ``gpu``,
+    ``gpu-software``, ``cpu-reference``). The interpreter is released meanwhile, so runs in
+    other Python threads go on in parallel. A run that stops early raises :class:`RunFailed`
+    with the rows before the failure attached."""
+    names, data, manifest, error, p_names, p_data = _native.run(scene._native, backend)
+    timeseries, units = _columns(names, data)
+    result = Run(timeseries=timeseries, units=units, manifest=json.loads(manifest), error=error)
+    if p_names:
+        result.element_pressure, result.element_pressure_units = _columns(p_names, p_data)
+    if error is not None:
+        raise RunFailed(f"run of {scene.path} stopped: {error}", result)
+    return result
+
+
+class Measurement:
+    """A measurement: the sidecar TOML and the files it names (``docs/MEASUREMENTS.md``).
+
+    :meth:`load` checks the sidecar and its files at once (a :class:`MeasurementError` names
+    the file, row and column); :meth:`from_arrays` writes arrays as those files first.
+    """
+
+    __slots__ = ("sidecar", "kinematics_channels", "force_channels", "_folder")
+
+    def __init__(self, sidecar: PathLike, _folder: Optional[tempfile.TemporaryDirectory] = None):
+        self.sidecar = os.fspath(sidecar)
+        self.kinematics_channels, self.force_channels = _native.measurement_load(self.sidecar)
+        self._folder = _folder
+
+    @classmethod
+    def load(cls, sidecar: PathLike) -> "Measurement":
+        """Reads the sidecar and checks the files it names."""
+        return cls(sidecar)
+
+    @classmethod
+    def from_arrays(
+        cls,
+        kinematics: Mapping[str, Sequence[float]],
+        forces: Mapping[str, Sequence[float]],
+        instrument: Optional[Mapping[str, Any]] = None,
+        sidecar: Optional[Mapping[str, Mapping[str, Any]]] = None,
+        folder: Optional[PathLike] = None,
+    ) -> "Measurement":
+        """A measurement from arrays: ``kinematics`` and ``forces`` map CSV headers with units
+        (``"t [s]"``, ``"beta [deg]"``, ``"lift [N]"``) to equally long columns; ``instrument``
+        is the sidecar's ``[instrument]`` table and ``sidecar`` any further tables
+        (``{"rig": {...}, "calibrate": {...}}``). The files are written into ``folder`` (a
+        temporary folder that lives as long as the object when None) and read back through the
+        same parser as any measurement, so what ``load`` refuses is refused here too."""
+        keep = None
+        if folder is None:
+            keep = tempfile.TemporaryDirectory(prefix="flapsim-measurement-")
+            folder = keep.name
+        root = Path(folder)
+        root.mkdir(parents=True, exist_ok=True)
+        _write_csv(root / "kinematics.csv", kinematics)
+        _write_csv(root / "forces.csv", forces)
+        tables: Dict[str, Mapping[str, Any]] = {
+            "files": {"kinematics": "kinematics.csv", "forces": "forces.csv"}
+        }
+        if instrument:
+            tables["instrument"] = instrument
+        for name, table in (sidecar or {}).items():
+            tables[name] = table
+        (root / "measurement.toml").write_text(_toml_tables(tables))
+        return cls(root / "measurement.toml", _folder=keep)
+
+    def __repr__(self) -> str:
+        return f"Measurement({self.sidecar!r})"
+
+
+def _write_csv(path: Path, columns: Mapping[str, Sequence[float]]) -> None:
+    names = list(columns)
+    arrays = [np.asarray(columns[n], dtype=float) for n in names]
+    lengths = {len(a) for a in arrays}
+    if len(lengths) > 1:
+        raise ValueError(f"{path.name}: the columns differ in length ({sorted(lengths)})")
+    with open(path, "w") as f:
+        f.write(",".join(names) + "\n")
+        for row in zip(*arrays):
+            f.write(",".join(repr(float(x)) for x in row) + "\n")
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float, np.integer, np.floating)):
+        return repr(float(v)) if isinstance(v, (float, np.floating)) else str(int(v))
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, Mapping):
+        return "{ " + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + " }"
+    if isinstance(v, Iterable):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"{v!r} has no TOML form")
+
+
+def _toml_tables(tables: Mapping[str, Mapping[str, Any]]) -> str:
+    out = []
+    for name, table in tables.items():
+        out.append(f"[{name}]")
+        out.extend(f"{k} = {_toml_value(v)}" for k, v in table.items())
+        out.append("")
+    return "\n".join(out)
+
+
+class _Record:
+    """A result backed by the CLI's JSON: attribute access to its fields, ``to_dict()``."""
+
+    def __init__(self, data: Dict[str, Any]):
+        self._data = data
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The figures exactly as the command line's JSON file has them."""
+        return json.loads(json.dumps(self._data))
+
+    def __getattr__(self, name: str) -> Any:
+        try:
+            return self._data[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+
+class Comparison(_Record):
+    """``flapsim compare``'s ``summary.json``: ``channels`` (each with ``channel``,
+    ``normalized_rms_error``, ``correlation``, floors, ``worst`` windows and the ``profile``
+    over the stroke), ``period``, ``cycles``, ``run_error``."""
+
+    def errors(self) -> Dict[str, float]:
+        """Each channel's normalised RMS error."""
+        return {c["channel"]: c["normalized_rms_error"] for c in self._data["channels"]}
+
+
+class Diagnosis(_Record):
+    """``flapsim diagnose``'s ``diagnosis.json``: ``candidates`` ranked, ``verdict``,
+    ``selection``, ``baseline`` errors, floors."""
+
+    @property
+    def finding(self) -> Dict[str, Any]:
+        """The verdict's finding (``kind`` is ``effect``, ``calibration`` or
+        ``unexplained``)."""
+        return self._data["verdict"]["finding"]
+
+    def best(self) -> Optional[Dict[str, Any]]:
+        """The best significant candidate, if any."""
+        return next((c for c in self._data["candidates"] if c["significant"]), None)
+
+
+class Rung(_Record):
+    """One rung of the error ladder: ``added`` (the effect added, None for the model as
+    given), ``errors`` and ``floor`` per channel, ``parameters`` of the added effect."""
+
+
+def synth(
+    scene: Scene,
+    out: PathLike,
+    wingbeats: float = 4.0,
+    angle_noise_deg: float = 0.2,
+    force_noise_n: float = 2e-6,
+    amplitude_variation: float = 0.0,
+    seed: int = 1,
+) -> Measurement:
+    """A synthetic measurement of ``scene`` (its effects as the hidden truth) through the rig
+    of ``flapsim synth`` (video-rate kinematics with marker noise, a 52.3 Hz balance read
+    through a 30 Hz filter, force noise), written into ``out``."""
+    return Measurement.load(
+        _native.synth(
+            scene._native,
+            os.fspath(out),
+            wingbeats,
+            angle_noise_deg,
+            force_noise_n,
+            amplitude_variation,
+            seed,
+        )
+    )
+
+
+def _sidecar(measurement: Union[Measurement, PathLike]) -> str:
+    if isinstance(measurement, Measurement):
+        return measurement.sidecar
+    return os.fspath(measurement)
+
+
+def _report(report: Optional[PathLike]) -> Optional[str]:
+    return None if report is None else os.fspath(report)
+
+
+def compare(
+    scene: Scene, measurement: Union[Measurement, PathLike], report: Optional[PathLike] = None
+) -> Comparison:
+    """The model against the measurement, as ``flapsim compare``; with ``report`` the same
+    folder as the command's (``report.html``, ``compare.csv``, ``summary.json``, plots)."""
+    return Comparison(json.loads(_native.compare(scene._native, _sidecar(measurement), _report(report))))
+
+
+def diagnose(
+    scene: Scene, measurement: Union[Measurement, PathLike], report: Optional[PathLike] = None
+) -> Diagnosis:
+    """Which effect the model lacks, as ``flapsim diagnose``; with ``report``,
+    ``diagnosis.json`` and the baseline comparison's ``report.html`` are written there."""
+    return Diagnosis(
+        json.loads(_native.diagnose(scene._native, _sidecar(measurement), _report(report)))
+    )
+
+
+def ladder(
+    scene: Scene,
+    measurement: Union[Measurement, PathLike],
+    rungs: int = 4,
+    report: Optional[PathLike] = None,
+) -> List[Rung]:
+    """The error ladder (``flapsim compare --ladder``): the best significant effect added and
+    the model diagnosed again, up to ``rungs`` times; ``report`` gets ``ladder.svg``."""
+    found = json.loads(_native.ladder(scene._native, _sidecar(measurement), rungs, _report(report)))
+    return [Rung(r) for r in found]
+
+
+@dataclass
+class SweepResult:
+    """A sweep's rows, in run order, as ``runs.jsonl`` has them (``run``, ``status``,
+    ``error``, ``parameters``, ``figures``, ``steps``, ``t_end_s``, ...)."""
+
+    rows: List[Dict[str, Any]] = field(default_factory=list)
+
+    def table(self) -> Dict[str, np.ndarray]:
+        """Columns: ``run``, each parameter and each figure (``NaN`` where a run failed or a
+        figure is undefined), and ``status``."""
+        out: Dict[str, List[Any]] = {"run": [], "status": []}
+        for r in self.rows:
+            out["run"].append(r["run"])
+            out["status"].append(r["status"])
+            for k, v in r.get("parameters", {}).items():
+                out.setdefault(k, []).append(v)
+            for k, v in r.get("figures", {}).items():
+                out.setdefault(k, []).append(np.nan if v is None else v)
+        return {k: np.asarray(v) for k, v in out.items()}
+
+    def to_pandas(self):
+        """The table as a pandas DataFrame; needs pandas."""
+        import pandas as pd
+
+        return pd.DataFrame(self.table())
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+
+def sweep(
+    scene: Scene,
+    edits: Sequence[Mapping[str, Any]],
+    jobs: Optional[int] = None,
+    figures: Optional[Sequence[str]] = None,
+) -> SweepResult:
+    """Runs one run per dict of ``edits`` (dotted path -> value; every dict sets the same
+    paths) on ``jobs`` threads in Rust (None: every core), the interpreter released, through
+    the sweep's own run: each row's figures are those of ``flapsim sweep``
+    (``docs/SWEEPS.md``; ``figures`` keeps a subset). A failed run is a row with its error,
+    not an exception."""
+    rows = _native.sweep(
+        scene._native,
+        json.dumps([dict(e) for e in edits]),
+        jobs,
+        None if figures is None else list(figures),
+    )
+    return SweepResult(rows=[json.loads(r) for r in rows])

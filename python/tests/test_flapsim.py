@@ -1,0 +1,402 @@
+"""flapsim's Python package against its command line (issue 22).
+
+The command line is the binary ``FLAPSIM_CLI`` (default: ``target/debug/flapsim`` of the
+checkout, which ``tools/test.sh`` builds before it runs these tests).
+"""
+
+import csv
+import json
+import os
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import flapsim
+
+REPO = Path(__file__).resolve().parents[2]
+SCENES = REPO / "scenes"
+CLI = Path(os.environ.get("FLAPSIM_CLI", REPO / "target" / "debug" / "flapsim"))
+
+
+def cli(*args, cwd=None):
+    """Runs the command line; returns the completed process."""
+    if not CLI.exists():
+        pytest.fail(f"the flapsim command line is not built at {CLI} (set FLAPSIM_CLI)")
+    env = dict(os.environ, XDG_RUNTIME_DIR=os.environ.get("XDG_RUNTIME_DIR", "/tmp"))
+    return subprocess.run([str(CLI), *map(str, args)], cwd=cwd, capture_output=True, text=True, env=env)
+
+
+def short_butterfly(cycles=1.0):
+    """The shipped strip-model butterfly, shortened."""
+    return flapsim.Scene.load(SCENES / "butterfly_senda.toml").with_edits({"run.cycles": cycles})
+
+
+def cheap_vortex(**edits):
+    """The vortex butterfly at 8 strips, a prescribed wake and 120 steps a wingbeat."""
+    base = {
+        "wing.strips": 8,
+        "run.dt_s": 1.0 / 720.0,
+        "aero.vortex.wake": "prescribed",
+        "aero.vortex.max_wake_rows": 40,
+        "run.cycles": 0.25,
+    }
+    base.update(edits)
+    return flapsim.Scene.load(SCENES / "butterfly_vortex.toml").with_edits(base)
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    return rows[0], [[float(x) for x in r] for r in rows[1:]]
+
+
+# --- scenes ---------------------------------------------------------------------------------
+
+
+def test_a_scene_loads_round_trips_and_takes_edits():
+    s = flapsim.Scene.load(SCENES / "butterfly_senda.toml")
+    assert s.name == "butterfly_senda"
+    assert s.path.endswith("butterfly_senda.toml")
+    again = flapsim.Scene.from_toml(s.to_toml(), s.path)
+    assert again.hash == s.hash
+    edited = s.with_edits({"kinematics.theta_t.constant_deg": 20.0, "run.cycles": 0.5})
+    assert "constant_deg = 20.0" in edited.to_toml()
+    assert edited.hash != s.hash
+    # a scene survives pickling (what a cluster scheduler does with task arguments)
+    import pickle
+
+    assert pickle.loads(pickle.dumps(edited)).hash == edited.hash
+
+
+def test_a_scene_from_a_dict_is_the_scene_of_the_same_table():
+    tomllib = pytest.importorskip("tomllib")
+    path = SCENES / "butterfly_senda.toml"
+    table = tomllib.loads(path.read_text())
+    from_dict = flapsim.Scene.from_dict(table, path)
+    from_file = flapsim.Scene.load(path)
+    a = flapsim.run(from_dict.with_edits({"run.cycles": 0.2})).timeseries["lift"]
+    b = flapsim.run(from_file.with_edits({"run.cycles": 0.2})).timeseries["lift"]
+    assert np.array_equal(a, b)
+
+
+def test_an_invalid_scene_raises_with_the_command_lines_message(tmp_path):
+    text = (SCENES / "butterfly_senda.toml").read_text().replace("strips = 20", "strips = -3", 1)
+    assert "strips = -3" in text
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text)
+    with pytest.raises(flapsim.SceneError) as caught:
+        flapsim.Scene.load(bad)
+    e = caught.value
+    assert e.file == str(bad)
+    assert e.field == "wing.strips"
+    assert e.line is not None and e.column is not None
+    assert "expected an integer in [1, 10000]" in e.message
+    # the command line says the same thing
+    out = cli("check", bad)
+    assert out.returncode == 2
+    assert str(e) in out.stderr, (str(e), out.stderr)
+    with pytest.raises(flapsim.SceneError) as caught:
+        flapsim.Scene.from_toml(text, bad)
+    assert str(caught.value) == str(e)
+    # an edit to a field that cannot take the value names the field
+    with pytest.raises(flapsim.SceneError) as caught:
+        flapsim.Scene.load(SCENES / "butterfly_senda.toml").with_edits({"wing.strips": 2.5})
+    assert caught.value.field == "wing.strips"
+    with pytest.raises(flapsim.SceneError):
+        flapsim.Scene.load(SCENES / "butterfly_senda.toml").with_edits({"wing..strips": 2})
+    assert issubclass(flapsim.SceneError, flapsim.FlapsimError)
+
+
+# --- runs -----------------------------------------------------------------------------------
+
+
+def test_a_run_equals_the_command_lines_csv_to_the_last_digit(tmp_path):
+    scene_file = tmp_path / "short.toml"
+    scene_file.write_text(short_butterfly(0.5).to_toml())
+    scene = flapsim.Scene.load(scene_file)
+    r = flapsim.run(scene, backend="cpu")
+    out = cli("run", scene_file, "--out", tmp_path / "out", "--quiet", "--backend", "cpu")
+    assert out.returncode == 0, out.stderr
+    header, rows = read_csv(tmp_path / "out" / "timeseries.csv")
+    assert [f"{n} [{u}]" for n, u in r.units.items()] == header
+    assert len(r) == len(rows)
+    # the CSV writes 10 significant digits: each array value rounds to the CSV's number
+    for k, name in enumerate(r.timeseries):
+        column = r.timeseries[name]
+        assert column.dtype == np.float64
+        written = np.array([row[k] for row in rows])
+        rounded = np.array([float(f"{x:.9e}") for x in column])
+        assert np.array_equal(rounded, written), name
+    manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
+    assert r.manifest["scene_hash"] == manifest["scene_hash"]
+    assert r.manifest["steps"] == manifest["steps"]
+    assert r.units["lift"] == "N" and r.units["theta_t"] == "deg"
+
+
+def test_a_run_goes_to_pandas():
+    pd = pytest.importorskip("pandas")
+    r = flapsim.run(short_butterfly(0.2))
+    df = r.to_pandas()
+    assert isinstance(df, pd.DataFrame)
+    assert "lift [N]" in df.columns and len(df) == len(r)
+    assert np.array_equal(df["lift [N]"].to_numpy(), r.timeseries["lift"])
+
+
+def test_a_vortex_run_has_its_element_pressures(tmp_path):
+    scene_file = tmp_path / "vortex.toml"
+    scene_file.write_text(cheap_vortex().to_toml())
+    r = flapsim.run(flapsim.Scene.load(scene_file), backend="cpu")
+    assert r.element_pressure is not None
+    # time plus 8 strips x 1 chordwise element x 2 wings
+    assert len(r.element_pressure) == 1 + 16
+    assert r.element_pressure_units["w0_c0_s0"] == "Pa"
+    assert np.array_equal(r.element_pressure["t"], r.timeseries["t"])
+    out = cli("run", scene_file, "--out", tmp_path / "out", "--quiet", "--backend", "cpu")
+    assert out.returncode == 0, out.stderr
+    header, rows = read_csv(tmp_path / "out" / "element_pressure.csv")
+    assert header == [f"{n} [{u}]" for n, u in r.element_pressure_units.items()]
+    # the pressures are written with 7 significant digits
+    first = header[1].split(" [")[0]
+    written = np.array([row[1] for row in rows])
+    assert np.array_equal(np.array([float(f"{x:.6e}") for x in r.element_pressure[first]]), written)
+    assert flapsim.run(short_butterfly(0.1)).element_pressure is None
+
+
+def test_a_failed_run_raises_with_the_rows_before_the_failure():
+    # hovering with singular wake filaments at dt = 0.5 ms diverges within a wingbeat and a half
+    scene = cheap_vortex(
+        **{
+            "flow.speed_m_s": 0.0,
+            "aero.vortex.wake": "free",
+            "aero.vortex.wake_core_radius_m": 0.0,
+            "aero.vortex.max_wake_rows": 2000,
+            "run.dt_s": 5e-4,
+            "run.cycles": 1.5,
+        }
+    )
+    with pytest.raises(flapsim.RunFailed) as caught:
+        flapsim.run(scene, backend="cpu")
+    partial = caught.value.run
+    assert partial.error and "stopped" in str(caught.value)
+    assert len(partial) > 10
+    assert np.all(np.isfinite(partial.timeseries["lift"]))
+
+
+def test_a_bad_backend_is_refused():
+    with pytest.raises(ValueError, match="backend `fast`"):
+        flapsim.run(short_butterfly(0.1), backend="fast")
+
+
+# --- the interpreter is released --------------------------------------------------------------
+
+
+def test_a_run_releases_the_interpreter():
+    # while a run goes on in a thread, this thread keeps executing Python: were the interpreter
+    # held for the whole run, the loop below would not turn until the run ended
+    scene = short_butterfly(2.0)
+    counted = []
+
+    def work():
+        flapsim.run(scene)
+
+    t = threading.Thread(target=work)
+    t.start()
+    turns = 0
+    while t.is_alive():
+        turns += 1
+    t.join()
+    counted.append(turns)
+    assert turns > 10_000, f"only {turns} turns of the loop during the run"
+
+
+def test_no_memory_growth_over_200_runs():
+    def rss_mib():
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+    scene = short_butterfly(0.05)
+    for _ in range(20):
+        flapsim.run(scene)
+    before = rss_mib()
+    for _ in range(200):
+        r = flapsim.run(scene)
+        assert r.error is None
+    grown = rss_mib() - before
+    assert grown < 16.0, f"the resident memory grew {grown:.1f} MiB over 200 runs"
+
+
+# --- the loop -------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def hidden_damming(tmp_path_factory):
+    """A synthetic measurement of the butterfly with damming on (the hidden truth), made by the
+    command line's rig; the model has damming off."""
+    folder = tmp_path_factory.mktemp("damming")
+    truth = short_butterfly(4.0).with_edits({"aero.effects.damming": {"coefficient": 2.0}})
+    (folder / "truth.toml").write_text(truth.to_toml())
+    out = cli("synth", folder / "truth.toml", "--out", folder / "m", "--wingbeats", 3)
+    assert out.returncode == 0, out.stderr
+    model = short_butterfly(4.0).with_edits({"aero.effects.damming": False})
+    (folder / "model.toml").write_text(model.to_toml())
+    return folder, flapsim.Scene.load(folder / "model.toml")
+
+
+def test_a_measurement_loads_and_bad_files_name_the_place(hidden_damming, tmp_path):
+    folder, _ = hidden_damming
+    m = flapsim.Measurement.load(folder / "m" / "measurement.toml")
+    assert "lift" in m.force_channels and "beta" in m.kinematics_channels
+    # a broken cell: the error names the file, its line and the column
+    lines = (folder / "m" / "forces.csv").read_text().splitlines()
+    cells = lines[5].split(",")
+    cells[1] = "abc"
+    lines[5] = ",".join(cells)
+    (tmp_path / "forces.csv").write_text("\n".join(lines) + "\n")
+    (tmp_path / "kinematics.csv").write_text((folder / "m" / "kinematics.csv").read_text())
+    (tmp_path / "measurement.toml").write_text((folder / "m" / "measurement.toml").read_text())
+    with pytest.raises(flapsim.MeasurementError) as caught:
+        flapsim.Measurement.load(tmp_path / "measurement.toml")
+    e = caught.value
+    assert e.file.endswith("forces.csv") and e.row == 6 and e.column == "lift", str(e)
+
+
+def test_a_measurement_from_arrays_gives_the_comparison_of_its_files(hidden_damming):
+    folder, model = hidden_damming
+
+    def columns(path):
+        header, rows = read_csv(path)
+        return {h: [r[k] for r in rows] for k, h in enumerate(header)}
+
+    m = flapsim.Measurement.from_arrays(
+        kinematics=columns(folder / "m" / "kinematics.csv"),
+        forces=columns(folder / "m" / "forces.csv"),
+        instrument={"lowpass_hz": 30, "balance_hz": 52.3, "balance_damping": 0.05},
+    )
+    from_files = flapsim.compare(model, folder / "m" / "measurement.toml")
+    from_arrays = flapsim.compare(model, m)
+    assert from_arrays.errors() == from_files.errors()
+    with pytest.raises(ValueError, match="differ in length"):
+        flapsim.Measurement.from_arrays({"t [s]": [0, 1]}, {"t [s]": [0], "lift [N]": [0, 1]})
+
+
+def test_compare_and_diagnose_give_the_command_lines_json(hidden_damming, tmp_path):
+    folder, model = hidden_damming
+    sidecar = folder / "m" / "measurement.toml"
+    c = flapsim.compare(model, sidecar, report=tmp_path / "compare")
+    out = cli("compare", folder / "model.toml", sidecar, "--out", tmp_path / "cli-compare")
+    assert out.returncode == 0, out.stderr
+    assert c.to_dict() == json.loads((tmp_path / "cli-compare" / "summary.json").read_text())
+    assert (tmp_path / "compare" / "report.html").exists()
+    assert c.errors()["lift"] == c.channels[0]["normalized_rms_error"]
+
+    d = flapsim.diagnose(model, sidecar, report=tmp_path / "diagnose")
+    out = cli("diagnose", folder / "model.toml", sidecar, "--out", tmp_path / "cli-diagnose")
+    assert out.returncode == 0, out.stderr
+    assert d.to_dict() == json.loads((tmp_path / "cli-diagnose" / "diagnosis.json").read_text())
+    assert d.best()["effect"] == "damming"
+    assert d.finding["kind"] == "effect" and d.finding["effect"] == "damming"
+    assert (tmp_path / "diagnose" / "report.html").exists()
+    assert (tmp_path / "diagnose" / "diagnosis.json").exists()
+
+
+def test_the_ladder_adds_the_hidden_effect(hidden_damming, tmp_path):
+    folder, model = hidden_damming
+    rungs = flapsim.ladder(model, folder / "m" / "measurement.toml", rungs=1, report=tmp_path)
+    assert rungs[0].added is None and rungs[1].added == "damming"
+    total = [sum(e[1] ** 2 for e in r.errors) for r in rungs]
+    assert total[1] < 0.5 * total[0], total
+    assert (tmp_path / "ladder.svg").read_text().count("<polyline") > 0
+
+
+def test_a_comparison_without_the_measurements_channels_raises(tmp_path):
+    with pytest.raises(flapsim.MeasurementError):
+        flapsim.Measurement.load(tmp_path / "missing.toml")
+
+
+# --- sweeps ---------------------------------------------------------------------------------
+
+
+def test_a_sweep_runs_in_parallel_and_matches_the_command_line(tmp_path):
+    base = short_butterfly(1.0)
+    angles = [10.0, 20.0, 31.0, 40.0]
+    edits = [{"kinematics.theta_t.constant_deg": a} for a in angles]
+    result = flapsim.sweep(base, edits, jobs=2, figures=["lift_mean", "drag_mean"])
+    assert [r["run"] for r in result.rows] == [0, 1, 2, 3]
+    table = result.table()
+    assert list(table["kinematics.theta_t.constant_deg"]) == angles
+    assert np.all(np.isfinite(table["lift_mean"]))
+    # the same sweep through the command line
+    (tmp_path / "base.toml").write_text(base.to_toml())
+    (tmp_path / "sweep.toml").write_text(
+        'base = "base.toml"\nmethod = "list"\nkeep = ["lift_mean", "drag_mean"]\n\n'
+        '[[parameter]]\npath = "kinematics.theta_t.constant_deg"\n'
+        f"values = {angles}\n"
+    )
+    out = cli("sweep", tmp_path / "sweep.toml", "--out", tmp_path / "out", "--jobs", 2)
+    assert out.returncode == 0, out.stderr
+    lines = (tmp_path / "out" / "runs.jsonl").read_text().splitlines()
+    by_run = {r["run"]: r for r in map(json.loads, lines)}
+    for row in result.rows:
+        assert row["figures"] == by_run[row["run"]]["figures"]
+    # a run whose value the scene refuses is a failed row, not an exception
+    failed = flapsim.sweep(base, [{"wing.strips": 2.5}, {"wing.strips": 10}], jobs=1)
+    assert [r["status"] for r in failed.rows] == ["failed", "ok"]
+    assert "wing.strips" in failed.rows[0]["error"]
+    with pytest.raises(ValueError, match="same paths"):
+        flapsim.sweep(base, [{"run.cycles": 1.0}, {"wing.strips": 10}])
+
+
+def test_a_sweep_goes_to_pandas():
+    pytest.importorskip("pandas")
+    df = flapsim.sweep(short_butterfly(0.5), [{"run.cycles": 0.5}, {"run.cycles": 1.0}]).to_pandas()
+    assert list(df["run"]) == [0, 1]
+
+
+def test_the_dask_recipe_runs_one_task_per_run():
+    distributed = pytest.importorskip("dask.distributed")
+    sys.path.insert(0, str(REPO / "examples"))
+    try:
+        import sweep_on_dask
+    finally:
+        sys.path.pop(0)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False) as cluster:
+        with distributed.Client(cluster) as client:
+            rows = sweep_on_dask.sweep_on_dask(
+                client, short_butterfly(0.5), [{"kinematics.theta_t.constant_deg": a} for a in (10.0, 31.0)]
+            )
+    assert [r["status"] for r in rows] == ["ok", "ok"]
+    local = flapsim.sweep(short_butterfly(0.5), [{"kinematics.theta_t.constant_deg": a} for a in (10.0, 31.0)])
+    assert [r["figures"] for r in rows] == [r["figures"] for r in local.rows]
+
+
+def test_synth_writes_the_command_lines_files(tmp_path):
+    scene_file = tmp_path / "s.toml"
+    scene_file.write_text(short_butterfly(1.0).to_toml())
+    scene = flapsim.Scene.load(scene_file)
+    m = flapsim.synth(scene, tmp_path / "py", wingbeats=2, seed=7)
+    assert m.sidecar.endswith("measurement.toml")
+    out = cli("synth", scene_file, "--out", tmp_path / "cli", "--wingbeats", 2, "--seed", 7)
+    assert out.returncode == 0, out.stderr
+    for name in ("kinematics.csv", "forces.csv", "measurement.toml"):
+        assert (tmp_path / "py" / name).read_text() == (tmp_path / "cli" / name).read_text(), name
+
+
+def test_the_example_tour_runs(tmp_path, monkeypatch):
+    monkeypatch.chdir(REPO)
+    sys.path.insert(0, str(REPO / "examples"))
+    try:
+        import python_tour
+    finally:
+        sys.path.pop(0)
+    diagnosis, table = python_tour.main(tmp_path / "tour")
+    assert diagnosis.best()["effect"] == "damming"
+    assert len(table["run"]) == 20 and np.all(np.isfinite(table["lift_mean"]))
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        return
+    assert (tmp_path / "tour" / "forces.png").stat().st_size > 1000
