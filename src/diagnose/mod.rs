@@ -395,36 +395,16 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, Com
         })
         .collect();
     let selected_effects: Vec<&Selected> = selection.effects().collect();
-    let finding = match selected_effects.first() {
-        Some(s) => {
-            let name = s.term.to_string();
-            Finding::Effect {
-                explained: candidates
-                    .iter()
-                    .find(|c| c.effect == name)
-                    .map_or(0.0, |c| c.explained),
-                amplitude: s.value,
-                rig_setting: crate::aero::effects::find(&name).is_some_and(|e| e.is_rig_setting()),
-                effect: name,
-            }
-        }
-        None if !calibration.is_empty() => Finding::Calibration {
-            explained: selection.explained_from_given,
-        },
-        None => Finding::Unexplained {
-            channel: channels[worst].clone(),
-            error: current.normalized_errors()[worst].1,
-            harmonic: residual_harmonics
-                .iter()
-                .enumerate()
-                .max_by(|a, b| a.1.total_cmp(b.1))
-                .map_or(1, |(i, _)| i),
-            tried: candidates
-                .iter()
-                .map(|c| (c.effect.clone(), c.explained))
-                .collect(),
-        },
-    };
+    let finding = finding(
+        &selection,
+        &candidates,
+        !calibration.is_empty(),
+        (
+            channels[worst].clone(),
+            current.normalized_errors()[worst].1,
+        ),
+        &residual_harmonics,
+    );
     let also = selected_effects
         .iter()
         .skip(1)
@@ -468,6 +448,48 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, Com
         },
         residual_harmonics,
     })
+}
+
+/// The verdict's finding: the first effect the joint selection took; else the calibration,
+/// when one was taken; else the negative result, naming the `worst` channel (its name and
+/// normalised error), the harmonic that dominates its residual and every candidate tried.
+fn finding(
+    selection: &Selection,
+    candidates: &[Candidate],
+    calibrated: bool,
+    worst: (String, f64),
+    residual_harmonics: &[f64],
+) -> Finding {
+    match selection.effects().next() {
+        Some(s) => {
+            let name = s.term.to_string();
+            Finding::Effect {
+                explained: candidates
+                    .iter()
+                    .find(|c| c.effect == name)
+                    .map_or(0.0, |c| c.explained),
+                amplitude: s.value,
+                rig_setting: crate::aero::effects::find(&name).is_some_and(|e| e.is_rig_setting()),
+                effect: name,
+            }
+        }
+        None if calibrated => Finding::Calibration {
+            explained: selection.explained_from_given,
+        },
+        None => Finding::Unexplained {
+            channel: worst.0,
+            error: worst.1,
+            harmonic: residual_harmonics
+                .iter()
+                .enumerate()
+                .max_by(|a, b| a.1.total_cmp(b.1))
+                .map_or(1, |(i, _)| i),
+            tried: candidates
+                .iter()
+                .map(|c| (c.effect.clone(), c.explained))
+                .collect(),
+        },
+    }
 }
 
 /// One candidate: its signature at the defaults, its parameters fitted (or `kept` from an

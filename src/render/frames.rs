@@ -179,8 +179,8 @@ fn write_file(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), FrameError> {
     })
 }
 
-/// Runs the scene and writes its frames into `opts.out`.
-pub fn dump(scene: &Scene, opts: &FrameOptions) -> Result<FrameSummary, FrameError> {
+/// Refuses options no dump can use (`--size`, `--view`, `--extent`), before any run.
+fn check_options(opts: &FrameOptions) -> Result<(), FrameError> {
     if !(16..=8192).contains(&opts.width) || !(16..=8192).contains(&opts.height) {
         return Err(FrameError::Option(format!(
             "--size {}x{}: expected 16 to 8192 pixels each way",
@@ -201,6 +201,12 @@ pub fn dump(scene: &Scene, opts: &FrameOptions) -> Result<FrameSummary, FrameErr
             "--extent {e}: expected a positive length in m"
         )));
     }
+    Ok(())
+}
+
+/// Runs the scene and writes its frames into `opts.out`.
+pub fn dump(scene: &Scene, opts: &FrameOptions) -> Result<FrameSummary, FrameError> {
+    check_options(opts)?;
     std::fs::create_dir_all(&opts.out).map_err(|e| FrameError::Io {
         path: opts.out.clone(),
         message: e.to_string(),
