@@ -266,7 +266,7 @@ fn run<'py>(py: Python<'py>, scene: &NativeScene, backend: &str) -> PyResult<Run
     })?;
     let mut s = scene.scene.clone();
     s.backend = backend;
-    let (out, lattices, times) = py.detach(|| {
+    let (out, pressure_names, times) = py.detach(|| {
         let t0 = Instant::now();
         let model = Model::from_scene(&s);
         let build_s = t0.elapsed().as_secs_f64();
@@ -278,27 +278,29 @@ fn run<'py>(py: Python<'py>, scene: &NativeScene, backend: &str) -> PyResult<Run
             run_s: t1.elapsed().as_secs_f64(),
             write_s: 0.0,
         };
-        (out, model.lattices.clone(), times)
+        let pressure_names = (!model.lattices.is_empty())
+            .then(|| flapsim::output::element_pressure_header(&model.lattices));
+        (out, pressure_names, times)
     });
     let header = flapsim::output::csv_header();
     let width = header.len();
     let columns = transpose(out.rows.iter().map(flapsim::output::csv_values), width);
     let manifest = flapsim::output::Manifest::new(&s, &out, times, Vec::new());
     let manifest = json_text(&manifest)?;
-    let (p_names, p_columns) = if lattices.is_empty() {
-        (Vec::new(), Vec::new())
-    } else {
-        let names = flapsim::output::element_pressure_header(&lattices);
-        let width = names.len();
-        let cols = transpose(
-            out.rows.iter().map(|r| {
-                std::iter::once(r.t)
-                    .chain(r.element_pressure.iter().copied())
-                    .collect()
-            }),
-            width,
-        );
-        (names, cols)
+    let (p_names, p_columns) = match pressure_names {
+        None => (Vec::new(), Vec::new()),
+        Some(names) => {
+            let width = names.len();
+            let cols = transpose(
+                out.rows.iter().map(|r| {
+                    std::iter::once(r.t)
+                        .chain(r.element_pressure.iter().copied())
+                        .collect()
+                }),
+                width,
+            );
+            (names, cols)
+        }
     };
     Ok((
         header,

@@ -198,7 +198,6 @@ def test_a_run_releases_the_interpreter():
     # while a run goes on in a thread, this thread keeps executing Python: were the interpreter
     # held for the whole run, the loop below would not turn until the run ended
     scene = short_butterfly(2.0)
-    counted = []
 
     def work():
         flapsim.run(scene)
@@ -209,7 +208,6 @@ def test_a_run_releases_the_interpreter():
     while t.is_alive():
         turns += 1
     t.join()
-    counted.append(turns)
     assert turns > 10_000, f"only {turns} turns of the loop during the run"
 
 

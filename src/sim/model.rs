@@ -472,38 +472,35 @@ impl Model {
         let mut normal_bias = Vec::new();
         // without added mass nothing reads the strips' normal rows (`summarize` skips strips
         // of zero added mass): none is made (a step of a strip model made a vector per strip)
-        let bias_acc = if self.added_mass {
-            mb.bias_accelerations(states, qd)
-        } else {
-            Vec::new()
-        };
-        let mut jacobian_columns = Vec::new();
-        let with_added_mass = if self.added_mass { strips.len() } else { 0 };
-        for (i, s) in strips.iter().enumerate().take(with_added_mass) {
-            let jn = mb.point_jacobian_along(
-                states,
-                s.body,
-                s.point_world,
-                s.normal_world,
-                &mut jacobian_columns,
-            );
-            let an = bias_acc[s.body]
-                .point_acceleration(&states[s.body], s.point_world)
-                .dot(s.normal_world);
-            let ma = added_mass::strip_added_mass(s, &self.flow);
-            // the rank-one updates in place (the same products and sums as
-            // `ma * jn * jn^T` and `ma * an * jn`, without an n x n temporary per strip)
-            let scaled = ma * an;
-            for i in 0..n {
-                let v_i = ma * jn[i];
-                for j in 0..n {
-                    added[(i, j)] += v_i * jn[j];
+        if self.added_mass {
+            let bias_acc = mb.bias_accelerations(states, qd);
+            let mut jacobian_columns = Vec::new();
+            for (i, s) in strips.iter().enumerate() {
+                let jn = mb.point_jacobian_along(
+                    states,
+                    s.body,
+                    s.point_world,
+                    s.normal_world,
+                    &mut jacobian_columns,
+                );
+                let an = bias_acc[s.body]
+                    .point_acceleration(&states[s.body], s.point_world)
+                    .dot(s.normal_world);
+                let ma = added_mass::strip_added_mass(s, &self.flow);
+                // the rank-one updates in place (the same products and sums as
+                // `ma * jn * jn^T` and `ma * an * jn`, without an n x n temporary per strip)
+                let scaled = ma * an;
+                for i in 0..n {
+                    let v_i = ma * jn[i];
+                    for j in 0..n {
+                        added[(i, j)] += v_i * jn[j];
+                    }
+                    added_bias[i] += scaled * jn[i];
                 }
-                added_bias[i] += scaled * jn[i];
+                strip_added_mass[i] = ma;
+                normal_jacobian.push(jn);
+                normal_bias.push(an);
             }
-            strip_added_mass[i] = ma;
-            normal_jacobian.push(jn);
-            normal_bias.push(an);
         }
         AeroEvaluation {
             loads: GeneralizedLoads {
