@@ -10,6 +10,7 @@ mod compare;
 mod control_sweep;
 mod diagnose;
 mod frames;
+mod inertia;
 mod options;
 pub(crate) mod progress;
 mod run;
@@ -88,6 +89,9 @@ pub(crate) enum Command {
     /// For each sampling interval Ts, the critical sensory delay Td1 beyond which the scene's
     /// [control] no longer holds the pitch (seed 002): DIR/control_sweep.csv and summary.json.
     ControlSweep(control_sweep::ControlSweepArgs),
+    /// The inertial force of a measured deforming wing, part by part (seed 001): markers CSV
+    /// and wing description in, DIR/inertia.csv, twist.csv and summary.json out (docs/DOVE.md).
+    Inertia(inertia::InertiaArgs),
     /// Benchmark the induced-velocity engine on every backend; print a table and write JSON.
     Bench(bench::BenchArgs),
 }
@@ -172,6 +176,7 @@ pub(crate) fn execute(cli: Cli) -> Result<(), Failure> {
         Command::Trim(args) => args.run(),
         Command::Stability(args) => args.run(),
         Command::ControlSweep(args) => args.run(),
+        Command::Inertia(args) => args.run(),
         Command::Bench(args) => args.run(),
     }
 }

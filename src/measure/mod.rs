@@ -85,7 +85,7 @@ impl Series {
 }
 
 /// Splits `name [unit]`.
-fn split_header(h: &str) -> Option<(String, String)> {
+pub(crate) fn split_header(h: &str) -> Option<(String, String)> {
     let h = h.trim();
     let open = h.find('[')?;
     let close = h.rfind(']')?;
@@ -94,6 +94,79 @@ fn split_header(h: &str) -> Option<(String, String)> {
             h[..open].trim().to_string(),
             h[open + 1..close].trim().to_string(),
         )
+    })
+}
+
+/// A CSV file's header cells and its rows with their file lines (the header is line 1), every
+/// row holding one cell per header cell.
+#[derive(Debug)]
+pub(crate) struct Table {
+    /// The header cells.
+    pub(crate) headers: Vec<String>,
+    /// File line and cells of each row.
+    pub(crate) rows: Vec<(usize, csv::StringRecord)>,
+}
+
+/// Reads a CSV file into a [`Table`], with a row whose cell count differs from the header's as
+/// the error.
+pub(crate) fn read_table(path: &Path) -> Result<Table, MeasureError> {
+    let err = |row: Option<usize>, message: String| MeasureError {
+        file: path.to_path_buf(),
+        row,
+        column: None,
+        message,
+    };
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| err(None, format!("cannot read the file: {e}")))?;
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .from_reader(text.as_bytes());
+    let headers: Vec<String> = reader
+        .headers()
+        .map_err(|e| err(Some(1), format!("cannot read the header: {e}")))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let mut rows = Vec::new();
+    for (i, record) in reader.records().enumerate() {
+        let line = i + 2;
+        let record = record.map_err(|e| err(Some(line), format!("cannot read the row: {e}")))?;
+        if record.len() != headers.len() {
+            return Err(err(
+                Some(line),
+                format!(
+                    "{} cells, expected {} (one per header column)",
+                    record.len(),
+                    headers.len()
+                ),
+            ));
+        }
+        rows.push((line, record));
+    }
+    Ok(Table { headers, rows })
+}
+
+/// Checks that the last time of `t` (read from file line `line`) follows the one before it.
+pub(crate) fn check_increasing(path: &Path, t: &[f64], line: usize) -> Result<(), MeasureError> {
+    let n = t.len();
+    if n < 2 || t[n - 1] > t[n - 2] {
+        return Ok(());
+    }
+    let what = if t[n - 1] == t[n - 2] {
+        "repeats"
+    } else {
+        "goes back in"
+    };
+    Err(MeasureError {
+        file: path.to_path_buf(),
+        row: Some(line),
+        column: Some("t".into()),
+        message: format!(
+            "time {what} time ({} s after {} s); expected strictly increasing times",
+            t[n - 1],
+            t[n - 2]
+        ),
     })
 }
 
@@ -123,16 +196,8 @@ pub fn read_csv_unscreened(path: &Path) -> Result<Series, MeasureError> {
         column: column.map(str::to_string),
         message,
     };
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| err(None, None, format!("cannot read the file: {e}")))?;
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .flexible(true)
-        .from_reader(text.as_bytes());
-    let headers = reader
-        .headers()
-        .map_err(|e| err(Some(1), None, format!("cannot read the header: {e}")))?
-        .clone();
+    let table = read_table(path)?;
+    let headers = &table.headers;
     let mut columns = Vec::with_capacity(headers.len());
     for h in headers.iter() {
         let (name, unit) = split_header(h).ok_or_else(|| {
@@ -179,21 +244,8 @@ pub fn read_csv_unscreened(path: &Path) -> Result<Series, MeasureError> {
         )
     })?;
     let mut rows = Vec::new();
-    for (i, record) in reader.records().enumerate() {
-        let line = i + 2;
-        let record =
-            record.map_err(|e| err(Some(line), None, format!("cannot read the row: {e}")))?;
-        if record.len() != columns.len() {
-            return Err(err(
-                Some(line),
-                None,
-                format!(
-                    "{} cells, expected {} (one per header column)",
-                    record.len(),
-                    columns.len()
-                ),
-            ));
-        }
+    for (line, record) in &table.rows {
+        let line = *line;
         for (cell, (name, _, scale, values)) in record.iter().zip(columns.iter_mut()) {
             let cell = cell.trim();
             if cell.is_empty() {
@@ -216,23 +268,7 @@ pub fn read_csv_unscreened(path: &Path) -> Result<Series, MeasureError> {
             values.push(v * *scale);
         }
         rows.push(line);
-        let t = &columns[t_col].3;
-        if t.len() >= 2 && t[t.len() - 1] <= t[t.len() - 2] {
-            let what = if t[t.len() - 1] == t[t.len() - 2] {
-                "repeats"
-            } else {
-                "goes back in"
-            };
-            return Err(err(
-                Some(line),
-                Some("t"),
-                format!(
-                    "time {what} time ({} s after {} s); expected strictly increasing times",
-                    t[t.len() - 1],
-                    t[t.len() - 2]
-                ),
-            ));
-        }
+        check_increasing(path, &columns[t_col].3, line)?;
     }
     if columns[t_col].3.len() < 3 {
         return Err(err(

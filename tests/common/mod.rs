@@ -117,8 +117,14 @@ pub(crate) fn rig_python() -> Option<PathBuf> {
 
 /// Runs the generator into `dir` with `args`; returns the sidecar and the scene.
 pub(crate) fn generate_rig(python: &Path, dir: &Path, args: &[&str]) -> (PathBuf, PathBuf) {
+    run_tool(python, "tethered_rig.py", dir, args);
+    (dir.join("measurement.toml"), dir.join("scene.toml"))
+}
+
+/// Runs the Python tool `tools/<script>` with `--out dir` and `args`, failing on its error.
+pub(crate) fn run_tool(python: &Path, script: &str, dir: &Path, args: &[&str]) {
     let o = std::process::Command::new(python)
-        .arg(repo().join("tools/tethered_rig.py"))
+        .arg(repo().join("tools").join(script))
         .arg("--out")
         .arg(dir)
         .args(args)
@@ -126,10 +132,9 @@ pub(crate) fn generate_rig(python: &Path, dir: &Path, args: &[&str]) -> (PathBuf
         .unwrap();
     assert!(
         o.status.success(),
-        "tools/tethered_rig.py: {}",
+        "tools/{script}: {}",
         String::from_utf8_lossy(&o.stderr)
     );
-    (dir.join("measurement.toml"), dir.join("scene.toml"))
 }
 
 pub(crate) fn temp_dir(name: &str) -> PathBuf {

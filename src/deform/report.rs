@@ -1,0 +1,303 @@
+//! The results of a deforming wing as files: the inertial force per part over the cycle
+//! (`inertia.csv`), the ribs' twist (`twist.csv`) and a summary (`summary.json`) with the means,
+//! peaks and their phases per part (the seed's Tables 3 and 4 report means in gram-force; both
+//! units are given), the masses and the glue factor, the fits' residuals and the expansion.
+
+use super::DeformingWing;
+use super::inertia::InertiaSeries;
+use super::mass::PartKind;
+use super::shape::{Expansion, RibTwist};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// Standard gravity, m/s^2 (gram-force to newtons: 1 gf = 9.80665e-3 N; CGPM 1901).
+const STANDARD_GRAVITY: f64 = 9.80665;
+
+/// Mean, extremes with their phases, and RMS of one channel over the cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ChannelStats {
+    /// Cycle mean, N.
+    pub mean_n: f64,
+    /// Cycle mean in gram-force (the seed's unit).
+    pub mean_gf: f64,
+    /// Largest value, N.
+    pub max_n: f64,
+    /// Its phase, t/T.
+    pub phase_of_max: f64,
+    /// Smallest value, N.
+    pub min_n: f64,
+    /// Its phase, t/T.
+    pub phase_of_min: f64,
+    /// Root mean square, N.
+    pub rms_n: f64,
+}
+
+impl ChannelStats {
+    /// The statistics of `values` at `phase`.
+    pub fn of(phase: &[f64], values: &[f64]) -> Self {
+        let n = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let (imax, imin) = (0..values.len()).fold((0, 0), |(a, b), i| {
+            (
+                if values[i] > values[a] { i } else { a },
+                if values[i] < values[b] { i } else { b },
+            )
+        });
+        Self {
+            mean_n: mean,
+            mean_gf: mean / (STANDARD_GRAVITY * 1e-3),
+            max_n: values[imax],
+            phase_of_max: phase[imax],
+            min_n: values[imin],
+            phase_of_min: phase[imin],
+            rms_n: (values.iter().map(|v| v * v).sum::<f64>() / n).sqrt(),
+        }
+    }
+}
+
+/// A part's mass and its inertial force.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PartSummary {
+    /// `film` or the rod's name.
+    pub name: String,
+    /// Film or rod (none for the whole wing).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kind: Option<PartKind>,
+    /// Mass as described (rods before the glue correction), kg.
+    pub nominal_mass_kg: f64,
+    /// Mass in the model, kg.
+    pub mass_kg: f64,
+    /// Area (film, m^2) or length (rod, m).
+    pub size: f64,
+    /// Thrust direction (`x`).
+    pub thrust: ChannelStats,
+    /// Lift direction (`z`).
+    pub lift: ChannelStats,
+    /// Spanwise (`y`), which the two wings cancel.
+    pub side: ChannelStats,
+    /// The force's noise from the markers' scatter about their fits: the RMS over the cycle
+    /// of its standard deviation, `x, y, z`, N (the error a repeat of the measurement would
+    /// show, given the same wing and noise).
+    pub noise_rms_n: [f64; 3],
+}
+
+/// A rib's twist summarised, degrees.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TwistSummary {
+    /// The rib.
+    pub rib: String,
+    /// Mean over the cycle, deg.
+    pub mean_deg: f64,
+    /// Largest, deg.
+    pub max_deg: f64,
+    /// Its phase.
+    pub phase_of_max: f64,
+    /// Smallest, deg.
+    pub min_deg: f64,
+    /// Its phase.
+    pub phase_of_min: f64,
+}
+
+/// Everything a run of `flapsim inertia` found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// The wing's name.
+    pub wing: String,
+    /// The wing description.
+    pub wing_file: PathBuf,
+    /// Flapping period, s.
+    pub period_s: f64,
+    /// Flapping frequency, Hz.
+    pub frequency_hz: f64,
+    /// The phase origin (the flap angle's maximum) in the markers file's clock, s.
+    pub origin_s: f64,
+    /// Half the flap angle's range, deg.
+    pub flap_amplitude_deg: f64,
+    /// RMS residual of the flap angle's fit, deg.
+    pub flap_residual_deg: f64,
+    /// Order of the Fourier series.
+    pub fourier_order: usize,
+    /// RMS residual of each marker's fit, mm, in the build's marker order.
+    pub marker_residual_mm: Vec<(String, f64)>,
+    /// The weighed mass, kg.
+    pub weighed_mass_kg: f64,
+    /// The model's mass, kg (equal to the weighed mass after the glue correction).
+    pub model_mass_kg: f64,
+    /// The factor on every rod's linear density.
+    pub glue_scale: f64,
+    /// Per part.
+    pub parts: Vec<PartSummary>,
+    /// All parts of the measured wing.
+    pub wing_total: PartSummary,
+    /// Both wings (thrust and lift doubled, side cancelled).
+    pub both_wings_thrust: ChannelStats,
+    /// Both wings, lift.
+    pub both_wings_lift: ChannelStats,
+    /// Each rib's twist about the leading edge.
+    pub twist: Vec<TwistSummary>,
+    /// The flapping expansion.
+    pub expansion: Expansion,
+}
+
+fn axis(series: &[glam::DVec3], k: usize) -> Vec<f64> {
+    series.iter().map(|f| f.to_array()[k]).collect()
+}
+
+/// The summary of a wing's inertia, twist and expansion.
+pub fn summarise(
+    wing: &DeformingWing,
+    inertia: &InertiaSeries,
+    twist: &[RibTwist],
+    expansion: Expansion,
+) -> Summary {
+    let ph = &inertia.phase;
+    let rms = |sd: &[glam::DVec3]| {
+        let m = sd.iter().map(|v| *v * *v).sum::<glam::DVec3>() / sd.len() as f64;
+        m.map(f64::sqrt).to_array()
+    };
+    let part = |name: &str, kind, nominal, mass, size, f: &[glam::DVec3], sd: &[glam::DVec3]| {
+        PartSummary {
+            name: name.to_string(),
+            kind,
+            nominal_mass_kg: nominal,
+            mass_kg: mass,
+            size,
+            thrust: ChannelStats::of(ph, &axis(f, 0)),
+            lift: ChannelStats::of(ph, &axis(f, 2)),
+            side: ChannelStats::of(ph, &axis(f, 1)),
+            noise_rms_n: rms(sd),
+        }
+    };
+    let masses = &wing.masses;
+    let parts = masses
+        .parts
+        .iter()
+        .zip(inertia.force.iter().zip(&inertia.noise_sd))
+        .map(|(p, (f, sd))| {
+            part(
+                &p.name,
+                Some(p.kind),
+                p.nominal_mass_kg,
+                p.mass_kg,
+                p.size,
+                f,
+                sd,
+            )
+        })
+        .collect();
+    let nominal: f64 = masses.parts.iter().map(|p| p.nominal_mass_kg).sum();
+    let both = inertia.both_wings();
+    let flap: Vec<f64> = (0..1000)
+        .map(|k| {
+            wing.stroke
+                .flap
+                .sample(wing.stroke.time_at(k as f64 / 1000.0))
+                .value
+        })
+        .collect();
+    let range = flap.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - flap.iter().copied().fold(f64::INFINITY, f64::min);
+    Summary {
+        wing: wing.build.name.clone(),
+        wing_file: wing.build.path.clone(),
+        period_s: wing.stroke.period_s,
+        frequency_hz: 1.0 / wing.stroke.period_s,
+        origin_s: wing.stroke.origin_s,
+        flap_amplitude_deg: 0.5 * range.to_degrees(),
+        flap_residual_deg: wing.stroke.flap_residual_rad.to_degrees(),
+        fourier_order: wing.build.fourier_order,
+        marker_residual_mm: wing
+            .build
+            .markers
+            .iter()
+            .zip(&wing.motions)
+            .map(|(n, m)| (n.clone(), m.residual_m * 1e3))
+            .collect(),
+        weighed_mass_kg: wing.build.weighed_mass_kg,
+        model_mass_kg: masses.mass_kg(),
+        glue_scale: masses.glue_scale,
+        parts,
+        wing_total: part(
+            "wing",
+            None,
+            nominal,
+            masses.mass_kg(),
+            0.0,
+            &inertia.total,
+            &inertia.total_noise_sd,
+        ),
+        both_wings_thrust: ChannelStats::of(ph, &axis(&both, 0)),
+        both_wings_lift: ChannelStats::of(ph, &axis(&both, 2)),
+        twist: twist
+            .iter()
+            .map(|r| {
+                let deg: Vec<f64> = r.twist_rad.iter().map(|v| v.to_degrees()).collect();
+                let s = ChannelStats::of(ph, &deg);
+                TwistSummary {
+                    rib: r.rib.clone(),
+                    mean_deg: s.mean_n,
+                    max_deg: s.max_n,
+                    phase_of_max: s.phase_of_max,
+                    min_deg: s.min_n,
+                    phase_of_min: s.phase_of_min,
+                }
+            })
+            .collect(),
+        expansion,
+    }
+}
+
+/// Writes `inertia.csv`, `twist.csv` and `summary.json` into `dir` (created if needed); returns
+/// the files written.
+pub fn write_outputs(
+    dir: &Path,
+    inertia: &InertiaSeries,
+    twist: &[RibTwist],
+    summary: &Summary,
+    period_s: f64,
+) -> std::io::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(dir)?;
+    let mut header = vec!["phase [1]".to_string(), "t [s]".to_string()];
+    for name in inertia.parts.iter().map(String::as_str).chain(["wing"]) {
+        for a in ["x", "y", "z"] {
+            header.push(format!("{name}_{a} [N]"));
+        }
+    }
+    header.push("both_wings_thrust [N]".into());
+    header.push("both_wings_lift [N]".into());
+    let both = inertia.both_wings();
+    let path = dir.join("inertia.csv");
+    let mut w = csv::Writer::from_path(&path)?;
+    w.write_record(&header)?;
+    for (k, &p) in inertia.phase.iter().enumerate() {
+        let mut row = vec![p, p * period_s];
+        for f in inertia.force.iter().map(|f| f[k]).chain([inertia.total[k]]) {
+            row.extend(f.to_array());
+        }
+        row.push(both[k].x);
+        row.push(both[k].z);
+        w.write_record(row.iter().map(|v| format!("{v:.9e}")))?;
+    }
+    w.flush()?;
+    let twist_path = dir.join("twist.csv");
+    let mut w = csv::Writer::from_path(&twist_path)?;
+    let mut header = vec!["phase [1]".to_string()];
+    header.extend(twist.iter().map(|r| format!("{} [deg]", r.rib)));
+    w.write_record(&header)?;
+    for (k, &p) in inertia.phase.iter().enumerate() {
+        let mut row = vec![format!("{p:.6}")];
+        row.extend(
+            twist
+                .iter()
+                .map(|r| format!("{:.6}", r.twist_rad[k].to_degrees())),
+        );
+        w.write_record(&row)?;
+    }
+    w.flush()?;
+    let json_path = dir.join("summary.json");
+    std::fs::write(
+        &json_path,
+        serde_json::to_string_pretty(summary).map_err(std::io::Error::other)? + "\n",
+    )?;
+    Ok(vec![path, twist_path, json_path])
+}

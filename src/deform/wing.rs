@@ -1,0 +1,426 @@
+//! The wing description (TOML): what each marker is, the rods as marker polylines with their
+//! linear densities, the film's outline and surface density, and the weighed mass (seed 001,
+//! sections 2.1 and 2.6; the Dove's wing is polyester film on carbon rods). Units are SI, in
+//! the field names, as in scene files; unknown fields are rejected.
+//!
+//! ```toml
+//! name = "dove_left_wing"
+//! hinge_m = [0.0, 0.0, 0.0]          # a point on the flap axis (the axis is along x)
+//! weighed_mass_kg = 6.0e-3           # the wing on the scales, glue included
+//!
+//! [markers]
+//! leading_edge = ["L1", "L2", "L3"]  # root to tip
+//! trailing_edge = ["T1", "T2"]       # root to tip
+//! crossings = ["C1"]                 # where rods cross inside the wing
+//!
+//! [film]
+//! outline = ["L1", "L2", "L3", "T2", "T1"]   # the film's edge, in order around it
+//! surface_density_kg_m2 = 0.025
+//!
+//! [[rod]]
+//! name = "leading"
+//! markers = ["L1", "L2", "L3"]
+//! linear_density_kg_m = 0.010
+//! ```
+
+use crate::toml_place::{line_col, locate};
+use glam::DVec3;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// A wing description that cannot be used: the file, the place and what was expected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}{}{}: {message}", file.display(), line_col.map_or(String::new(), |(l, c)| format!(":{l}:{c}")), field.as_ref().map_or(String::new(), |f| format!(": field `{f}`")))]
+pub struct WingError {
+    /// The wing description.
+    pub file: PathBuf,
+    /// 1-based line and column, where known.
+    pub line_col: Option<(usize, usize)>,
+    /// Dotted field path (`rod[2].markers`), where known.
+    pub field: Option<String>,
+    /// What is wrong and what was expected.
+    pub message: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WingFile {
+    name: Option<String>,
+    #[expect(dead_code, reason = "free text for the reader of the file")]
+    description: Option<String>,
+    hinge_m: [f64; 3],
+    weighed_mass_kg: f64,
+    markers: RolesFile,
+    film: FilmFile,
+    rod: Vec<RodFile>,
+    fit: Option<FitFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RolesFile {
+    leading_edge: Vec<String>,
+    trailing_edge: Vec<String>,
+    #[serde(default)]
+    crossings: Vec<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FilmFile {
+    outline: Vec<String>,
+    surface_density_kg_m2: f64,
+    subdivisions: Option<i64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RodFile {
+    name: String,
+    markers: Vec<String>,
+    linear_density_kg_m: f64,
+    segments: Option<i64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FitFile {
+    fourier_order: Option<i64>,
+    samples_per_cycle: Option<i64>,
+}
+
+/// What a marker marks (seed 001: seven on the leading edge, five on the trailing edge, five
+/// where the stiffeners cross).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MarkerRole {
+    /// On the leading edge.
+    LeadingEdge,
+    /// On the trailing edge.
+    TrailingEdge,
+    /// Where rods cross inside the wing.
+    Crossing,
+}
+
+/// The film (membrane): a surface of uniform density bounded by a marker polygon.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Film {
+    /// Outline markers (indices into [`WingBuild::markers`]), in order around the edge.
+    pub outline: Vec<usize>,
+    /// Surface density, kg/m^2.
+    pub surface_density_kg_m2: f64,
+    /// Each triangle of the outline's triangulation is cut into `subdivisions^2` (default 6).
+    pub subdivisions: usize,
+}
+
+/// One carbon rod: a polyline through markers with a linear density.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rod {
+    /// Its name in outputs (`leading`, `rib4`).
+    pub name: String,
+    /// Markers along it (indices into [`WingBuild::markers`]).
+    pub markers: Vec<usize>,
+    /// Linear density as built, kg/m, before the glue correction.
+    pub linear_density_kg_m: f64,
+    /// Segments between consecutive markers (default 8).
+    pub segments: usize,
+}
+
+/// A validated wing description.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WingBuild {
+    /// The file.
+    pub path: PathBuf,
+    /// Name in outputs (the file stem by default).
+    pub name: String,
+    /// A point of the flap axis, m (the axis is the rig's `x`).
+    pub hinge: DVec3,
+    /// The wing's weighed mass, kg.
+    pub weighed_mass_kg: f64,
+    /// Every marker, leading edge (root to tip) first, then trailing edge, then crossings.
+    pub markers: Vec<String>,
+    /// The role of each marker.
+    pub roles: Vec<MarkerRole>,
+    /// The film.
+    pub film: Film,
+    /// The rods.
+    pub rods: Vec<Rod>,
+    /// Order of the Fourier series fitted to each coordinate (default 8, seed 001).
+    pub fourier_order: usize,
+    /// Output instants per cycle (default 500, seed 001).
+    pub samples_per_cycle: usize,
+}
+
+impl WingBuild {
+    /// The markers with a role, in file order (the leading edge runs root to tip).
+    pub fn with_role(&self, role: MarkerRole) -> Vec<usize> {
+        (0..self.markers.len())
+            .filter(|&i| self.roles[i] == role)
+            .collect()
+    }
+
+    /// The rods that run from a leading-edge marker to a trailing-edge marker (the ribs).
+    pub fn ribs(&self) -> impl Iterator<Item = &Rod> {
+        self.rods.iter().filter(|r| {
+            self.roles[r.markers[0]] == MarkerRole::LeadingEdge
+                && self.roles[r.markers[r.markers.len() - 1]] == MarkerRole::TrailingEdge
+        })
+    }
+
+    /// The tip marker: the last on the leading edge.
+    pub fn tip(&self) -> usize {
+        let le = self.with_role(MarkerRole::LeadingEdge);
+        le[le.len() - 1]
+    }
+}
+
+/// Reads and validates a wing description.
+pub fn load_wing(path: &Path) -> Result<WingBuild, WingError> {
+    let src = std::fs::read_to_string(path).map_err(|e| WingError {
+        file: path.to_path_buf(),
+        line_col: None,
+        field: None,
+        message: format!("cannot read the file: {e}"),
+    })?;
+    parse_wing(path, &src)
+}
+
+/// Validates a wing description's text (`path` names it in errors).
+pub fn parse_wing(path: &Path, src: &str) -> Result<WingBuild, WingError> {
+    let at = |field: &str, message: String| WingError {
+        file: path.to_path_buf(),
+        line_col: locate(src, field),
+        field: Some(field.to_string()),
+        message,
+    };
+    let file: WingFile = toml::from_str(src).map_err(|e| WingError {
+        file: path.to_path_buf(),
+        line_col: e.span().map(|s| line_col(src, s.start)),
+        field: None,
+        message: e.message().to_string(),
+    })?;
+    let mut markers: Vec<String> = Vec::new();
+    let mut roles = Vec::new();
+    for (list, role, field) in [
+        (
+            &file.markers.leading_edge,
+            MarkerRole::LeadingEdge,
+            "markers.leading_edge",
+        ),
+        (
+            &file.markers.trailing_edge,
+            MarkerRole::TrailingEdge,
+            "markers.trailing_edge",
+        ),
+        (
+            &file.markers.crossings,
+            MarkerRole::Crossing,
+            "markers.crossings",
+        ),
+    ] {
+        for name in list {
+            if markers.contains(name) {
+                return Err(at(
+                    field,
+                    format!("marker `{name}` is named twice; each marker has one role"),
+                ));
+            }
+            markers.push(name.clone());
+            roles.push(role);
+        }
+    }
+    if file.markers.leading_edge.len() < 2 {
+        return Err(at(
+            "markers.leading_edge",
+            "expected at least two leading-edge markers, root to tip".into(),
+        ));
+    }
+    let index = |names: &[String], field: &str| -> Result<Vec<usize>, WingError> {
+        names
+            .iter()
+            .map(|n| {
+                markers.iter().position(|m| m == n).ok_or_else(|| {
+                    at(
+                        field,
+                        format!("marker `{n}` has no role; name it in [markers] (leading_edge, trailing_edge or crossings)"),
+                    )
+                })
+            })
+            .collect()
+    };
+    let positive = |v: f64, field: &str, what: &str| {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(at(field, format!("{v} is not a positive {what}")))
+        }
+    };
+    let count = |v: Option<i64>, default: usize, field: &str, lo: i64, hi: i64| match v {
+        None => Ok(default),
+        Some(n) if (lo..=hi).contains(&n) => Ok(n as usize),
+        Some(n) => Err(at(
+            field,
+            format!("{n} is out of range; expected {lo} to {hi}"),
+        )),
+    };
+    let weighed_mass_kg = positive(file.weighed_mass_kg, "weighed_mass_kg", "mass in kg")?;
+    if file.hinge_m.iter().any(|v| !v.is_finite()) {
+        return Err(at("hinge_m", "expected three finite numbers, m".into()));
+    }
+    let outline = index(&file.film.outline, "film.outline")?;
+    if outline.len() < 3 {
+        return Err(at(
+            "film.outline",
+            "expected at least three markers around the film".into(),
+        ));
+    }
+    if let Some(n) = file
+        .film
+        .outline
+        .iter()
+        .enumerate()
+        .find_map(|(i, n)| file.film.outline[..i].contains(n).then_some(n))
+    {
+        return Err(at(
+            "film.outline",
+            format!("marker `{n}` appears twice in the outline"),
+        ));
+    }
+    let film = Film {
+        outline,
+        surface_density_kg_m2: positive(
+            file.film.surface_density_kg_m2,
+            "film.surface_density_kg_m2",
+            "surface density in kg/m^2",
+        )?,
+        subdivisions: count(file.film.subdivisions, 6, "film.subdivisions", 1, 64)?,
+    };
+    if file.rod.is_empty() {
+        return Err(at("rod", "expected at least one [[rod]]".into()));
+    }
+    let mut rods: Vec<Rod> = Vec::new();
+    for (i, r) in file.rod.iter().enumerate() {
+        let field = |f: &str| format!("rod[{i}].{f}");
+        if rods.iter().any(|o| o.name == r.name) || r.name.is_empty() {
+            return Err(at(
+                &field("name"),
+                format!("rod name `{}` is empty or taken", r.name),
+            ));
+        }
+        let ms = index(&r.markers, &field("markers"))?;
+        if ms.len() < 2 || ms.windows(2).any(|w| w[0] == w[1]) {
+            return Err(at(
+                &field("markers"),
+                "expected at least two markers along the rod, none repeated in a row".into(),
+            ));
+        }
+        rods.push(Rod {
+            name: r.name.clone(),
+            markers: ms,
+            linear_density_kg_m: positive(
+                r.linear_density_kg_m,
+                &field("linear_density_kg_m"),
+                "linear density in kg/m",
+            )?,
+            segments: count(r.segments, 8, &field("segments"), 1, 256)?,
+        });
+    }
+    let fit = file.fit.as_ref();
+    Ok(WingBuild {
+        path: path.to_path_buf(),
+        name: file.name.clone().unwrap_or_else(|| {
+            path.file_stem()
+                .map_or("wing".into(), |s| s.to_string_lossy().into_owned())
+        }),
+        hinge: DVec3::from_array(file.hinge_m),
+        weighed_mass_kg,
+        markers,
+        roles,
+        film,
+        rods,
+        fourier_order: count(
+            fit.and_then(|f| f.fourier_order),
+            8,
+            "fit.fourier_order",
+            1,
+            40,
+        )?,
+        samples_per_cycle: count(
+            fit.and_then(|f| f.samples_per_cycle),
+            500,
+            "fit.samples_per_cycle",
+            8,
+            100_000,
+        )?,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"
+hinge_m = [0.0, 0.0, 0.0]
+weighed_mass_kg = 1e-3
+[markers]
+leading_edge = ["L1", "L2"]
+trailing_edge = ["T1", "T2"]
+[film]
+outline = ["L1", "L2", "T2", "T1"]
+surface_density_kg_m2 = 0.02
+[[rod]]
+name = "leading"
+markers = ["L1", "L2"]
+linear_density_kg_m = 0.01
+[[rod]]
+name = "rib"
+markers = ["L2", "T2"]
+linear_density_kg_m = 0.002
+"#;
+
+    #[test]
+    fn a_description_is_read_with_roles_ribs_and_defaults() {
+        let w = parse_wing(Path::new("w.toml"), GOOD).unwrap();
+        assert_eq!(w.markers, ["L1", "L2", "T1", "T2"]);
+        assert_eq!(w.tip(), 1);
+        assert_eq!(
+            w.ribs().map(|r| r.name.as_str()).collect::<Vec<_>>(),
+            ["rib"]
+        );
+        assert_eq!(
+            (w.fourier_order, w.samples_per_cycle, w.film.subdivisions),
+            (8, 500, 6)
+        );
+        assert_eq!(w.name, "w");
+    }
+
+    #[test]
+    fn errors_name_the_file_line_and_field() {
+        let cases = [
+            (GOOD.replace("1e-3", "-1e-3"), "field `weighed_mass_kg`"),
+            (
+                GOOD.replace(r#"["L2", "T2"]"#, r#"["L2", "X9"]"#),
+                "marker `X9` has no role",
+            ),
+            (
+                GOOD.replace(r#"name = "rib""#, r#"name = "leading""#),
+                "field `rod[1].name`",
+            ),
+            (GOOD.replace("hinge_m", "hinge"), "unknown field `hinge`"),
+            (
+                GOOD.replace(
+                    r#"trailing_edge = ["T1", "T2"]"#,
+                    r#"trailing_edge = ["T1", "L1"]"#,
+                ),
+                "named twice",
+            ),
+        ];
+        for (text, expected) in cases {
+            let e = parse_wing(Path::new("w.toml"), &text).unwrap_err();
+            let s = e.to_string();
+            assert!(s.starts_with("w.toml:"), "{s}");
+            assert!(e.line_col.is_some(), "{s}");
+            assert!(s.contains(expected), "{s}\n  expected: {expected}");
+        }
+    }
+}

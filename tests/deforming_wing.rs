@@ -1,0 +1,366 @@
+//! The measured deforming wing (seed 001, issue 21): markers and a wing description in, the
+//! inertial force part by part out.
+//!
+//! - Markers moving rigidly: the map carries every particle rigidly, to round-off, and the
+//!   particles' `-sum m a` equals the rigid-body tree's inverse dynamics of the same plate.
+//! - The glue correction makes the model weigh what the wing weighed.
+//! - On `tools/dove_markers.py` (numpy, its own deformation, mass model and quadrature, sharing
+//!   no code with flapsim): the inertial force is recovered noise-free to a fraction of a per
+//!   cent, and with the seed's 0.23 mm marker noise within 2 % in lift at 3 cycles (within
+//!   2 % as a vector at 10 cycles), the error as large as the noise floor flapsim reports.
+//! - The cycle mean of the inertial force is zero to 1e-6 of its peak.
+
+mod common;
+
+use flapsim::deform::{DeformingWing, inertia, map::apply, shape};
+use flapsim::dynamics::tree::{Body, Joint, JointKind, RigidBodyTree};
+use glam::{DMat3, DQuat, DVec3};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+const WING: &str = r#"
+hinge_m = [0.0, 0.0, 0.0]
+weighed_mass_kg = 3.0e-3
+[markers]
+leading_edge = ["L1", "L2", "L3", "L4"]
+trailing_edge = ["T1", "T2", "T3"]
+crossings = ["C1"]
+[film]
+outline = ["L1", "L2", "L3", "L4", "T3", "T2", "T1"]
+surface_density_kg_m2 = 0.03
+[[rod]]
+name = "leading"
+markers = ["L1", "L2", "L3", "L4"]
+linear_density_kg_m = 0.004
+[[rod]]
+name = "rib"
+markers = ["L3", "C1", "T2"]
+linear_density_kg_m = 0.001
+[fit]
+fourier_order = 14
+samples_per_cycle = 64
+"#;
+
+/// A plate's markers in its rest shape (slightly cambered, so the map is not planar), m.
+fn plate() -> Vec<(&'static str, DVec3)> {
+    let z = |x: f64, y: f64| 0.02 * x * (0.1 + x) + 0.01 * y * y;
+    [
+        ("L1", 0.0, 0.0),
+        ("L2", 0.0, 0.1),
+        ("L3", 0.0, 0.2),
+        ("L4", 0.0, 0.3),
+        ("T1", -0.1, 0.05),
+        ("T2", -0.09, 0.2),
+        ("T3", -0.05, 0.28),
+        ("C1", -0.05, 0.2),
+    ]
+    .into_iter()
+    .map(|(n, x, y)| (n, DVec3::new(x, y, z(x, y))))
+    .collect()
+}
+
+const FREQ: f64 = 6.0;
+const AMPLITUDE: f64 = 0.5;
+
+/// The rigid flap angle, rad, and its two derivatives.
+fn flap(t: f64) -> [f64; 3] {
+    let w = 2.0 * std::f64::consts::PI * FREQ;
+    [
+        AMPLITUDE * (w * t).cos() + 0.1,
+        -AMPLITUDE * w * (w * t).sin(),
+        -AMPLITUDE * w * w * (w * t).cos(),
+    ]
+}
+
+/// Noise-free markers of the plate flapping rigidly about x, 2 cycles at 200 samples a cycle.
+fn rigid_files(dir: &Path) -> (PathBuf, PathBuf) {
+    std::fs::create_dir_all(dir).unwrap();
+    let markers = plate();
+    let mut csv = String::from("t [s],flap [rad]");
+    for (n, _) in &markers {
+        write!(csv, ",{n}_x [m],{n}_y [m],{n}_z [m]").unwrap();
+    }
+    csv.push('\n');
+    for k in 0..400 {
+        let t = 0.004 + k as f64 / (200.0 * FREQ);
+        let rotation = DQuat::from_rotation_x(flap(t)[0]);
+        write!(csv, "{t:.17e},{:.17e}", flap(t)[0]).unwrap();
+        for (_, p) in &markers {
+            let q = rotation * *p;
+            write!(csv, ",{:.17e},{:.17e},{:.17e}", q.x, q.y, q.z).unwrap();
+        }
+        csv.push('\n');
+    }
+    let (w, m) = (dir.join("wing.toml"), dir.join("markers.csv"));
+    std::fs::write(&w, WING).unwrap();
+    std::fs::write(&m, csv).unwrap();
+    (w, m)
+}
+
+#[test]
+fn markers_moving_rigidly_move_every_particle_rigidly_and_give_the_trees_inertial_force() {
+    let dir = common::temp_dir("rigid-wing");
+    let (w, m) = rigid_files(&dir);
+    let wing = DeformingWing::load(&w, &m).unwrap();
+    // the phase origin is the flap maximum, t = 1/f (the record starts at 4 ms)
+    assert!((wing.stroke.period_s - 1.0 / FREQ).abs() < 1e-12 * wing.stroke.period_s);
+    let t0 = wing.stroke.origin_s;
+    assert!(flap(t0)[1].abs() < 1e-9 * AMPLITUDE * 40.0, "origin {t0} s");
+    let reference: Vec<DVec3> = wing.markers_at(0.0).iter().map(|s| s[0]).collect();
+    // the model weighs what the wing weighed (the glue correction)
+    let mass = wing.masses.mass_kg();
+    assert!((mass - 3.0e-3).abs() < 1e-15, "{mass}");
+    // the plate as one rigid body whose body frame is the world at flap angle 0
+    let back = DQuat::from_rotation_x(-flap(t0)[0]);
+    let mut moment = DVec3::ZERO;
+    for part in &wing.masses.parts {
+        for p in &part.particles {
+            moment += p.mass_kg * (back * apply(&p.weights, &reference));
+        }
+    }
+    let slider = |axis: DVec3, parent| Body {
+        name: "slider".into(),
+        mass_kg: 0.0,
+        com_body: DVec3::ZERO,
+        inertia_com_body: DMat3::ZERO,
+        joint: Joint {
+            parent,
+            offset_parent: DVec3::ZERO,
+            axis_parent: axis,
+            kind: JointKind::Prismatic,
+        },
+    };
+    let mut tree = RigidBodyTree::default();
+    tree.add_body(slider(DVec3::X, None));
+    tree.add_body(slider(DVec3::Y, Some(0)));
+    tree.add_body(slider(DVec3::Z, Some(1)));
+    tree.add_body(Body {
+        name: "plate".into(),
+        mass_kg: mass,
+        com_body: moment / mass,
+        inertia_com_body: DMat3::IDENTITY * 1e-6,
+        joint: Joint {
+            parent: Some(2),
+            offset_parent: DVec3::ZERO,
+            axis_parent: DVec3::X,
+            kind: JointKind::Revolute,
+        },
+    });
+    let series = inertia::inertia(&wing, 64);
+    let peak = series.total.iter().map(|f| f.length()).fold(0.0, f64::max);
+    let mut worst_force: f64 = 0.0;
+    let mut worst_position: f64 = 0.0;
+    for (k, &phase) in series.phase.iter().enumerate() {
+        let t = wing.stroke.time_at(phase);
+        let [q, qd, qdd] = flap(t);
+        let states = tree.body_states(&[0.0, 0.0, 0.0, q], &[0.0, 0.0, 0.0, qd]);
+        let tau = tree.inverse_dynamics(
+            &states,
+            &[0.0, 0.0, 0.0, qd],
+            &[0.0, 0.0, 0.0, qdd],
+            DVec3::ZERO,
+            &[],
+        );
+        let tree_force = -DVec3::new(tau[0], tau[1], tau[2]);
+        worst_force = worst_force.max((series.total[k] - tree_force).length() / peak);
+        // every particle where the rigid motion puts it
+        let now: Vec<DVec3> = wing.markers_at(phase).iter().map(|s| s[0]).collect();
+        let turn = DQuat::from_rotation_x(q - flap(t0)[0]);
+        for part in &wing.masses.parts {
+            for p in &part.particles {
+                let expected = turn * apply(&p.weights, &reference);
+                worst_position = worst_position.max((apply(&p.weights, &now) - expected).length());
+            }
+        }
+    }
+    assert!(
+        worst_force < 1e-9,
+        "inertial force against the tree: {worst_force:e} of the peak"
+    );
+    assert!(
+        worst_position < 1e-12,
+        "particles off the rigid motion by {worst_position:e} m"
+    );
+    // a rigid wing keeps its twist and does not expand its flapping
+    let twist = shape::rib_twist(&wing, &series.phase);
+    let spread = |v: &[f64]| {
+        v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - v.iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    assert!(spread(&twist[0].twist_rad) < 1e-9, "rigid twist moved");
+    let e = shape::expansion(&wing, &series.phase);
+    assert!(e.expansion_m.abs() < 1e-9, "{e:?}");
+}
+
+// the independent generator tools/dove_markers.py
+
+fn generate(python: &Path, dir: &Path, args: &[&str]) {
+    common::run_tool(python, "dove_markers.py", dir, args);
+}
+
+/// The generator's truth: phase and the columns `<part>_x, _y, _z [N]`.
+fn truth(dir: &Path, part: &str) -> Vec<DVec3> {
+    let text = std::fs::read_to_string(dir.join("truth.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |c: &str| {
+        header
+            .iter()
+            .position(|h| *h == format!("{part}_{c} [N]"))
+            .unwrap()
+    };
+    let (x, y, z) = (col("x"), col("y"), col("z"));
+    lines
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|s| s.parse().unwrap()).collect();
+            DVec3::new(v[x], v[y], v[z])
+        })
+        .collect()
+}
+
+/// RMS of `a - b` over RMS of `b`, as vectors and in z alone.
+fn errors(a: &[DVec3], b: &[DVec3]) -> (f64, f64) {
+    let n = b.len() as f64;
+    let ms = |f: &dyn Fn(usize) -> f64| (0..b.len()).map(f).sum::<f64>() / n;
+    let vector = (ms(&|k| (a[k] - b[k]).length_squared()) / ms(&|k| b[k].length_squared())).sqrt();
+    let z = (ms(&|k| (a[k].z - b[k].z).powi(2)) / ms(&|k| b[k].z.powi(2))).sqrt();
+    (vector, z)
+}
+
+#[test]
+fn the_independent_generators_inertial_force_is_recovered_within_its_noise() {
+    let Some(py) = common::rig_python() else {
+        return;
+    };
+    let cases: [(&str, &[&str]); 3] = [
+        ("clean", &["--noise-mm", "0", "--flap-noise-deg", "0"]),
+        ("seed", &["--cycles", "3"]),
+        ("long", &["--cycles", "10", "--seed", "2"]),
+    ];
+    for (name, args) in cases {
+        let dir = common::temp_dir(&format!("dove-{name}"));
+        generate(&py, &dir, args);
+        let wing = DeformingWing::load(&dir.join("wing.toml"), &dir.join("markers.csv"))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let series = inertia::inertia(&wing, 500);
+        let (vector, lift) = errors(&series.total, &truth(&dir, "wing"));
+        let peak = series.total.iter().map(|f| f.length()).fold(0.0, f64::max);
+        let mean = series.total.iter().sum::<DVec3>() / 500.0;
+        assert!(
+            mean.length() < 1e-6 * peak,
+            "{name}: mean {mean} against peak {peak}"
+        );
+        // the floor flapsim reports, as a fraction of the true force's RMS
+        let true_rms = (truth(&dir, "wing")
+            .iter()
+            .map(|f| f.length_squared())
+            .sum::<f64>()
+            / 500.0)
+            .sqrt();
+        let floor = (series
+            .total_noise_sd
+            .iter()
+            .map(|s| s.length_squared())
+            .sum::<f64>()
+            / 500.0)
+            .sqrt()
+            / true_rms;
+        eprintln!(
+            "{name}: error {vector:.4} as a vector, {lift:.4} in lift; noise floor {floor:.4}"
+        );
+        match name {
+            "clean" => {
+                assert!(vector < 5e-3, "{name}: {vector}");
+                assert!(floor < 1e-3, "{name}: floor {floor} without noise");
+            }
+            "seed" => {
+                assert!(lift < 0.02, "{name}: lift error {lift}");
+                assert!(
+                    vector < 2.0 * floor + 5e-3 && vector > 0.5 * floor,
+                    "{name}: {vector} against floor {floor}"
+                );
+            }
+            _ => {
+                assert!(vector < 0.02, "{name}: {vector}");
+                assert!(
+                    vector < 2.0 * floor + 5e-3 && vector > 0.5 * floor,
+                    "{name}: {vector} against floor {floor}"
+                );
+            }
+        }
+        // parts: the rods outweigh and outpull the film, as on the Dove (seed 001, Fig. 14)
+        let rods: Vec<DVec3> = (0..500)
+            .map(|k| series.total[k] - series.force[0][k])
+            .collect();
+        let rms_z = |v: &[DVec3]| (v.iter().map(|f| f.z * f.z).sum::<f64>() / 500.0).sqrt();
+        assert!(rms_z(&rods) > rms_z(&series.force[0]), "{name}");
+        // the glue factor the generator hid
+        assert!(
+            (wing.masses.glue_scale - 1.25).abs() < 0.01,
+            "{name}: glue {}",
+            wing.masses.glue_scale
+        );
+    }
+}
+
+#[test]
+fn flapsim_inertia_writes_its_files_and_names_bad_input() {
+    let dir = common::temp_dir("inertia-cli");
+    let (w, m) = rigid_files(&dir);
+    let exe = env!("CARGO_BIN_EXE_flapsim");
+    let out = dir.join("out");
+    let o = common::flapsim(
+        exe,
+        &[
+            "inertia",
+            w.to_str().unwrap(),
+            m.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!((summary["model_mass_kg"].as_f64().unwrap() - 3.0e-3).abs() < 1e-15);
+    let csv = std::fs::read_to_string(out.join("inertia.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 65, "a header and 64 instants");
+    assert!(csv.starts_with("phase [1],t [s],film_x [N]"));
+    assert!(out.join("twist.csv").exists());
+    // a marker the description names but the file lacks
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        WING.replace(r#"crossings = ["C1"]"#, r#"crossings = ["C1", "C9"]"#),
+    )
+    .unwrap();
+    let o = common::flapsim(
+        exe,
+        &["inertia", bad.to_str().unwrap(), m.to_str().unwrap()],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("bad.toml") && e.contains("`C9`") && e.contains("markers.csv"),
+        "{e}"
+    );
+    // a row with a number that is not
+    let mut lines: Vec<String> = std::fs::read_to_string(&m)
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect();
+    lines[4] = lines[4].replacen(',', ",x", 1);
+    let broken = dir.join("broken.csv");
+    std::fs::write(&broken, lines.join("\n")).unwrap();
+    let o = common::flapsim(
+        exe,
+        &["inertia", w.to_str().unwrap(), broken.to_str().unwrap()],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("broken.csv: row 5, column `flap`"), "{e}");
+}
