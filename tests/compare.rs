@@ -12,6 +12,24 @@ use std::path::{Path, PathBuf};
 /// Writes a measurement of the shipped butterfly (simple method) run for `wingbeats`: kinematics
 /// at 125 frames/s, balance channels at 1 kHz through a 52.3 Hz balance and a 30 Hz filter.
 fn synthesize(dir: &Path, wingbeats: f64) -> PathBuf {
+    synthesize_through(
+        dir,
+        wingbeats,
+        &|v, rate| filtfilt_lowpass(&balance(&v, rate, 52.3, 0.05), rate, 30.0, 1),
+        "lowpass_hz = 30.0\nbalance_hz = 52.3\nbalance_damping = 0.05\n",
+        false,
+    )
+}
+
+/// [`synthesize`] with the balance channels through `through` (the sidecar's `[instrument]`
+/// says `instrument`), and the drag written as `thrust` (its negative) when `thrust`.
+fn synthesize_through(
+    dir: &Path,
+    wingbeats: f64,
+    through: &dyn Fn(Vec<f64>, f64) -> Vec<f64>,
+    instrument: &str,
+    thrust: bool,
+) -> PathBuf {
     let text = common::edited(&[("run.cycles", Some(&wingbeats.to_string()))]);
     let scene = common::scene(&text);
     let model = Model::from_scene(&scene);
@@ -33,32 +51,82 @@ fn synthesize(dir: &Path, wingbeats: f64) -> PathBuf {
     }
     std::fs::write(dir.join("kinematics.csv"), kin).unwrap();
     let rate = 1.0 / scene.dt_s;
-    let through = |v: Vec<f64>| filtfilt_lowpass(&balance(&v, rate, 52.3, 0.05), rate, 30.0, 1);
+    let through = |v: Vec<f64>| through(v, rate);
     let (l, d, m) = (
         through(out.rows.iter().map(|r| r.lift).collect()),
         through(out.rows.iter().map(|r| r.drag).collect()),
         through(out.rows.iter().map(|r| r.moment).collect()),
     );
-    let mut forces = String::from("t [s],lift [mN],drag [mN],moment [mN m]\n");
+    let (x_name, x_sign) = if thrust {
+        ("thrust", -1.0)
+    } else {
+        ("drag", 1.0)
+    };
+    let mut forces = format!("t [s],lift [mN],{x_name} [mN],moment [mN m]\n");
     for (k, r) in out.rows.iter().enumerate() {
         writeln!(
             forces,
             "{},{},{},{}",
             r.t,
             1e3 * l[k],
-            1e3 * d[k],
+            1e3 * x_sign * d[k],
             1e3 * m[k]
         )
         .unwrap();
     }
     std::fs::write(dir.join("forces.csv"), forces).unwrap();
     let spec = dir.join("measurement.toml");
-    std::fs::write(&spec, "[files]\nkinematics = \"kinematics.csv\"\nforces = \"forces.csv\"\n\n[instrument]\nlowpass_hz = 30.0\nbalance_hz = 52.3\nbalance_damping = 0.05\n").unwrap();
+    std::fs::write(&spec, format!("[files]\nkinematics = \"kinematics.csv\"\nforces = \"forces.csv\"\n\n[instrument]\n{instrument}")).unwrap();
     spec
 }
 
 fn temp(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("flapsim-compare-{}-{name}", std::process::id()))
+}
+
+#[test]
+fn a_causal_filter_and_a_thrust_channel_are_compared_as_the_rig_wrote_them() {
+    // seed 001's rig: a causal Butterworth (order 4 here) that lags, and thrust = -drag
+    let dir = temp("causal");
+    let spec = synthesize_through(
+        &dir,
+        4.0,
+        &|v, rate| flapsim::measure::filter::causal_lowpass(&v, rate, 30.0, 4),
+        "lowpass_hz = 30.0\nlowpass_order = 4\nlowpass_phase = \"causal\"\n",
+        true,
+    );
+    let same = common::scene(&common::butterfly_text());
+    let errors = |spec: &Path| {
+        let m = flapsim::measure::spec::load(spec).unwrap();
+        let (c, _) = flapsim::compare::compare(&same, &m).unwrap();
+        c.channels
+            .iter()
+            .map(|ch| (ch.channel.clone(), ch.normalized_rms_error))
+            .collect::<Vec<_>>()
+    };
+    let causal = errors(&spec);
+    assert_eq!(
+        causal.iter().map(|c| c.0.as_str()).collect::<Vec<_>>(),
+        ["lift", "thrust", "moment"]
+    );
+    for (ch, e) in &causal {
+        assert!(*e < 0.02, "{ch}: {e} through the same causal filter");
+    }
+    // the same data read as if the filter had no phase: the lag is a misfit
+    let text = std::fs::read_to_string(&spec)
+        .unwrap()
+        .replace("\"causal\"", "\"zero\"");
+    std::fs::write(&spec, text).unwrap();
+    let zero = errors(&spec);
+    eprintln!("causal filter read as causal: {causal:?}; as zero-phase: {zero:?}");
+    assert!(zero[0].1 > 0.1, "lift {} without the lag", zero[0].1);
+    // a phase that is neither
+    let text = std::fs::read_to_string(&spec)
+        .unwrap()
+        .replace("\"zero\"", "\"linear\"");
+    std::fs::write(&spec, text).unwrap();
+    let e = flapsim::measure::spec::load(&spec).unwrap_err().to_string();
+    assert!(e.contains("lowpass_phase") && e.contains("causal"), "{e}");
 }
 
 #[test]

@@ -47,8 +47,8 @@ fn every_bad_input_names_file_row_and_column() {
         ),
         (
             "unknownname.csv",
-            "t [s],thrust [N]\n0,1\n1,2\n2,3\n",
-            "unknown channel `thrust`",
+            "t [s],yaw [N]\n0,1\n1,2\n2,3\n",
+            "unknown channel `yaw`",
         ),
         ("notime.csv", "lift [N]\n1\n2\n3\n", "no time column"),
         (

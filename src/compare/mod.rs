@@ -7,7 +7,7 @@
 //! Part of issue 5 (`flapsim compare`); the diagnosis is in `crate::diagnose`.
 
 use crate::dynamics::winged::{COORDINATES, coordinate};
-use crate::measure::filter::{balance, filtfilt_lowpass};
+use crate::measure::filter::balance;
 use crate::measure::process::{
     Cycles, FitMethod, FitUncertainty, ProcessError, fit_kinematics, phase_average,
 };
@@ -174,6 +174,8 @@ fn model_at(rows: &[Row], t: f64, channel: &str, element: Option<usize>) -> f64 
         (_, Some(e)) => r.element_pressure.get(e).copied().unwrap_or(f64::NAN),
         ("lift", _) => r.lift,
         ("drag", _) => r.drag,
+        // thrust: the force along the flight direction, against the air's motion
+        ("thrust", _) => -r.drag,
         _ => r.moment,
     };
     if rows.is_empty() {
@@ -273,7 +275,7 @@ pub fn prepare(scene: &Scene, m: &Measurement) -> Result<Prepared, CompareError>
     }
     let f = &m.forces;
     s.duration_s = f.t[f.t.len() - 1].max(s.dt_s);
-    let mut channels: Vec<String> = ["lift", "drag", "moment"]
+    let mut channels: Vec<String> = ["lift", "drag", "thrust", "moment"]
         .into_iter()
         .filter(|c| f.channel(c).is_some())
         .map(str::to_string)
@@ -517,10 +519,7 @@ pub fn read_through(
             if let Some(fn_hz) = instrument.balance_hz {
                 v = balance(&v, p.rate, fn_hz, instrument.balance_damping);
             }
-            if let Some(fc) = instrument.lowpass_hz {
-                v = filtfilt_lowpass(&v, p.rate, fc, 1);
-            }
-            at_samples(v)
+            at_samples(instrument.lowpass(v, p.rate))
         })
         .collect()
 }
@@ -818,7 +817,7 @@ pub fn write_report(dir: &std::path::Path, c: &Comparison) -> std::io::Result<()
         let half = 0.5 / BINS as f64;
         // the channel in the unit people quote (mN, uN m, Pa)
         let unit = match ch.channel.as_str() {
-            "lift" | "drag" => "N",
+            "lift" | "drag" | "thrust" => "N",
             "moment" => "N m",
             _ => "Pa",
         };

@@ -4,7 +4,8 @@
 //! fits) and filtering ([`filter`]: the zero-phase Butterworth low-pass of a balance).
 //!
 //! Column names: `t` (required), any of the generalized coordinates `x, z, theta_t, theta_a,
-//! beta, eta, theta`, the balance channels `lift, drag, moment`, and pressure ports `p_<name>`.
+//! beta, eta, theta`, the balance channels `lift, drag, moment` (or `thrust`, which is `-drag`:
+//! the force along the flight direction, against the air's motion), and pressure ports `p_<name>`.
 //! Units: [`units::KNOWN`]. Kinematics and forces may come in different files at different
 //! rates (each file has its own `t`).
 
@@ -215,7 +216,7 @@ pub fn read_csv_unscreened(path: &Path) -> Result<Series, MeasureError> {
             )
         })?;
         let expected = units::expected_quantity(&name).ok_or_else(|| {
-            err(Some(1), Some(h), format!("unknown channel `{name}`; expected t, x, z, theta_t, theta_a, beta, eta, theta, lift, drag, moment or p_<port>"))
+            err(Some(1), Some(h), format!("unknown channel `{name}`; expected t, x, z, theta_t, theta_a, beta, eta, theta, lift, drag, thrust, moment or p_<port>"))
         })?;
         if expected != quantity {
             return Err(err(

@@ -3,9 +3,11 @@
 //! ```toml
 //! [files]
 //! kinematics = "kinematics.csv"   # t and any of the coordinates (beta required)
-//! forces = "forces.csv"           # t and any of lift, drag, moment, p_<port>
+//! forces = "forces.csv"           # t and any of lift, drag (or thrust = -drag), moment, p_<port>
 //! [instrument]
-//! lowpass_hz = 30.0               # the rig's zero-phase low-pass (applied to the model too)
+//! lowpass_hz = 30.0               # the rig's Butterworth low-pass (applied to the model too)
+//! lowpass_order = 2               # its order (default 2)
+//! lowpass_phase = "zero"          # "zero" (forward and backward, the default) or "causal"
 //! balance_hz = 52.3               # balance resonance (applied to the model; absent: none)
 //! balance_damping = 0.05
 //! [fit]
@@ -293,6 +295,8 @@ struct FilesFile {
 #[serde(deny_unknown_fields)]
 struct InstrumentFile {
     lowpass_hz: Option<f64>,
+    lowpass_order: Option<i64>,
+    lowpass_phase: Option<String>,
     balance_hz: Option<f64>,
     balance_damping: Option<f64>,
 }
@@ -330,12 +334,32 @@ struct FitFile {
 /// The instrument the forces went through.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Instrument {
-    /// Zero-phase low-pass cut-off, Hz (`None`: unfiltered).
+    /// Low-pass cut-off, Hz (`None`: unfiltered).
     pub lowpass_hz: Option<f64>,
+    /// The low-pass's Butterworth order (default 2).
+    pub lowpass_order: usize,
+    /// The low-pass runs once forward, a real-time filter that lags (seed 001's rig), instead
+    /// of forward and backward (zero phase, the default).
+    pub lowpass_causal: bool,
     /// Balance resonance, Hz (`None`: an ideal balance).
     pub balance_hz: Option<f64>,
     /// Balance damping ratio.
     pub balance_damping: f64,
+}
+
+impl Instrument {
+    /// `v` sampled at `rate_hz` through the low-pass (unchanged without one).
+    pub fn lowpass(&self, v: Vec<f64>, rate_hz: f64) -> Vec<f64> {
+        match self.lowpass_hz {
+            Some(cutoff_hz) => super::filter::LowPass {
+                cutoff_hz,
+                order: self.lowpass_order,
+                causal: self.lowpass_causal,
+            }
+            .apply(&v, rate_hz),
+            None => v,
+        }
+    }
 }
 
 /// A loaded measurement.
@@ -479,6 +503,24 @@ pub fn parse(path: &Path, text: &str) -> Result<Measurement, MeasureError> {
     };
     let instrument = Instrument {
         lowpass_hz: positive(spec.instrument.lowpass_hz, "instrument.lowpass_hz")?,
+        lowpass_order: match spec.instrument.lowpass_order {
+            None => 2,
+            Some(n) if (1..=12).contains(&n) => n as usize,
+            Some(n) => {
+                return Err(err(format!(
+                    "instrument.lowpass_order = {n}; expected an integer in [1, 12]"
+                )));
+            }
+        },
+        lowpass_causal: match spec.instrument.lowpass_phase.as_deref() {
+            None | Some("zero") => false,
+            Some("causal") => true,
+            Some(other) => {
+                return Err(err(format!(
+                    "instrument.lowpass_phase = \"{other}\"; expected \"zero\" or \"causal\""
+                )));
+            }
+        },
         balance_hz: positive(spec.instrument.balance_hz, "instrument.balance_hz")?,
         balance_damping: positive(
             spec.instrument.balance_damping,

@@ -52,7 +52,8 @@ pub fn expected_quantity(name: &str) -> Option<Quantity> {
         "t" => Time,
         "x" | "z" => Length,
         "theta_t" | "theta_a" | "beta" | "eta" | "theta" => Angle,
-        "lift" | "drag" => Force,
+        // thrust is -drag: the force along the flight direction, against the air's motion
+        "lift" | "drag" | "thrust" => Force,
         "moment" => Moment,
         n if n.starts_with("p_") && n.len() > 2 => Pressure,
         _ => return None,
