@@ -317,6 +317,8 @@ fn flapsim_inertia_writes_its_files_and_names_bad_input() {
             m.to_str().unwrap(),
             "--out",
             out.to_str().unwrap(),
+            "--frames",
+            "4",
         ],
         &dir,
     );
@@ -328,6 +330,11 @@ fn flapsim_inertia_writes_its_files_and_names_bad_input() {
     assert_eq!(csv.lines().count(), 65, "a header and 64 instants");
     assert!(csv.starts_with("phase [1],t [s],film_x [N]"));
     assert!(out.join("twist.csv").exists());
+    let pvd = std::fs::read_to_string(out.join("frames/wing.pvd")).unwrap();
+    assert_eq!(pvd.matches("<DataSet").count(), 4);
+    let vtp = std::fs::read_to_string(out.join("frames/wing_0001.vtp")).unwrap();
+    assert!(vtp.contains("Name=\"acceleration\" NumberOfComponents=\"3\""));
+    assert!(vtp.contains("Name=\"part\""));
     // a marker the description names but the file lacks
     let bad = dir.join("bad.toml");
     std::fs::write(

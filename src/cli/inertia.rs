@@ -16,6 +16,10 @@ pub(crate) struct InertiaArgs {
     /// Instants per cycle in the outputs (default: the description's, 500).
     #[arg(long)]
     samples: Option<usize>,
+    /// Also write this many VTK frames over the cycle (DIR/frames/wing_NNNN.vtp and wing.pvd):
+    /// the film's triangles and the rods' segments, coloured by acceleration.
+    #[arg(long, default_value_t = 0)]
+    frames: usize,
 }
 
 impl From<DeformError> for Failure {
@@ -47,9 +51,22 @@ impl InertiaArgs {
         let out = self
             .out
             .unwrap_or_else(|| PathBuf::from(format!("out/inertia-{}", wing.build.name)));
-        let files = report::write_outputs(&out, &series, &twist, &summary, wing.stroke.period_s)
-            .with_context(|| format!("cannot write the outputs in {}", out.display()))
-            .map_err(io_failure)?;
+        let mut files =
+            report::write_outputs(&out, &series, &twist, &summary, wing.stroke.period_s)
+                .with_context(|| format!("cannot write the outputs in {}", out.display()))
+                .map_err(io_failure)?;
+        if self.frames > 0 {
+            files.push(
+                write_frames(&out, &wing, self.frames)
+                    .with_context(|| {
+                        format!(
+                            "cannot write the frames in {}",
+                            out.join("frames").display()
+                        )
+                    })
+                    .map_err(io_failure)?,
+            );
+        }
         print_table(&summary);
         for f in files {
             println!("wrote {}", f.display());
@@ -59,6 +76,26 @@ impl InertiaArgs {
         non_finite(&json, "summary", &mut bad);
         non_finite_failure("the summary's figures", &bad)
     }
+}
+
+/// Writes `n` frames over the cycle into `out/frames` and their collection; returns its path.
+fn write_frames(out: &Path, wing: &DeformingWing, n: usize) -> std::io::Result<PathBuf> {
+    let dir = out.join("frames");
+    std::fs::create_dir_all(&dir)?;
+    let mut list = Vec::with_capacity(n);
+    for k in 0..n {
+        let phase = k as f64 / n as f64;
+        let name = format!("wing_{k:04}.vtp");
+        let snapshot = shape::snapshot(wing, phase);
+        std::fs::write(
+            dir.join(&name),
+            flapsim::render::vtk::wing_snapshot(&snapshot),
+        )?;
+        list.push((phase * wing.stroke.period_s, name));
+    }
+    let pvd = dir.join("wing.pvd");
+    std::fs::write(&pvd, flapsim::render::vtk::collection(&list))?;
+    Ok(pvd)
 }
 
 /// The paths of the values in `v` that are not finite numbers (serde writes them as null).

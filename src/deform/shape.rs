@@ -101,3 +101,48 @@ pub fn expansion(wing: &DeformingWing, phases: &[f64]) -> Expansion {
         fraction: (deformed_m - rigid_m) / rigid_m,
     }
 }
+
+/// The wing's elements at one instant, for frames: every film triangle and rod segment with its
+/// own corner points (not shared), the points' accelerations, and each cell's part (an index
+/// into [`super::mass::WingMasses::parts`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    /// Corner points, m, rig frame.
+    pub points: Vec<DVec3>,
+    /// Their accelerations, m/s^2.
+    pub acceleration: Vec<DVec3>,
+    /// Film triangles (point indices) and the part of each.
+    pub triangles: Vec<([usize; 3], usize)>,
+    /// Rod segments and the part of each.
+    pub segments: Vec<([usize; 2], usize)>,
+}
+
+/// The wing's elements mapped to phase `phase` (t/T).
+pub fn snapshot(wing: &DeformingWing, phase: f64) -> Snapshot {
+    let markers = wing.markers_at(phase);
+    let mut s = Snapshot {
+        points: Vec::new(),
+        acceleration: Vec::new(),
+        triangles: Vec::new(),
+        segments: Vec::new(),
+    };
+    for (k, part) in wing.masses.parts.iter().enumerate() {
+        for corners in &part.corners {
+            let start = s.points.len();
+            for w in corners {
+                let (mut x, mut a) = (DVec3::ZERO, DVec3::ZERO);
+                for (wj, m) in w.iter().zip(&markers) {
+                    x += *wj * m[0];
+                    a += *wj * m[2];
+                }
+                s.points.push(x);
+                s.acceleration.push(a);
+            }
+            match corners.len() {
+                3 => s.triangles.push(([start, start + 1, start + 2], k)),
+                _ => s.segments.push(([start, start + 1], k)),
+            }
+        }
+    }
+    s
+}
