@@ -110,9 +110,11 @@ fn f4(v: DVec3, w: f64) -> [f32; 4] {
 }
 
 macro_rules! resident_sources {
-    ($name:ident, $item:ty, $packed:ty, $pack:expr, $bytes:expr) => {
+    ($name:ident, $item:ty, $packed:ty, $pack:expr, $bytes:expr, $soa:ty, $to_soa:expr) => {
         /// Sources kept on the host (f64 and packed f32) and, once used on a GPU, resident on it;
-        /// only the items changed since the last evaluation are uploaded.
+        /// only the items changed since the last evaluation are uploaded. The fast CPU path's
+        /// structure-of-arrays copy is made on first use and kept until the sources change, so
+        /// a set evaluated at several target sets is packed once.
         #[derive(Debug, Default)]
         pub struct $name {
             items: Vec<$item>,
@@ -120,6 +122,7 @@ macro_rules! resident_sources {
             /// Items `..clean` are on the device and unchanged.
             clean: usize,
             device: Option<DeviceArray>,
+            soa: Option<$soa>,
         }
 
         impl $name {
@@ -133,6 +136,7 @@ macro_rules! resident_sources {
             pub fn push(&mut self, items: &[$item]) {
                 self.items.extend_from_slice(items);
                 self.packed.extend(items.iter().map($pack));
+                self.soa = None;
             }
             /// Overwrites sources from `offset` on (they must exist).
             pub fn set(&mut self, offset: usize, items: &[$item]) {
@@ -141,12 +145,18 @@ macro_rules! resident_sources {
                     self.packed[offset + k] = $pack(it);
                 }
                 self.clean = self.clean.min(offset);
+                self.soa = None;
             }
             /// Drops sources beyond `len` (e.g. a wake length cap).
             pub fn truncate(&mut self, len: usize) {
                 self.items.truncate(len);
                 self.packed.truncate(len);
                 self.clean = self.clean.min(len);
+                self.soa = None;
+            }
+            /// The fast path's copy, made now if the sources changed since the last one.
+            fn soa(&mut self) -> &$soa {
+                self.soa.get_or_insert_with(|| $to_soa(&self.packed))
             }
             /// Number of sources.
             pub fn len(&self) -> usize {
@@ -199,14 +209,18 @@ resident_sources!(
     VortexSegment,
     GpuSegment,
     pack_segment,
-    SEGMENT_BYTES
+    SEGMENT_BYTES,
+    fast::SegmentsSoa,
+    segments_soa
 );
 resident_sources!(
     ParticleSources,
     VortexParticle,
     GpuParticle,
     pack_particle,
-    PARTICLE_BYTES
+    PARTICLE_BYTES,
+    fast::ParticlesSoa,
+    particles_soa
 );
 
 /// A particle as the GPU and the fast path store it (f32).
@@ -408,7 +422,7 @@ impl Engine {
                     .iter()
                     .map(|&p| sources.items.iter().map(|s| s.velocity_at(p, core)).sum())
                     .collect()),
-                Active::Fast(level) => Ok(fast_segments(&sources.packed, targets, core, *level)),
+                Active::Fast(level) => Ok(fast_segments(sources.soa(), targets, core, *level)),
                 Active::Gpu(_) if let Some(m) = &self.batch => batched_velocities(
                     m,
                     Kernel::SegmentVelocity,
@@ -504,7 +518,7 @@ impl Engine {
                             .sum()
                     })
                     .collect()),
-                Active::Fast(level) => Ok(fast_particles(&sources.packed, targets, *level)),
+                Active::Fast(level) => Ok(fast_particles(sources.soa(), targets, *level)),
                 Active::Gpu(_) if let Some(m) = &self.batch => batched_velocities(
                     m,
                     Kernel::ParticleVelocity,
@@ -698,23 +712,19 @@ pub(crate) fn widen(v: Vec<[f32; 3]>) -> Vec<DVec3> {
 }
 
 fn fast_segments(
-    packed: &[GpuSegment],
+    soa: &SegmentsSoa,
     targets: &[DVec3],
     core: CoreModel,
     level: SimdLevel,
 ) -> Vec<DVec3> {
     widen(fast::segment_velocities(
-        &segments_soa(packed),
+        soa,
         &targets_soa(targets),
         core,
         level,
     ))
 }
 
-fn fast_particles(packed: &[GpuParticle], targets: &[DVec3], level: SimdLevel) -> Vec<DVec3> {
-    widen(fast::particle_velocities(
-        &particles_soa(packed),
-        &targets_soa(targets),
-        level,
-    ))
+fn fast_particles(soa: &ParticlesSoa, targets: &[DVec3], level: SimdLevel) -> Vec<DVec3> {
+    widen(fast::particle_velocities(soa, &targets_soa(targets), level))
 }

@@ -253,6 +253,9 @@ struct SolverCache {
     /// collocation points, its load points and the wake nodes of one step see the same wakes,
     /// and [`VortexSolver::wake_list`] hands them the same list).
     wake_tree: Option<(Arc<Vec<VortexSegment>>, SourceTree)>,
+    /// The same for direct sums: the engine's sources of the last list (packed once for the
+    /// fast CPU path, uploaded once to a GPU).
+    wake_sources: Option<(Arc<Vec<VortexSegment>>, SegmentSources)>,
     /// The influence matrix's LU factors, reused while they stay valid (see [`FactorKey`]).
     factors: Option<(FactorKey, nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>)>,
     /// Per wing: its own rings' velocity at its load points per unit strength (rigid wings).
@@ -825,8 +828,23 @@ impl VortexSolver {
             .far_field_theta
             .filter(|_| self.engine.evaluates_trees())
         else {
-            // (a GPU sums directly: no tree is built for it)
-            return self.induced(segs, targets);
+            // direct sums (a GPU sums directly: no tree is built for it), on the list's sources
+            // made once
+            let start = Instant::now();
+            if self
+                .cache
+                .wake_sources
+                .as_ref()
+                .is_none_or(|(made, _)| !Arc::ptr_eq(made, segs))
+            {
+                self.cache.wake_sources = Some((segs.clone(), SegmentSources::new(segs)));
+            }
+            let (_, sources) = self.cache.wake_sources.as_mut().expect("made above");
+            let u = self
+                .engine
+                .segment_velocities(sources, targets, self.settings.core);
+            self.stats.timings.engine += start.elapsed().as_secs_f64();
+            return u;
         };
         let theta = if on_wings { 0.5 * theta } else { theta };
         let start = Instant::now();
