@@ -17,7 +17,7 @@ from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Union
 import numpy as np
 
 from . import _native
-from ._native import CompareFailed, FlapsimError, MeasurementError, SceneError
+from ._native import CompareFailed, FlapsimError, MeasurementError, SceneError, WingError
 
 __version__ = _native.__version__
 
@@ -26,6 +26,7 @@ __all__ = [
     "Comparison",
     "Diagnosis",
     "FlapsimError",
+    "Inertia",
     "Measurement",
     "MeasurementError",
     "Run",
@@ -33,9 +34,11 @@ __all__ = [
     "Rung",
     "Scene",
     "SceneError",
+    "WingError",
     "SweepResult",
     "compare",
     "diagnose",
+    "inertia",
     "ladder",
     "run",
     "split_unit",
@@ -162,6 +165,45 @@ class Run:
 
     def __len__(self) -> int:
         return len(self.timeseries.get("t", ()))
+
+
+@dataclass
+class Inertia:
+    """The inertial force of a measured deforming wing (``flapsim inertia``, docs/DOVE.md).
+
+    ``forces`` maps each column of ``inertia.csv`` (``phase``, ``t``, ``<part>_x`` ... in N,
+    ``both_wings_thrust``, ``both_wings_lift``) to a numpy array, ``units`` the same names to
+    their units; ``twist`` maps ``phase`` and each rib to its twist about the leading edge,
+    deg; ``summary`` is ``summary.json``'s content (masses, glue factor, per part the means,
+    extremes with their phases and the noise floor, the expansion).
+    """
+
+    forces: Dict[str, np.ndarray]
+    units: Dict[str, str]
+    twist: Dict[str, np.ndarray]
+    summary: Dict[str, Any]
+
+    def to_pandas(self):
+        """The forces as a pandas DataFrame (columns named as in the CSV); needs pandas."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("Inertia.to_pandas needs pandas (pip install pandas)") from e
+        return pd.DataFrame({f"{n} [{self.units[n]}]": v for n, v in self.forces.items()})
+
+
+def inertia(wing: PathLike, markers: PathLike, samples: Optional[int] = None) -> Inertia:
+    """The inertial force of the wing described by ``wing`` (TOML) whose markers ``markers``
+    (CSV) tracked, part by part over one cycle at ``samples`` instants (default: the
+    description's, 500), as ``flapsim inertia`` computes it. A bad markers file raises
+    :class:`MeasurementError` (file, row, column), a bad description :class:`WingError` (file,
+    line, column, field)."""
+    summary, names, data, twist_names, twist_data = _native.inertia(
+        os.fspath(wing), os.fspath(markers), samples
+    )
+    forces, units = _columns(names, data)
+    twist, _ = _columns(twist_names, twist_data)
+    return Inertia(forces=forces, units=units, twist=twist, summary=json.loads(summary))
 
 
 class RunFailed(FlapsimError):

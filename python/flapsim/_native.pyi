@@ -37,6 +37,13 @@ class MeasurementError(FlapsimError):
 class CompareFailed(FlapsimError):
     """A comparison, diagnosis or ladder that could not be made."""
 
+class WingError(FlapsimError):
+    file: str
+    line: Optional[int]
+    column: Optional[int]
+    field: Optional[str]
+    message: str
+
 class NativeScene:
     """A validated scene and its text."""
 
@@ -99,3 +106,7 @@ def synth(
     seed: int = 1,
 ) -> str:
     """A synthetic measurement written into ``out``; the sidecar's path."""
+
+def inertia(
+    wing: str, markers: str, samples: Optional[int] = None
+) -> Tuple[str, List[str], List[bytes], List[str], List[bytes]]: ...

@@ -44,6 +44,13 @@ pyo3::create_exception!(
     "A comparison, diagnosis or ladder that could not be made."
 );
 
+pyo3::create_exception!(
+    _native,
+    WingError,
+    FlapsimError,
+    "A wing description (flapsim inertia) that does not validate: `file`, `line`, `column`, `field` and `message` as the CLI prints them."
+);
+
 /// A Python `SceneError` carrying the location fields of the library's error.
 fn scene_error(py: Python<'_>, e: &SceneInvalid) -> PyErr {
     let err = SceneError::new_err(e.to_string());
@@ -66,6 +73,28 @@ fn measurement_error(py: Python<'_>, e: &flapsim::measure::MeasureError) -> PyEr
     let _ = value.setattr("column", e.column.clone());
     let _ = value.setattr("message", e.message.clone());
     err
+}
+
+/// A measured wing that cannot be built: the markers file's errors as `MeasurementError`, the
+/// wing description's as `WingError`, the rest (a mismatch of the two, the fits, the map, the
+/// mass model) as `FlapsimError`, each with the CLI's message.
+fn deform_error(py: Python<'_>, e: &flapsim::deform::DeformError) -> PyErr {
+    use flapsim::deform::DeformError;
+    match e {
+        DeformError::Markers(m) => measurement_error(py, m),
+        DeformError::Wing(w) => {
+            let err = WingError::new_err(w.to_string());
+            let value = err.value(py);
+            let (line, column) = w.line_col.map_or((None, None), |(l, c)| (Some(l), Some(c)));
+            let _ = value.setattr("file", w.file.display().to_string());
+            let _ = value.setattr("line", line);
+            let _ = value.setattr("column", column);
+            let _ = value.setattr("field", w.field.clone());
+            let _ = value.setattr("message", w.message.clone());
+            err
+        }
+        other => FlapsimError::new_err(other.to_string()),
+    }
 }
 
 /// The comparison's errors (no wingbeat in the kinematics, no channel to compare, a
@@ -512,6 +541,60 @@ fn synth(
 }
 
 /// The compiled module.
+/// What `inertia` hands back: the summary's JSON, `inertia.csv`'s and `twist.csv`'s headers and
+/// columns (f64 bytes).
+type InertiaResult<'py> = (
+    String,
+    Vec<String>,
+    Vec<Bound<'py, PyBytes>>,
+    Vec<String>,
+    Vec<Bound<'py, PyBytes>>,
+);
+
+/// The inertial force of a measured deforming wing (as `flapsim inertia`), without the
+/// interpreter held.
+#[pyfunction]
+#[pyo3(signature = (wing, markers, samples=None))]
+fn inertia<'py>(
+    py: Python<'py>,
+    wing: PathBuf,
+    markers: PathBuf,
+    samples: Option<usize>,
+) -> PyResult<InertiaResult<'py>> {
+    use flapsim::deform::{DeformingWing, inertia, report, shape};
+    if samples.is_some_and(|n| n < 8) {
+        return Err(PyValueError::new_err(
+            "samples: expected at least 8 instants per cycle",
+        ));
+    }
+    let (summary, table, twist) = py
+        .detach(|| {
+            let w = DeformingWing::load(&wing, &markers)?;
+            let series = inertia::inertia(&w, samples.unwrap_or(w.build.samples_per_cycle));
+            let twist = shape::rib_twist(&w, &series.phase);
+            let expansion = shape::expansion(&w, &series.phase);
+            let summary = report::summarise(&w, &series, &twist, expansion);
+            Ok((
+                summary,
+                report::inertia_table(&series, w.stroke.period_s),
+                report::twist_table(&series.phase, &twist),
+            ))
+        })
+        .map_err(|e| deform_error(py, &e))?;
+    let columns = |(header, rows): (Vec<String>, Vec<Vec<f64>>)| {
+        let width = header.len();
+        (header, transpose(rows.into_iter(), width))
+    };
+    let ((names, cols), (twist_names, twist_cols)) = (columns(table), columns(twist));
+    Ok((
+        json_text(&summary)?,
+        names,
+        columns_bytes(py, &cols),
+        twist_names,
+        columns_bytes(py, &twist_cols),
+    ))
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -519,6 +602,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SceneError", py.get_type::<SceneError>())?;
     m.add("MeasurementError", py.get_type::<MeasurementError>())?;
     m.add("CompareFailed", py.get_type::<CompareFailed>())?;
+    m.add("WingError", py.get_type::<WingError>())?;
     m.add_class::<NativeScene>()?;
     m.add_function(wrap_pyfunction!(scene_load, m)?)?;
     m.add_function(wrap_pyfunction!(scene_parse, m)?)?;
@@ -530,6 +614,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(ladder, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(synth, m)?)?;
+    m.add_function(wrap_pyfunction!(inertia, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -398,3 +398,33 @@ def test_the_example_tour_runs(tmp_path, monkeypatch):
     except ImportError:
         return
     assert (tmp_path / "tour" / "forces.png").stat().st_size > 1000
+
+
+def test_inertia_of_a_measured_wing_is_the_command_lines(tmp_path):
+    data = tmp_path / "dove"
+    subprocess.run(
+        [sys.executable, str(REPO / "tools" / "dove_markers.py"), "--out", str(data), "--cycles", "3"],
+        check=True,
+    )
+    result = flapsim.inertia(data / "wing.toml", data / "markers.csv", samples=100)
+    assert len(result.forces["phase"]) == 100
+    assert result.units["wing_z"] == "N"
+    assert set(result.twist) >= {"phase", "rib4"}
+    out = tmp_path / "cli"
+    done = cli("inertia", data / "wing.toml", data / "markers.csv", "--out", out, "--samples", "100")
+    assert done.returncode == 0, done.stderr
+    assert result.summary == json.loads((out / "summary.json").read_text())
+    table = np.loadtxt(out / "inertia.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(table[:, -1], result.forces["both_wings_lift"], rtol=1e-8, atol=1e-12)
+    # the glue factor the generator hid (1.25), and the model weighs what the wing weighed
+    assert abs(result.summary["glue_scale"] - 1.25) < 0.01
+    assert result.summary["model_mass_kg"] == pytest.approx(result.summary["weighed_mass_kg"], rel=1e-12)
+    # a description with a marker the file does not have, and one that does not parse
+    bad = tmp_path / "bad.toml"
+    bad.write_text((data / "wing.toml").read_text().replace('"C5"]', '"C5", "C9"]', 1))
+    with pytest.raises(flapsim.FlapsimError, match="C9"):
+        flapsim.inertia(bad, data / "markers.csv")
+    bad.write_text((data / "wing.toml").read_text().replace("weighed_mass_kg", "weighed_mass"))
+    with pytest.raises(flapsim.WingError) as e:
+        flapsim.inertia(bad, data / "markers.csv")
+    assert e.value.file.endswith("bad.toml") and e.value.line is not None

@@ -247,6 +247,51 @@ pub fn summarise(
     }
 }
 
+/// The table of `inertia.csv`: its header and, per instant, phase, time from the phase origin,
+/// each part's and the wing's force (`x, y, z`) and both wings' thrust and lift, N.
+pub fn inertia_table(inertia: &InertiaSeries, period_s: f64) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut header = vec!["phase [1]".to_string(), "t [s]".to_string()];
+    for name in inertia.parts.iter().map(String::as_str).chain(["wing"]) {
+        for a in ["x", "y", "z"] {
+            header.push(format!("{name}_{a} [N]"));
+        }
+    }
+    header.push("both_wings_thrust [N]".into());
+    header.push("both_wings_lift [N]".into());
+    let both = inertia.both_wings();
+    let rows = inertia
+        .phase
+        .iter()
+        .enumerate()
+        .map(|(k, &p)| {
+            let mut row = vec![p, p * period_s];
+            for f in inertia.force.iter().map(|f| f[k]).chain([inertia.total[k]]) {
+                row.extend(f.to_array());
+            }
+            row.push(both[k].x);
+            row.push(both[k].z);
+            row
+        })
+        .collect();
+    (header, rows)
+}
+
+/// The table of `twist.csv`: phase and each rib's twist, deg.
+pub fn twist_table(phase: &[f64], twist: &[RibTwist]) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut header = vec!["phase [1]".to_string()];
+    header.extend(twist.iter().map(|r| format!("{} [deg]", r.rib)));
+    let rows = phase
+        .iter()
+        .enumerate()
+        .map(|(k, &p)| {
+            std::iter::once(p)
+                .chain(twist.iter().map(|r| r.twist_rad[k].to_degrees()))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
 /// Writes `inertia.csv`, `twist.csv` and `summary.json` into `dir` (created if needed); returns
 /// the files written.
 pub fn write_outputs(
@@ -257,47 +302,29 @@ pub fn write_outputs(
     period_s: f64,
 ) -> std::io::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir)?;
-    let mut header = vec!["phase [1]".to_string(), "t [s]".to_string()];
-    for name in inertia.parts.iter().map(String::as_str).chain(["wing"]) {
-        for a in ["x", "y", "z"] {
-            header.push(format!("{name}_{a} [N]"));
+    let mut files = Vec::new();
+    for (name, (header, rows), digits) in [
+        ("inertia.csv", inertia_table(inertia, period_s), 9),
+        ("twist.csv", twist_table(&inertia.phase, twist), 6),
+    ] {
+        let path = dir.join(name);
+        let mut w = csv::Writer::from_path(&path)?;
+        w.write_record(&header)?;
+        for row in rows {
+            if digits == 9 {
+                w.write_record(row.iter().map(|v| format!("{v:.9e}")))?;
+            } else {
+                w.write_record(row.iter().map(|v| format!("{v:.6}")))?;
+            }
         }
+        w.flush()?;
+        files.push(path);
     }
-    header.push("both_wings_thrust [N]".into());
-    header.push("both_wings_lift [N]".into());
-    let both = inertia.both_wings();
-    let path = dir.join("inertia.csv");
-    let mut w = csv::Writer::from_path(&path)?;
-    w.write_record(&header)?;
-    for (k, &p) in inertia.phase.iter().enumerate() {
-        let mut row = vec![p, p * period_s];
-        for f in inertia.force.iter().map(|f| f[k]).chain([inertia.total[k]]) {
-            row.extend(f.to_array());
-        }
-        row.push(both[k].x);
-        row.push(both[k].z);
-        w.write_record(row.iter().map(|v| format!("{v:.9e}")))?;
-    }
-    w.flush()?;
-    let twist_path = dir.join("twist.csv");
-    let mut w = csv::Writer::from_path(&twist_path)?;
-    let mut header = vec!["phase [1]".to_string()];
-    header.extend(twist.iter().map(|r| format!("{} [deg]", r.rib)));
-    w.write_record(&header)?;
-    for (k, &p) in inertia.phase.iter().enumerate() {
-        let mut row = vec![format!("{p:.6}")];
-        row.extend(
-            twist
-                .iter()
-                .map(|r| format!("{:.6}", r.twist_rad[k].to_degrees())),
-        );
-        w.write_record(&row)?;
-    }
-    w.flush()?;
     let json_path = dir.join("summary.json");
     std::fs::write(
         &json_path,
         serde_json::to_string_pretty(summary).map_err(std::io::Error::other)? + "\n",
     )?;
-    Ok(vec![path, twist_path, json_path])
+    files.push(json_path);
+    Ok(files)
 }
