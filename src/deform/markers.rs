@@ -59,17 +59,25 @@ enum Column {
     Coordinate(usize, usize, f64),
 }
 
-/// Reads a markers CSV (module docs for the layout), every problem reported by file, row (the
-/// header is row 1) and column.
-pub fn read_markers(path: &Path) -> Result<MarkerTracks, MeasureError> {
+/// The columns of a markers file, read from its header.
+struct Layout {
+    /// What each column holds.
+    columns: Vec<Column>,
+    /// Each column's name (without its unit), for messages.
+    column_names: Vec<String>,
+    /// The markers, in header order.
+    markers: Vec<String>,
+}
+
+/// Reads and checks the header of the markers file `path`: one time, one flap angle and the
+/// three coordinates of every marker, each in a unit of its kind.
+fn layout(path: &Path, headers: &[String]) -> Result<Layout, MeasureError> {
     let err = |row: Option<usize>, column: Option<&str>, message: String| MeasureError {
         file: path.to_path_buf(),
         row,
         column: column.map(str::to_string),
         message,
     };
-    let table = read_table(path)?;
-    let headers = &table.headers;
     let mut names: Vec<String> = Vec::new();
     let mut seen_axes: Vec<[bool; 3]> = Vec::new();
     let mut columns = Vec::with_capacity(headers.len());
@@ -148,6 +156,27 @@ pub fn read_markers(path: &Path) -> Result<MarkerTracks, MeasureError> {
         columns.push(column);
         column_names.push(name);
     }
+    complete(path, &columns, &names, &seen_axes)?;
+    Ok(Layout {
+        columns,
+        column_names,
+        markers: names,
+    })
+}
+
+/// Checks that a header holds one time, one flap angle and every marker's three coordinates.
+fn complete(
+    path: &Path,
+    columns: &[Column],
+    names: &[String],
+    seen_axes: &[[bool; 3]],
+) -> Result<(), MeasureError> {
+    let err = |_: Option<usize>, _: Option<&str>, message: String| MeasureError {
+        file: path.to_path_buf(),
+        row: Some(1),
+        column: None,
+        message,
+    };
     let count = |pred: fn(&Column) -> bool| columns.iter().filter(|c| pred(c)).count();
     if count(|c| matches!(c, Column::Time(_))) != 1 {
         return Err(err(
@@ -163,7 +192,7 @@ pub fn read_markers(path: &Path) -> Result<MarkerTracks, MeasureError> {
             "expected exactly one flap angle column `flap [deg]` (the drive's Hall sensor)".into(),
         ));
     }
-    for (name, axes) in names.iter().zip(&seen_axes) {
+    for (name, axes) in names.iter().zip(seen_axes) {
         if let Some(a) = axes.iter().position(|s| !s) {
             return Err(err(
                 Some(1),
@@ -182,6 +211,24 @@ pub fn read_markers(path: &Path) -> Result<MarkerTracks, MeasureError> {
             "no marker columns `<marker>_x [mm]`".into(),
         ));
     }
+    Ok(())
+}
+
+/// Reads a markers CSV (module docs for the layout), every problem reported by file, row (the
+/// header is row 1) and column.
+pub fn read_markers(path: &Path) -> Result<MarkerTracks, MeasureError> {
+    let err = |row: Option<usize>, column: Option<&str>, message: String| MeasureError {
+        file: path.to_path_buf(),
+        row,
+        column: column.map(str::to_string),
+        message,
+    };
+    let table = read_table(path)?;
+    let Layout {
+        columns,
+        column_names,
+        markers: names,
+    } = layout(path, &table.headers)?;
     let mut t = Vec::new();
     let mut flap = Vec::new();
     let mut positions: Vec<Vec<Option<[f64; 3]>>> = vec![Vec::new(); names.len()];

@@ -10,7 +10,7 @@
 //! mapped reference shape, and they hold for all time (mass is conserved).
 
 use super::map::{SurfaceMap, apply};
-use super::wing::WingBuild;
+use super::wing::{Rod, WingBuild};
 use glam::DVec3;
 
 /// Why the wing's mass model cannot be made.
@@ -101,7 +101,7 @@ impl WingMasses {
 fn part(
     name: String,
     kind: PartKind,
-    elements: Vec<(f64, [f64; 2], Vec<Vec<f64>>)>,
+    elements: Vec<Element>,
     map: &SurfaceMap,
     density: f64,
 ) -> Part {
@@ -133,16 +133,16 @@ fn part(
     }
 }
 
-/// Builds the particles of the film and the rods on `map`, with `reference` the markers'
-/// positions at t/T = 0 (in the build's marker order), and applies the glue correction.
-pub fn discretise(
+/// An element: its size (area or length), its centroid's `(u, v)` and its corners' weights.
+type Element = (f64, [f64; 2], Vec<Vec<f64>>);
+
+/// The film's elements: the outline ear-clipped in `(u, v)`, each triangle cut into `s^2`;
+/// `at` maps `(u, v)` to the reference shape. `None` when the outline does not triangulate.
+fn film_elements(
     build: &WingBuild,
     map: &SurfaceMap,
-    reference: &[DVec3],
-) -> Result<WingMasses, MassError> {
-    let file = build.path.display().to_string();
-    let at = |uv: [f64; 2]| apply(&map.weights(uv), reference);
-    // film: ear-clipped outline, each triangle cut into s^2
+    at: &dyn Fn([f64; 2]) -> DVec3,
+) -> Option<Vec<Element>> {
     let outline: Vec<[f64; 2]> = build.film.outline.iter().map(|&m| map.centres[m]).collect();
     let mut triangles: Vec<usize> = Vec::new();
     earcut::Earcut::new().earcut(outline.iter().copied(), &[] as &[usize], &mut triangles);
@@ -161,7 +161,7 @@ pub fn discretise(
         })
         .sum();
     if triangles.is_empty() || (triangulated - polygon_area).abs() > 1e-9 * polygon_area {
-        return Err(MassError::Outline { file });
+        return None;
     }
     let s = build.film.subdivisions;
     let lerp = |a: [f64; 2], b: [f64; 2], c: [f64; 2], i: f64, j: f64| {
@@ -205,6 +205,43 @@ pub fn discretise(
             }
         }
     }
+    Some(film_elements)
+}
+
+/// Each rod's elements: straight in `(u, v)` between its markers, `segments` a span.
+fn rod_elements(rod: &Rod, map: &SurfaceMap, at: &dyn Fn([f64; 2]) -> DVec3) -> Vec<Element> {
+    let mut elements = Vec::new();
+    for pair in rod.markers.windows(2) {
+        let (a, b) = (map.centres[pair[0]], map.centres[pair[1]]);
+        for k in 0..rod.segments {
+            let f = |x: f64| [a[0] + x * (b[0] - a[0]), a[1] + x * (b[1] - a[1])];
+            let (s0, s1) = (
+                k as f64 / rod.segments as f64,
+                (k + 1) as f64 / rod.segments as f64,
+            );
+            let length = (at(f(s1)) - at(f(s0))).length();
+            elements.push((
+                length,
+                f(0.5 * (s0 + s1)),
+                vec![map.weights(f(s0)), map.weights(f(s1))],
+            ));
+        }
+    }
+    elements
+}
+
+/// Builds the particles of the film and the rods on `map`, with `reference` the markers'
+/// positions at t/T = 0 (in the build's marker order), and applies the glue correction.
+pub fn discretise(
+    build: &WingBuild,
+    map: &SurfaceMap,
+    reference: &[DVec3],
+) -> Result<WingMasses, MassError> {
+    let file = build.path.display().to_string();
+    let at = |uv: [f64; 2]| apply(&map.weights(uv), reference);
+    let Some(film_elements) = film_elements(build, map, &at) else {
+        return Err(MassError::Outline { file });
+    };
     let film = part(
         "film".into(),
         PartKind::Film,
@@ -216,27 +253,10 @@ pub fn discretise(
         .rods
         .iter()
         .map(|rod| {
-            let mut elements = Vec::new();
-            for pair in rod.markers.windows(2) {
-                let (a, b) = (map.centres[pair[0]], map.centres[pair[1]]);
-                for k in 0..rod.segments {
-                    let f = |x: f64| [a[0] + x * (b[0] - a[0]), a[1] + x * (b[1] - a[1])];
-                    let (s0, s1) = (
-                        k as f64 / rod.segments as f64,
-                        (k + 1) as f64 / rod.segments as f64,
-                    );
-                    let length = (at(f(s1)) - at(f(s0))).length();
-                    elements.push((
-                        length,
-                        f(0.5 * (s0 + s1)),
-                        vec![map.weights(f(s0)), map.weights(f(s1))],
-                    ));
-                }
-            }
             part(
                 rod.name.clone(),
                 PartKind::Rod,
-                elements,
+                rod_elements(rod, map, &at),
                 map,
                 rod.linear_density_kg_m,
             )

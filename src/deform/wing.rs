@@ -185,147 +185,194 @@ pub fn load_wing(path: &Path) -> Result<WingBuild, WingError> {
     parse_wing(path, &src)
 }
 
-/// Validates a wing description's text (`path` names it in errors).
-pub fn parse_wing(path: &Path, src: &str) -> Result<WingBuild, WingError> {
-    let at = |field: &str, message: String| WingError {
-        file: path.to_path_buf(),
-        line_col: locate(src, field),
-        field: Some(field.to_string()),
-        message,
-    };
-    let file: WingFile = toml::from_str(src).map_err(|e| WingError {
-        file: path.to_path_buf(),
-        line_col: e.span().map(|s| line_col(src, s.start)),
-        field: None,
-        message: e.message().to_string(),
-    })?;
-    let mut markers: Vec<String> = Vec::new();
-    let mut roles = Vec::new();
-    for (list, role, field) in [
-        (
-            &file.markers.leading_edge,
-            MarkerRole::LeadingEdge,
-            "markers.leading_edge",
-        ),
-        (
-            &file.markers.trailing_edge,
-            MarkerRole::TrailingEdge,
-            "markers.trailing_edge",
-        ),
-        (
-            &file.markers.crossings,
-            MarkerRole::Crossing,
-            "markers.crossings",
-        ),
-    ] {
-        for name in list {
-            if markers.contains(name) {
-                return Err(at(
-                    field,
-                    format!("marker `{name}` is named twice; each marker has one role"),
-                ));
-            }
-            markers.push(name.clone());
-            roles.push(role);
+/// Errors about one description's fields, located in its text; and the markers named so far.
+struct Checker<'a> {
+    path: &'a Path,
+    src: &'a str,
+    markers: Vec<String>,
+}
+
+impl Checker<'_> {
+    fn at(&self, field: &str, message: String) -> WingError {
+        WingError {
+            file: self.path.to_path_buf(),
+            line_col: locate(self.src, field),
+            field: Some(field.to_string()),
+            message,
         }
     }
-    if file.markers.leading_edge.len() < 2 {
-        return Err(at(
-            "markers.leading_edge",
-            "expected at least two leading-edge markers, root to tip".into(),
-        ));
-    }
-    let index = |names: &[String], field: &str| -> Result<Vec<usize>, WingError> {
+
+    /// The markers `names` as indices into the markers with roles.
+    fn index(&self, names: &[String], field: &str) -> Result<Vec<usize>, WingError> {
         names
             .iter()
             .map(|n| {
-                markers.iter().position(|m| m == n).ok_or_else(|| {
-                    at(
+                self.markers.iter().position(|m| m == n).ok_or_else(|| {
+                    self.at(
                         field,
                         format!("marker `{n}` has no role; name it in [markers] (leading_edge, trailing_edge or crossings)"),
                     )
                 })
             })
             .collect()
-    };
-    let positive = |v: f64, field: &str, what: &str| {
+    }
+
+    fn positive(&self, v: f64, field: &str, what: &str) -> Result<f64, WingError> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
-            Err(at(field, format!("{v} is not a positive {what}")))
+            Err(self.at(field, format!("{v} is not a positive {what}")))
         }
-    };
-    let count = |v: Option<i64>, default: usize, field: &str, lo: i64, hi: i64| match v {
-        None => Ok(default),
-        Some(n) if (lo..=hi).contains(&n) => Ok(n as usize),
-        Some(n) => Err(at(
-            field,
-            format!("{n} is out of range; expected {lo} to {hi}"),
-        )),
-    };
-    let weighed_mass_kg = positive(file.weighed_mass_kg, "weighed_mass_kg", "mass in kg")?;
-    if file.hinge_m.iter().any(|v| !v.is_finite()) {
-        return Err(at("hinge_m", "expected three finite numbers, m".into()));
     }
-    let outline = index(&file.film.outline, "film.outline")?;
-    if outline.len() < 3 {
-        return Err(at(
-            "film.outline",
-            "expected at least three markers around the film".into(),
-        ));
+
+    fn count(
+        &self,
+        v: Option<i64>,
+        default: usize,
+        field: &str,
+        (lo, hi): (i64, i64),
+    ) -> Result<usize, WingError> {
+        match v {
+            None => Ok(default),
+            Some(n) if (lo..=hi).contains(&n) => Ok(n as usize),
+            Some(n) => Err(self.at(field, format!("{n} is out of range; expected {lo} to {hi}"))),
+        }
     }
-    if let Some(n) = file
-        .film
-        .outline
-        .iter()
-        .enumerate()
-        .find_map(|(i, n)| file.film.outline[..i].contains(n).then_some(n))
-    {
-        return Err(at(
-            "film.outline",
-            format!("marker `{n}` appears twice in the outline"),
-        ));
-    }
-    let film = Film {
-        outline,
-        surface_density_kg_m2: positive(
-            file.film.surface_density_kg_m2,
-            "film.surface_density_kg_m2",
-            "surface density in kg/m^2",
-        )?,
-        subdivisions: count(file.film.subdivisions, 6, "film.subdivisions", 1, 64)?,
-    };
-    if file.rod.is_empty() {
-        return Err(at("rod", "expected at least one [[rod]]".into()));
-    }
-    let mut rods: Vec<Rod> = Vec::new();
-    for (i, r) in file.rod.iter().enumerate() {
-        let field = |f: &str| format!("rod[{i}].{f}");
-        if rods.iter().any(|o| o.name == r.name) || r.name.is_empty() {
-            return Err(at(
-                &field("name"),
-                format!("rod name `{}` is empty or taken", r.name),
+
+    /// Every marker with its role, each named once; at least two on the leading edge.
+    fn roles(&mut self, roles: &RolesFile) -> Result<Vec<MarkerRole>, WingError> {
+        let mut out = Vec::new();
+        for (list, role, field) in [
+            (
+                &roles.leading_edge,
+                MarkerRole::LeadingEdge,
+                "markers.leading_edge",
+            ),
+            (
+                &roles.trailing_edge,
+                MarkerRole::TrailingEdge,
+                "markers.trailing_edge",
+            ),
+            (&roles.crossings, MarkerRole::Crossing, "markers.crossings"),
+        ] {
+            for name in list {
+                if self.markers.contains(name) {
+                    return Err(self.at(
+                        field,
+                        format!("marker `{name}` is named twice; each marker has one role"),
+                    ));
+                }
+                self.markers.push(name.clone());
+                out.push(role);
+            }
+        }
+        if roles.leading_edge.len() < 2 {
+            return Err(self.at(
+                "markers.leading_edge",
+                "expected at least two leading-edge markers, root to tip".into(),
             ));
         }
-        let ms = index(&r.markers, &field("markers"))?;
-        if ms.len() < 2 || ms.windows(2).any(|w| w[0] == w[1]) {
-            return Err(at(
-                &field("markers"),
-                "expected at least two markers along the rod, none repeated in a row".into(),
+        Ok(out)
+    }
+
+    fn film(&self, film: &FilmFile) -> Result<Film, WingError> {
+        let outline = self.index(&film.outline, "film.outline")?;
+        if outline.len() < 3 {
+            return Err(self.at(
+                "film.outline",
+                "expected at least three markers around the film".into(),
             ));
         }
-        rods.push(Rod {
-            name: r.name.clone(),
-            markers: ms,
-            linear_density_kg_m: positive(
-                r.linear_density_kg_m,
-                &field("linear_density_kg_m"),
-                "linear density in kg/m",
+        if let Some(n) = film
+            .outline
+            .iter()
+            .enumerate()
+            .find_map(|(i, n)| film.outline[..i].contains(n).then_some(n))
+        {
+            return Err(self.at(
+                "film.outline",
+                format!("marker `{n}` appears twice in the outline"),
+            ));
+        }
+        Ok(Film {
+            outline,
+            surface_density_kg_m2: self.positive(
+                film.surface_density_kg_m2,
+                "film.surface_density_kg_m2",
+                "surface density in kg/m^2",
             )?,
-            segments: count(r.segments, 8, &field("segments"), 1, 256)?,
-        });
+            subdivisions: self.count(film.subdivisions, 6, "film.subdivisions", (1, 64))?,
+        })
     }
+
+    fn rods(&self, rods: &[RodFile]) -> Result<Vec<Rod>, WingError> {
+        if rods.is_empty() {
+            return Err(self.at("rod", "expected at least one [[rod]]".into()));
+        }
+        let mut out: Vec<Rod> = Vec::new();
+        for (i, r) in rods.iter().enumerate() {
+            let field = |f: &str| format!("rod[{i}].{f}");
+            if out.iter().any(|o| o.name == r.name) || r.name.is_empty() {
+                return Err(self.at(
+                    &field("name"),
+                    format!("rod name `{}` is empty or taken", r.name),
+                ));
+            }
+            let markers = self.index(&r.markers, &field("markers"))?;
+            if markers.len() < 2 || markers.windows(2).any(|w| w[0] == w[1]) {
+                return Err(self.at(
+                    &field("markers"),
+                    "expected at least two markers along the rod, none repeated in a row".into(),
+                ));
+            }
+            out.push(Rod {
+                name: r.name.clone(),
+                markers,
+                linear_density_kg_m: self.positive(
+                    r.linear_density_kg_m,
+                    &field("linear_density_kg_m"),
+                    "linear density in kg/m",
+                )?,
+                segments: self.count(r.segments, 8, &field("segments"), (1, 256))?,
+            });
+        }
+        Ok(out)
+    }
+}
+
+/// Validates a wing description's text (`path` names it in errors).
+pub fn parse_wing(path: &Path, src: &str) -> Result<WingBuild, WingError> {
+    let file: WingFile = toml::from_str(src).map_err(|e| WingError {
+        file: path.to_path_buf(),
+        line_col: e.span().map(|s| line_col(src, s.start)),
+        field: None,
+        message: e.message().to_string(),
+    })?;
+    let mut c = Checker {
+        path,
+        src,
+        markers: Vec::new(),
+    };
+    let roles = c.roles(&file.markers)?;
+    let weighed_mass_kg = c.positive(file.weighed_mass_kg, "weighed_mass_kg", "mass in kg")?;
+    if file.hinge_m.iter().any(|v| !v.is_finite()) {
+        return Err(c.at("hinge_m", "expected three finite numbers, m".into()));
+    }
+    let film = c.film(&file.film)?;
+    let rods = c.rods(&file.rod)?;
     let fit = file.fit.as_ref();
+    let fourier_order = c.count(
+        fit.and_then(|f| f.fourier_order),
+        8,
+        "fit.fourier_order",
+        (1, 40),
+    )?;
+    let samples_per_cycle = c.count(
+        fit.and_then(|f| f.samples_per_cycle),
+        500,
+        "fit.samples_per_cycle",
+        (8, 100_000),
+    )?;
     Ok(WingBuild {
         path: path.to_path_buf(),
         name: file.name.clone().unwrap_or_else(|| {
@@ -334,24 +381,12 @@ pub fn parse_wing(path: &Path, src: &str) -> Result<WingBuild, WingError> {
         }),
         hinge: DVec3::from_array(file.hinge_m),
         weighed_mass_kg,
-        markers,
+        markers: c.markers,
         roles,
         film,
         rods,
-        fourier_order: count(
-            fit.and_then(|f| f.fourier_order),
-            8,
-            "fit.fourier_order",
-            1,
-            40,
-        )?,
-        samples_per_cycle: count(
-            fit.and_then(|f| f.samples_per_cycle),
-            500,
-            "fit.samples_per_cycle",
-            8,
-            100_000,
-        )?,
+        fourier_order,
+        samples_per_cycle,
     })
 }
 
