@@ -401,12 +401,7 @@ pub fn load(path: &Path) -> Result<Measurement, MeasureError> {
 /// The sidecar's text `text` as if read from `path` (which names it in messages and anchors the
 /// files it names), with those files read.
 pub fn parse(path: &Path, text: &str) -> Result<Measurement, MeasureError> {
-    let err = |message: String| MeasureError {
-        file: path.to_path_buf(),
-        row: None,
-        column: None,
-        message,
-    };
+    let err = |message: String| sidecar_error(path, message);
     let spec: SpecFile = toml::from_str(text).map_err(|e| {
         let row = e
             .span()
@@ -430,52 +425,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Measurement, MeasureError> {
     };
     let policy = spec.screen.bad_values.unwrap_or_default();
     let mut dropped = Vec::new();
-    let mut screened = |name: &str| -> Result<Series, MeasureError> {
-        let series = read_csv_unscreened(&dir.join(name))?;
-        let bad = screen(&series, outlier_z);
-        let Some(first) = bad.first() else {
-            return Ok(series);
-        };
-        if policy == BadValuePolicy::Refuse {
-            let others = bad.len() - 1;
-            return Err(MeasureError {
-                file: series.path.clone(),
-                row: Some(first.row),
-                column: Some(first.column.clone()),
-                message: format!(
-                    "{}{}; the sidecar's `[screen] bad_values = \"drop\"` leaves such rows out",
-                    first.describe(),
-                    match others {
-                        0 => String::new(),
-                        n => format!(
-                            " ({n} more bad value{} in this file)",
-                            if n == 1 { "" } else { "s" }
-                        ),
-                    }
-                ),
-            });
-        }
-        let lines: std::collections::BTreeSet<usize> = bad.iter().map(|b| b.row).collect();
-        let kept = series.without_rows(&lines);
-        if kept.t.len() < 3 {
-            return Err(MeasureError {
-                file: series.path.clone(),
-                row: None,
-                column: None,
-                message: format!(
-                    "{} of {} rows hold a bad value; fewer than 3 rows are left",
-                    lines.len(),
-                    series.t.len()
-                ),
-            });
-        }
-        dropped.push(Dropped {
-            file: series.path.clone(),
-            rows: lines.len(),
-            bad,
-        });
-        Ok(kept)
-    };
+    let mut screened = |name: &str| screened_file(dir, name, outlier_z, policy, &mut dropped);
     let kinematics = screened(&spec.files.kinematics)?;
     let forces = screened(&spec.files.forces)?;
     if kinematics.channel("beta").is_none() {
@@ -493,41 +443,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Measurement, MeasureError> {
             "the kinematics ({k0} to {k1} s) and the forces ({f0} to {f1} s) do not overlap in time"
         )));
     }
-    let positive = |v: Option<f64>, name: &str| -> Result<Option<f64>, MeasureError> {
-        match v {
-            Some(x) if !(x.is_finite() && x > 0.0) => {
-                Err(err(format!("{name} = {x}; expected a positive number")))
-            }
-            other => Ok(other),
-        }
-    };
-    let instrument = Instrument {
-        lowpass_hz: positive(spec.instrument.lowpass_hz, "instrument.lowpass_hz")?,
-        lowpass_order: match spec.instrument.lowpass_order {
-            None => 2,
-            Some(n) if (1..=12).contains(&n) => n as usize,
-            Some(n) => {
-                return Err(err(format!(
-                    "instrument.lowpass_order = {n}; expected an integer in [1, 12]"
-                )));
-            }
-        },
-        lowpass_causal: match spec.instrument.lowpass_phase.as_deref() {
-            None | Some("zero") => false,
-            Some("causal") => true,
-            Some(other) => {
-                return Err(err(format!(
-                    "instrument.lowpass_phase = \"{other}\"; expected \"zero\" or \"causal\""
-                )));
-            }
-        },
-        balance_hz: positive(spec.instrument.balance_hz, "instrument.balance_hz")?,
-        balance_damping: positive(
-            spec.instrument.balance_damping,
-            "instrument.balance_damping",
-        )?
-        .unwrap_or(0.05),
-    };
+    let instrument = instrument(path, &spec.instrument)?;
     let fourier_order = match spec.fit.fourier_order {
         None => 8,
         Some(n) if (1..=50).contains(&n) => n as usize,
@@ -537,53 +453,8 @@ pub fn parse(path: &Path, text: &str) -> Result<Measurement, MeasureError> {
             )));
         }
     };
-    // declared sampling rates must be the files' own (their mean rate, within 1 %)
-    for (declared, series, name) in [
-        (spec.rig.kinematics_hz, &kinematics, "rig.kinematics_hz"),
-        (spec.rig.forces_hz, &forces, "rig.forces_hz"),
-    ] {
-        let Some(hz) = positive(declared, name)? else {
-            continue;
-        };
-        let n = series.t.len();
-        let actual = (n - 1) as f64 / (series.t[n - 1] - series.t[0]);
-        if (actual - hz).abs() > 0.01 * hz {
-            return Err(MeasureError {
-                file: series.path.clone(),
-                row: None,
-                column: Some("t".into()),
-                message: format!(
-                    "sampled at {actual:.4} Hz, but the sidecar's {name} says {hz} Hz"
-                ),
-            });
-        }
-    }
-    let rig = RigConditions {
-        flow_speed: match spec.rig.flow_speed_m_s {
-            Some(v) if !(v.is_finite() && v >= 0.0) => {
-                return Err(err(format!(
-                    "rig.flow_speed_m_s = {v}; expected a speed >= 0"
-                )));
-            }
-            other => other,
-        },
-        thorax_angle: match spec.rig.thorax_angle_deg {
-            Some(a) if !a.is_finite() => {
-                return Err(err(format!(
-                    "rig.thorax_angle_deg = {a}; expected an angle"
-                )));
-            }
-            other => other.map(f64::to_radians),
-        },
-        moment_reference: match spec.rig.moment_reference_m {
-            Some(d) if !d.iter().all(|x| x.is_finite()) => {
-                return Err(err(format!(
-                    "rig.moment_reference_m = {d:?}; expected [x, z] in metres"
-                )));
-            }
-            other => other,
-        },
-    };
+    check_rates(path, &spec.rig, &kinematics, &forces)?;
+    let rig = rig_conditions(path, &spec.rig)?;
     let calibrate =
         calibration_bounds(&spec.calibrate, instrument.balance_hz.is_some()).map_err(err)?;
     let ports = spec
@@ -606,5 +477,174 @@ pub fn parse(path: &Path, text: &str) -> Result<Measurement, MeasureError> {
         rig,
         dropped,
         calibrate,
+    })
+}
+
+/// An error about the sidecar `path` as a whole.
+fn sidecar_error(path: &Path, message: String) -> MeasureError {
+    MeasureError {
+        file: path.to_path_buf(),
+        row: None,
+        column: None,
+        message,
+    }
+}
+
+/// `v` if absent or a positive number, else an error naming the field.
+fn positive_field(path: &Path, v: Option<f64>, name: &str) -> Result<Option<f64>, MeasureError> {
+    match v {
+        Some(x) if !(x.is_finite() && x > 0.0) => Err(sidecar_error(
+            path,
+            format!("{name} = {x}; expected a positive number"),
+        )),
+        other => Ok(other),
+    }
+}
+
+/// Reads the measurement file `name` (relative to `dir`) and screens its values: the first bad
+/// one is the error under `Refuse`; under `Drop` their rows are left out and recorded.
+fn screened_file(
+    dir: &Path,
+    name: &str,
+    outlier_z: f64,
+    policy: BadValuePolicy,
+    dropped: &mut Vec<Dropped>,
+) -> Result<Series, MeasureError> {
+    let series = read_csv_unscreened(&dir.join(name))?;
+    let bad = screen(&series, outlier_z);
+    let Some(first) = bad.first() else {
+        return Ok(series);
+    };
+    if policy == BadValuePolicy::Refuse {
+        let others = bad.len() - 1;
+        return Err(MeasureError {
+            file: series.path.clone(),
+            row: Some(first.row),
+            column: Some(first.column.clone()),
+            message: format!(
+                "{}{}; the sidecar's `[screen] bad_values = \"drop\"` leaves such rows out",
+                first.describe(),
+                match others {
+                    0 => String::new(),
+                    n => format!(
+                        " ({n} more bad value{} in this file)",
+                        if n == 1 { "" } else { "s" }
+                    ),
+                }
+            ),
+        });
+    }
+    let lines: std::collections::BTreeSet<usize> = bad.iter().map(|b| b.row).collect();
+    let kept = series.without_rows(&lines);
+    if kept.t.len() < 3 {
+        return Err(MeasureError {
+            file: series.path.clone(),
+            row: None,
+            column: None,
+            message: format!(
+                "{} of {} rows hold a bad value; fewer than 3 rows are left",
+                lines.len(),
+                series.t.len()
+            ),
+        });
+    }
+    dropped.push(Dropped {
+        file: series.path.clone(),
+        rows: lines.len(),
+        bad,
+    });
+    Ok(kept)
+}
+
+/// The `[instrument]` table checked.
+fn instrument(path: &Path, spec: &InstrumentFile) -> Result<Instrument, MeasureError> {
+    let err = |message: String| sidecar_error(path, message);
+    let positive = |v: Option<f64>, name: &str| positive_field(path, v, name);
+    Ok(Instrument {
+        lowpass_hz: positive(spec.lowpass_hz, "instrument.lowpass_hz")?,
+        lowpass_order: match spec.lowpass_order {
+            None => 2,
+            Some(n) if (1..=12).contains(&n) => n as usize,
+            Some(n) => {
+                return Err(err(format!(
+                    "instrument.lowpass_order = {n}; expected an integer in [1, 12]"
+                )));
+            }
+        },
+        lowpass_causal: match spec.lowpass_phase.as_deref() {
+            None | Some("zero") => false,
+            Some("causal") => true,
+            Some(other) => {
+                return Err(err(format!(
+                    "instrument.lowpass_phase = \"{other}\"; expected \"zero\" or \"causal\""
+                )));
+            }
+        },
+        balance_hz: positive(spec.balance_hz, "instrument.balance_hz")?,
+        balance_damping: positive(spec.balance_damping, "instrument.balance_damping")?
+            .unwrap_or(0.05),
+    })
+}
+
+/// Declared sampling rates (`[rig] kinematics_hz`, `forces_hz`) must be the files' own (their
+/// mean rate, within 1 %).
+fn check_rates(
+    path: &Path,
+    rig: &RigFile,
+    kinematics: &Series,
+    forces: &Series,
+) -> Result<(), MeasureError> {
+    let positive = |v: Option<f64>, name: &str| positive_field(path, v, name);
+    for (declared, series, name) in [
+        (rig.kinematics_hz, kinematics, "rig.kinematics_hz"),
+        (rig.forces_hz, forces, "rig.forces_hz"),
+    ] {
+        let Some(hz) = positive(declared, name)? else {
+            continue;
+        };
+        let n = series.t.len();
+        let actual = (n - 1) as f64 / (series.t[n - 1] - series.t[0]);
+        if (actual - hz).abs() > 0.01 * hz {
+            return Err(MeasureError {
+                file: series.path.clone(),
+                row: None,
+                column: Some("t".into()),
+                message: format!(
+                    "sampled at {actual:.4} Hz, but the sidecar's {name} says {hz} Hz"
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The `[rig]` table's conditions checked.
+fn rig_conditions(path: &Path, rig: &RigFile) -> Result<RigConditions, MeasureError> {
+    let err = |message: String| sidecar_error(path, message);
+    Ok(RigConditions {
+        flow_speed: match rig.flow_speed_m_s {
+            Some(v) if !(v.is_finite() && v >= 0.0) => {
+                return Err(err(format!(
+                    "rig.flow_speed_m_s = {v}; expected a speed >= 0"
+                )));
+            }
+            other => other,
+        },
+        thorax_angle: match rig.thorax_angle_deg {
+            Some(a) if !a.is_finite() => {
+                return Err(err(format!(
+                    "rig.thorax_angle_deg = {a}; expected an angle"
+                )));
+            }
+            other => other.map(f64::to_radians),
+        },
+        moment_reference: match rig.moment_reference_m {
+            Some(d) if !d.iter().all(|x| x.is_finite()) => {
+                return Err(err(format!(
+                    "rig.moment_reference_m = {d:?}; expected [x, z] in metres"
+                )));
+            }
+            other => other,
+        },
     })
 }
