@@ -6,7 +6,7 @@ use crate::aero::{QuasiSteady, SimpleMethod, StripModel, TranslationalFit};
 use crate::geometry::StripSpacing;
 use crate::kinematics::CubicSpline;
 use error::ErrorContext;
-use schema::{FourierFile, MotionFile, SceneFile, SplineFile};
+use schema::{FourierFile, MotionFile, OscillatorFile, SceneFile, SplineFile};
 
 /// Names of the generalized coordinates in scene order; the first two are lengths.
 use crate::dynamics::winged::COORDINATES as COORDS;
@@ -1145,40 +1145,7 @@ fn build_motion(
     }
     if let Some(o) = oscillator {
         let name = format!("{field}.oscillator_{unit}");
-        let n = o.weights_out.len();
-        for (key, v) in [
-            ("weights_cos", &o.weights_cos),
-            ("weights_sin", &o.weights_sin),
-            ("biases", &o.biases),
-            ("weights_out", &o.weights_out),
-        ] {
-            let at = format!("{name}.{key}");
-            finite_all(ctx, &at, v)?;
-            if v.len() != n || n == 0 {
-                return Err(ctx.field(
-                    &at,
-                    format!("expected one value per hidden unit ({n} in weights_out, at least 1), got {}", v.len()),
-                ));
-            }
-        }
-        finite_all(ctx, &name, &[o.bias_out, o.phase_deg])?;
-        let r0 = check(ctx, &format!("{name}.r0"), o.r0, 0.0, 1e6, true)?;
-        let omega = 2.0 * std::f64::consts::PI * frequency_hz;
-        let mu = match o.mu_per_s {
-            Some(mu) => check(ctx, &format!("{name}.mu_per_s"), mu, 0.0, 1e9, false)?,
-            None => omega,
-        };
-        return Ok(Motion::Oscillator(crate::kinematics::NeuralOscillator {
-            omega,
-            phase: o.phase_deg.to_radians(),
-            mu,
-            r0,
-            w_cos: o.weights_cos.clone(),
-            w_sin: o.weights_sin.clone(),
-            bias: o.biases.clone(),
-            w_out: o.weights_out.iter().map(|w| w * scale).collect(),
-            bias_out: o.bias_out * scale,
-        }));
+        return build_oscillator(ctx, &name, o, scale, frequency_hz);
     }
     if let Some(c) = constant {
         let name = format!("{field}.constant_{unit}");
@@ -1198,45 +1165,109 @@ fn build_motion(
             omega: 2.0 * std::f64::consts::PI * frequency_hz,
         });
     }
-    if let Some(SplineFile {
+    if let Some(sp) = spline {
+        let name = format!("{field}.spline_{unit}");
+        return build_spline(ctx, &name, sp, scale, frequency_hz);
+    }
+    Ok(Motion::Constant(0.0))
+}
+
+/// The neural oscillator of `name` (seed 000 section 5), its output scaled by `scale` to SI.
+fn build_oscillator(
+    ctx: &ErrorContext,
+    name: &str,
+    o: &OscillatorFile,
+    scale: f64,
+    frequency_hz: f64,
+) -> Result<Motion, SceneError> {
+    let n = o.weights_out.len();
+    for (key, v) in [
+        ("weights_cos", &o.weights_cos),
+        ("weights_sin", &o.weights_sin),
+        ("biases", &o.biases),
+        ("weights_out", &o.weights_out),
+    ] {
+        let at = format!("{name}.{key}");
+        finite_all(ctx, &at, v)?;
+        if v.len() != n || n == 0 {
+            return Err(ctx.field(
+                &at,
+                format!(
+                    "expected one value per hidden unit ({n} in weights_out, at least 1), got {}",
+                    v.len()
+                ),
+            ));
+        }
+    }
+    finite_all(ctx, name, &[o.bias_out, o.phase_deg])?;
+    let r0 = check(ctx, &format!("{name}.r0"), o.r0, 0.0, 1e6, true)?;
+    let omega = 2.0 * std::f64::consts::PI * frequency_hz;
+    let mu = match o.mu_per_s {
+        Some(mu) => check(ctx, &format!("{name}.mu_per_s"), mu, 0.0, 1e9, false)?,
+        None => omega,
+    };
+    Ok(Motion::Oscillator(crate::kinematics::NeuralOscillator {
+        omega,
+        phase: o.phase_deg.to_radians(),
+        mu,
+        r0,
+        w_cos: o.weights_cos.clone(),
+        w_sin: o.weights_sin.clone(),
+        bias: o.biases.clone(),
+        w_out: o.weights_out.iter().map(|w| w * scale).collect(),
+        bias_out: o.bias_out * scale,
+    }))
+}
+
+/// The cubic spline of `name` through its samples (periodic over one wingbeat or natural), its
+/// values scaled by `scale` to SI.
+fn build_spline(
+    ctx: &ErrorContext,
+    name: &str,
+    sp: &SplineFile,
+    scale: f64,
+    frequency_hz: f64,
+) -> Result<Motion, SceneError> {
+    let SplineFile {
         t_s,
         value,
         periodic,
-    }) = spline
-    {
-        let name = format!("{field}.spline_{unit}");
-        finite_all(ctx, &name, t_s)?;
-        finite_all(ctx, &name, value)?;
-        if t_s.len() != value.len() || t_s.len() < 3 {
-            return Err(ctx.field(
-                &name,
-                format!(
-                    "got {} times and {} values, expected equal counts of at least 3",
-                    t_s.len(),
-                    value.len()
-                ),
-            ));
-        }
-        if let Some(i) = t_s.windows(2).position(|w| w[1] <= w[0]) {
-            return Err(ctx.field(
-                &name,
-                format!(
-                    "t_s must increase strictly; entry {} is not after entry {i}",
-                    i + 1
-                ),
-            ));
-        }
-        let period = periodic.then_some(1.0 / frequency_hz);
-        if let Some(p) = period
-            && t_s[t_s.len() - 1] - t_s[0] >= p
-        {
-            return Err(ctx.field(&name, format!("periodic samples must lie within one wingbeat ({p} s) without repeating the first")));
-        }
-        return Ok(Motion::Spline(CubicSpline::new(
-            t_s.clone(),
-            value.iter().map(|v| v * scale).collect(),
-            period,
-        )));
+    } = sp;
+    finite_all(ctx, name, t_s)?;
+    finite_all(ctx, name, value)?;
+    if t_s.len() != value.len() || t_s.len() < 3 {
+        return Err(ctx.field(
+            name,
+            format!(
+                "got {} times and {} values, expected equal counts of at least 3",
+                t_s.len(),
+                value.len()
+            ),
+        ));
     }
-    Ok(Motion::Constant(0.0))
+    if let Some(i) = t_s.windows(2).position(|w| w[1] <= w[0]) {
+        return Err(ctx.field(
+            name,
+            format!(
+                "t_s must increase strictly; entry {} is not after entry {i}",
+                i + 1
+            ),
+        ));
+    }
+    let period = periodic.then_some(1.0 / frequency_hz);
+    if let Some(p) = period
+        && t_s[t_s.len() - 1] - t_s[0] >= p
+    {
+        return Err(ctx.field(
+            name,
+            format!(
+                "periodic samples must lie within one wingbeat ({p} s) without repeating the first"
+            ),
+        ));
+    }
+    Ok(Motion::Spline(CubicSpline::new(
+        t_s.clone(),
+        value.iter().map(|v| v * scale).collect(),
+        period,
+    )))
 }
