@@ -119,7 +119,7 @@ fn non_finite(v: &serde_json::Value, path: &str, bad: &mut Vec<String>) {
 fn print_table(s: &report::Summary) {
     let gf = 1.0 / 9.80665e-3;
     println!(
-        "{}: {:.4} Hz, flap +-{:.2} deg about {:.2} s; model mass {:.4} g (weighed), glue x{:.4}",
+        "{}: {:.4} Hz, flap +-{:.2} deg, phase origin (flap maximum) at {:.4} s; model mass {:.4} g (the weighed mass), glue x{:.4}",
         s.wing,
         s.frequency_hz,
         s.flap_amplitude_deg,
