@@ -51,17 +51,30 @@ pyo3::create_exception!(
     "A wing description (flapsim inertia) that does not validate: `file`, `line`, `column`, `field` and `message` as the CLI prints them."
 );
 
+/// `err` with the place in a TOML file it is about: `file`, `line`, `column`, `field` and
+/// `message` attributes (scene and wing-description errors).
+fn with_place(
+    py: Python<'_>,
+    err: PyErr,
+    file: &Path,
+    line_col: Option<(usize, usize)>,
+    field: &Option<String>,
+    message: &str,
+) -> PyErr {
+    let value = err.value(py);
+    let (line, column) = line_col.map_or((None, None), |(l, c)| (Some(l), Some(c)));
+    let _ = value.setattr("file", file.display().to_string());
+    let _ = value.setattr("line", line);
+    let _ = value.setattr("column", column);
+    let _ = value.setattr("field", field.clone());
+    let _ = value.setattr("message", message);
+    err
+}
+
 /// A Python `SceneError` carrying the location fields of the library's error.
 fn scene_error(py: Python<'_>, e: &SceneInvalid) -> PyErr {
     let err = SceneError::new_err(e.to_string());
-    let value = err.value(py);
-    let (line, column) = e.line_col.map_or((None, None), |(l, c)| (Some(l), Some(c)));
-    let _ = value.setattr("file", e.file.display().to_string());
-    let _ = value.setattr("line", line);
-    let _ = value.setattr("column", column);
-    let _ = value.setattr("field", e.field.clone());
-    let _ = value.setattr("message", e.message.clone());
-    err
+    with_place(py, err, &e.file, e.line_col, &e.field, &e.message)
 }
 
 /// A Python `MeasurementError` with the file, row and column of the library's error.
@@ -84,14 +97,7 @@ fn deform_error(py: Python<'_>, e: &flapsim::deform::DeformError) -> PyErr {
         DeformError::Markers(m) => measurement_error(py, m),
         DeformError::Wing(w) => {
             let err = WingError::new_err(w.to_string());
-            let value = err.value(py);
-            let (line, column) = w.line_col.map_or((None, None), |(l, c)| (Some(l), Some(c)));
-            let _ = value.setattr("file", w.file.display().to_string());
-            let _ = value.setattr("line", line);
-            let _ = value.setattr("column", column);
-            let _ = value.setattr("field", w.field.clone());
-            let _ = value.setattr("message", w.message.clone());
-            err
+            with_place(py, err, &w.file, w.line_col, &w.field, &w.message)
         }
         other => FlapsimError::new_err(other.to_string()),
     }

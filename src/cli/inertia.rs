@@ -117,7 +117,7 @@ fn non_finite(v: &serde_json::Value, path: &str, bad: &mut Vec<String>) {
 }
 
 fn print_table(s: &report::Summary) {
-    let gf = 1.0 / 9.80665e-3;
+    let gf = 1.0 / flapsim::measure::units::GRAM_FORCE_N;
     println!(
         "{}: {:.4} Hz, flap +-{:.2} deg, phase origin (flap maximum) at {:.4} s; model mass {:.4} g (the weighed mass), glue x{:.4}",
         s.wing,

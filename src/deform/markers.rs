@@ -171,7 +171,7 @@ fn complete(
     names: &[String],
     seen_axes: &[[bool; 3]],
 ) -> Result<(), MeasureError> {
-    let err = |_: Option<usize>, _: Option<&str>, message: String| MeasureError {
+    let err = |message: String| MeasureError {
         file: path.to_path_buf(),
         row: Some(1),
         column: None,
@@ -179,37 +179,23 @@ fn complete(
     };
     let count = |pred: fn(&Column) -> bool| columns.iter().filter(|c| pred(c)).count();
     if count(|c| matches!(c, Column::Time(_))) != 1 {
-        return Err(err(
-            Some(1),
-            None,
-            "expected exactly one time column `t [s]`".into(),
-        ));
+        return Err(err("expected exactly one time column `t [s]`".into()));
     }
     if count(|c| matches!(c, Column::Flap(_))) != 1 {
         return Err(err(
-            Some(1),
-            None,
             "expected exactly one flap angle column `flap [deg]` (the drive's Hall sensor)".into(),
         ));
     }
     for (name, axes) in names.iter().zip(seen_axes) {
         if let Some(a) = axes.iter().position(|s| !s) {
-            return Err(err(
-                Some(1),
-                None,
-                format!(
-                    "marker `{name}` has no `{name}_{}` column; every marker needs _x, _y and _z",
-                    ["x", "y", "z"][a]
-                ),
-            ));
+            return Err(err(format!(
+                "marker `{name}` has no `{name}_{}` column; every marker needs _x, _y and _z",
+                ["x", "y", "z"][a]
+            )));
         }
     }
     if names.is_empty() {
-        return Err(err(
-            Some(1),
-            None,
-            "no marker columns `<marker>_x [mm]`".into(),
-        ));
+        return Err(err("no marker columns `<marker>_x [mm]`".into()));
     }
     Ok(())
 }

@@ -10,8 +10,7 @@ use super::shape::{Expansion, RibTwist};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
-/// Standard gravity, m/s^2 (gram-force to newtons: 1 gf = 9.80665e-3 N; CGPM 1901).
-const STANDARD_GRAVITY: f64 = 9.80665;
+use crate::measure::units::GRAM_FORCE_N;
 
 /// Mean, extremes with their phases, and RMS of one channel over the cycle.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -45,7 +44,7 @@ impl ChannelStats {
         });
         Self {
             mean_n: mean,
-            mean_gf: mean / (STANDARD_GRAVITY * 1e-3),
+            mean_gf: mean / GRAM_FORCE_N,
             max_n: values[imax],
             phase_of_max: phase[imax],
             min_n: values[imin],
@@ -303,19 +302,18 @@ pub fn write_outputs(
 ) -> std::io::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir)?;
     let mut files = Vec::new();
-    for (name, (header, rows), digits) in [
-        ("inertia.csv", inertia_table(inertia, period_s), 9),
-        ("twist.csv", twist_table(&inertia.phase, twist), 6),
-    ] {
+    let forces: fn(&f64) -> String = |v| format!("{v:.9e}");
+    let angles: fn(&f64) -> String = |v| format!("{v:.6}");
+    let tables = [
+        ("inertia.csv", inertia_table(inertia, period_s), forces),
+        ("twist.csv", twist_table(&inertia.phase, twist), angles),
+    ];
+    for (name, (header, rows), format) in tables {
         let path = dir.join(name);
         let mut w = csv::Writer::from_path(&path)?;
         w.write_record(&header)?;
         for row in rows {
-            if digits == 9 {
-                w.write_record(row.iter().map(|v| format!("{v:.9e}")))?;
-            } else {
-                w.write_record(row.iter().map(|v| format!("{v:.6}")))?;
-            }
+            w.write_record(row.iter().map(format))?;
         }
         w.flush()?;
         files.push(path);

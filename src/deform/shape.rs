@@ -3,6 +3,7 @@
 //! its highest to its lowest point, deformed minus rigid; the Dove's 44.1 mm, 11.5 %).
 
 use super::DeformingWing;
+use super::map::apply;
 use super::wing::MarkerRole;
 use glam::DVec3;
 
@@ -120,6 +121,8 @@ pub struct Snapshot {
 /// The wing's elements mapped to phase `phase` (t/T).
 pub fn snapshot(wing: &DeformingWing, phase: f64) -> Snapshot {
     let markers = wing.markers_at(phase);
+    let positions: Vec<DVec3> = markers.iter().map(|m| m[0]).collect();
+    let accelerations: Vec<DVec3> = markers.iter().map(|m| m[2]).collect();
     let mut s = Snapshot {
         points: Vec::new(),
         acceleration: Vec::new(),
@@ -130,13 +133,8 @@ pub fn snapshot(wing: &DeformingWing, phase: f64) -> Snapshot {
         for corners in &part.corners {
             let start = s.points.len();
             for w in corners {
-                let (mut x, mut a) = (DVec3::ZERO, DVec3::ZERO);
-                for (wj, m) in w.iter().zip(&markers) {
-                    x += *wj * m[0];
-                    a += *wj * m[2];
-                }
-                s.points.push(x);
-                s.acceleration.push(a);
+                s.points.push(apply(w, &positions));
+                s.acceleration.push(apply(w, &accelerations));
             }
             match corners.len() {
                 3 => s.triangles.push(([start, start + 1, start + 2], k)),

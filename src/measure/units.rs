@@ -17,6 +17,9 @@ pub enum Quantity {
     Pressure,
 }
 
+/// One gram-force in newtons: a gram under standard gravity, 9.80665 m/s^2 (3rd CGPM, 1901).
+pub const GRAM_FORCE_N: f64 = 9.80665e-3;
+
 /// Scale factor to SI of a unit, and its quantity; `None` for an unknown unit.
 /// Inches of water: 1 inAq = 248.84 Pa (at 4 deg C; NIST SP 811, B.8, 249.089 at 60 F is also in
 /// use: flapsim takes the 4 deg C value, as the yeo2011 data's README does).
@@ -31,7 +34,7 @@ pub fn unit(unit: &str) -> Option<(Quantity, f64)> {
         "mm" => (Length, 1e-3),
         "N" => (Force, 1.0),
         "mN" => (Force, 1e-3),
-        "g" | "gf" => (Force, 9.80665e-3),
+        "g" | "gf" => (Force, GRAM_FORCE_N),
         "N m" | "N*m" | "Nm" => (Moment, 1.0),
         "mN m" | "mN*m" | "mNm" => (Moment, 1e-3),
         "Pa" => (Pressure, 1.0),
