@@ -12,7 +12,7 @@
 
 mod common;
 
-use flapsim::deform::{DeformingWing, inertia, map::apply, shape};
+use flapsim::deform::{DeformingWing, aero, inertia, map::apply, shape};
 use flapsim::dynamics::tree::{Body, Joint, JointKind, RigidBodyTree};
 use glam::{DMat3, DQuat, DVec3};
 use std::fmt::Write as _;
@@ -74,10 +74,15 @@ fn flap(t: f64) -> [f64; 3] {
 
 /// Noise-free markers of the plate flapping rigidly about x, 2 cycles at 200 samples a cycle.
 fn rigid_files(dir: &Path) -> (PathBuf, PathBuf) {
+    rigid_files_of(dir, WING, &plate())
+}
+
+/// Noise-free markers of `markers` flapping rigidly about x, 2 cycles at 200 samples a cycle,
+/// beside the description `wing`.
+fn rigid_files_of(dir: &Path, wing: &str, markers: &[(&str, DVec3)]) -> (PathBuf, PathBuf) {
     std::fs::create_dir_all(dir).unwrap();
-    let markers = plate();
     let mut csv = String::from("t [s],flap [rad]");
-    for (n, _) in &markers {
+    for (n, _) in markers {
         write!(csv, ",{n}_x [m],{n}_y [m],{n}_z [m]").unwrap();
     }
     csv.push('\n');
@@ -85,14 +90,14 @@ fn rigid_files(dir: &Path) -> (PathBuf, PathBuf) {
         let t = 0.004 + k as f64 / (200.0 * FREQ);
         let rotation = DQuat::from_rotation_x(flap(t)[0]);
         write!(csv, "{t:.17e},{:.17e}", flap(t)[0]).unwrap();
-        for (_, p) in &markers {
+        for (_, p) in markers {
             let q = rotation * *p;
             write!(csv, ",{:.17e},{:.17e},{:.17e}", q.x, q.y, q.z).unwrap();
         }
         csv.push('\n');
     }
     let (w, m) = (dir.join("wing.toml"), dir.join("markers.csv"));
-    std::fs::write(&w, WING).unwrap();
+    std::fs::write(&w, wing).unwrap();
     std::fs::write(&m, csv).unwrap();
     (w, m)
 }
@@ -370,4 +375,237 @@ fn flapsim_inertia_writes_its_files_and_names_bad_input() {
     assert_eq!(o.status.code(), Some(2));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("broken.csv: row 5, column `flap`"), "{e}");
+}
+
+// the aerodynamic force on the deforming wing (quasi-steady blade elements, deform::aero)
+
+/// A flat rectangular plate, 0.3 m by 0.1 m, its leading edge on the flap axis.
+fn flat_plate() -> Vec<(&'static str, DVec3)> {
+    [
+        ("L1", 0.0, 0.0),
+        ("L2", 0.0, 0.1),
+        ("L3", 0.0, 0.2),
+        ("L4", 0.0, 0.3),
+        ("T1", -0.1, 0.0),
+        ("T2", -0.1, 0.1),
+        ("T3", -0.1, 0.2),
+        ("T4", -0.1, 0.3),
+    ]
+    .into_iter()
+    .map(|(n, x, y)| (n, DVec3::new(x, y, 0.0)))
+    .collect()
+}
+
+const FLAT_WING: &str = r#"
+hinge_m = [0.0, 0.0, 0.0]
+weighed_mass_kg = 3.0e-3
+[markers]
+leading_edge = ["L1", "L2", "L3", "L4"]
+trailing_edge = ["T1", "T2", "T3", "T4"]
+[film]
+outline = ["L1", "L2", "L3", "L4", "T4", "T3", "T2", "T1"]
+surface_density_kg_m2 = 0.03
+[[rod]]
+name = "leading"
+markers = ["L1", "L2", "L3", "L4"]
+linear_density_kg_m = 0.004
+[[rod]]
+name = "rib"
+markers = ["L3", "T3"]
+linear_density_kg_m = 0.001
+[fit]
+fourier_order = 14
+samples_per_cycle = 64
+[aero]
+strips = 300
+fit = "wang2004"
+"#;
+
+/// A flat plate flapping rigidly about x, face on to the air at every instant: each strip at
+/// radius r moves along its normal at `phi' r`, so the quasi-steady force is pure drag at 90 deg
+/// (Wang, Birch & Dickinson 2004: `C_D = 1.4 - cos 180 deg = 2.4`, `C_L = 0`) plus the added
+/// mass of the normal acceleration `phi'' r`, both along the normal; by hand over the span:
+/// `F = -(rho C_D c phi'|phi'| R^3 / 6 + rho pi c^2 phi'' R^2 / 8) n`. Nothing pitches, so the
+/// rotational force is zero, and nothing points forward: no thrust.
+#[test]
+fn a_rigid_flat_plate_gets_the_quasi_steady_force_by_hand_and_no_thrust() {
+    let dir = common::temp_dir("flat-plate-aero");
+    let (w, m) = rigid_files_of(&dir, FLAT_WING, &flat_plate());
+    let wing = DeformingWing::load(&w, &m).unwrap();
+    let series = aero::aero(&wing, 64).unwrap();
+    let (rho, c_d, c, r): (f64, f64, f64, f64) = (1.225, 2.4, 0.1, 0.3);
+    let mut peak: f64 = 0.0;
+    let mut worst: f64 = 0.0;
+    for (k, &p) in series.phase.iter().enumerate() {
+        let [phi, rate, accel] = flap(wing.stroke.time_at(p));
+        let normal = DQuat::from_rotation_x(phi) * DVec3::Z;
+        let by_hand = -(rho * c_d * c * rate * rate.abs() * r.powi(3) / 6.0
+            + rho * std::f64::consts::PI * c * c * accel * r * r / 8.0)
+            * normal;
+        peak = peak.max(by_hand.length());
+        worst = worst.max((series.total[k] - by_hand).length());
+        assert!(series.force[1][k].length() < 1e-9, "rotational force");
+        assert!(
+            series.total[k].x.abs() < 1e-9,
+            "thrust {}",
+            series.total[k].x
+        );
+    }
+    // the midpoint rule on r^2 over 300 strips: (width / 2R)^2 / 3 relative, about 1e-6
+    assert!(worst < 1e-5 * peak, "{worst} of {peak}");
+}
+
+/// The aerodynamic force on `tools/dove_markers.py`'s wing (its own quasi-steady sum on the
+/// true surface, from its analytic deformation), noise-free: within 1.5 % in lift and 8 % in
+/// thrust (measured: 0.6 % and 4.1 %; the thrust's error is the map's between the ribs and the
+/// Dickinson fit's lift of 0.10 at 90 deg, which points along the chord at the slightest tilt);
+/// the acceptance of issue 21: the rigid wing's mean thrust below 1 % of its peak lift, the
+/// twisted wing's positive and growing with the twist.
+#[test]
+fn the_independent_generators_aerodynamic_force_is_recovered_and_thrust_grows_with_twist() {
+    let Some(py) = common::rig_python() else {
+        return;
+    };
+    let clean = [
+        "--noise-mm",
+        "0",
+        "--flap-noise-deg",
+        "0",
+        "--load-cell-hz",
+        "200",
+    ];
+    let mut mean_thrust = Vec::new();
+    for (name, extra) in [
+        ("rigid", &["--rigid"][..]),
+        ("twist6", &["--twist-deg", "6"][..]),
+        ("twist12", &[][..]),
+    ] {
+        let dir = common::temp_dir(&format!("dove-aero-{name}"));
+        let args: Vec<&str> = clean.iter().chain(extra).copied().collect();
+        generate(&py, &dir, &args);
+        let wing = DeformingWing::load(&dir.join("wing.toml"), &dir.join("markers.csv")).unwrap();
+        let series = aero::aero(&wing, 500).unwrap();
+        let truth = truth(&dir, "aero");
+        let both = series.both_wings();
+        let thrust = both.iter().map(|f| f.x).sum::<f64>() / both.len() as f64;
+        let peak_lift = both.iter().map(|f| f.z.abs()).fold(0.0, f64::max);
+        let (_, lift_error) = errors(&series.total, &truth);
+        let n = truth.len() as f64;
+        let rms = |f: &dyn Fn(usize) -> f64| ((0..truth.len()).map(f).sum::<f64>() / n).sqrt();
+        let thrust_error = rms(&|k| (series.total[k].x - truth[k].x).powi(2))
+            / rms(&|k| truth[k].x.powi(2)).max(1e-12);
+        eprintln!(
+            "{name}: mean thrust {thrust:.5} N, peak lift {peak_lift:.4} N, errors lift {lift_error:.4} thrust {thrust_error:.4}"
+        );
+        assert!(lift_error < 0.015, "{name}: lift error {lift_error}");
+        if name == "rigid" {
+            assert!(thrust.abs() < 0.01 * peak_lift, "{name}: thrust {thrust}");
+        } else {
+            assert!(thrust_error < 0.08, "{name}: thrust error {thrust_error}");
+            assert!(thrust > 0.0, "{name}: thrust {thrust}");
+        }
+        mean_thrust.push(thrust);
+    }
+    assert!(
+        mean_thrust[2] > 1.5 * mean_thrust[1],
+        "thrust with twist {mean_thrust:?}"
+    );
+}
+
+/// `flapsim wing-loads` against the generator's load cell (both wings' aerodynamic and inertial
+/// force through its own causal second-order Butterworth at 30 Hz, 2 gf of noise; markers with
+/// the seed's 0.23 mm): the errors sit at the floors flapsim reports and the means agree; read
+/// through a zero-phase filter instead, the lift's error grows several times (the seed's point
+/// that its filter shifts the phase).
+#[test]
+fn flapsim_wing_loads_meets_the_generators_load_cell_at_its_floor() {
+    let Some(py) = common::rig_python() else {
+        return;
+    };
+    let dir = common::temp_dir("dove-load-cell");
+    generate(&py, &dir, &[]);
+    let exe = env!("CARGO_BIN_EXE_flapsim");
+    let run = |wing: &Path, out: &str| {
+        let o = common::flapsim(
+            exe,
+            &[
+                "wing-loads",
+                wing.to_str().unwrap(),
+                dir.join("markers.csv").to_str().unwrap(),
+                "--load-cell",
+                dir.join("load_cell.csv").to_str().unwrap(),
+                "--out",
+                dir.join(out).to_str().unwrap(),
+            ],
+            &dir,
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let json = |f: &str| -> serde_json::Value {
+            serde_json::from_str(&std::fs::read_to_string(dir.join(out).join(f)).unwrap()).unwrap()
+        };
+        (json("load_cell/summary.json"), json("load_cell/means.json"))
+    };
+    let (causal, means) = run(&dir.join("wing.toml"), "out");
+    let channel = |c: &serde_json::Value, name: &str, field: &str| {
+        c["channels"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["channel"] == name)
+            .unwrap()[field]
+            .as_f64()
+            .unwrap()
+    };
+    for name in ["lift", "thrust"] {
+        let (e, floor) = (
+            channel(&causal, name, "normalized_rms_error"),
+            channel(&causal, name, "floor"),
+        );
+        eprintln!("{name}: error {e:.4}, floor {floor:.4}");
+        assert!(
+            e < 1.5 * floor && floor > 0.0,
+            "{name}: {e} against {floor}"
+        );
+    }
+    assert!(channel(&causal, "lift", "normalized_rms_error") < 0.05);
+    let thrust = means.as_array().unwrap()[1].as_array().unwrap();
+    assert_eq!(thrust[0], "thrust");
+    let (model, measured) = (thrust[1].as_f64().unwrap(), thrust[2].as_f64().unwrap());
+    assert!(
+        (model - measured).abs() < 0.1 * measured,
+        "{model} {measured}"
+    );
+    let zero = dir.join("zero.toml");
+    let text = std::fs::read_to_string(dir.join("wing.toml")).unwrap();
+    std::fs::write(
+        &zero,
+        text.replace(r#"lowpass_phase = "causal""#, r#"lowpass_phase = "zero""#),
+    )
+    .unwrap();
+    let (zero_phase, _) = run(&zero, "zero");
+    let (a, b) = (
+        channel(&causal, "lift", "normalized_rms_error"),
+        channel(&zero_phase, "lift", "normalized_rms_error"),
+    );
+    assert!(b > 4.0 * a, "causal {a} zero-phase {b}");
+    // a load cell without forces, and one sampled unevenly, are refused with the file named
+    let bad = dir.join("bad_cell.csv");
+    std::fs::write(&bad, "t [s],drag [N]\n0,1\n0.001,1\n0.002,1\n0.003,1\n").unwrap();
+    let o = common::flapsim(
+        exe,
+        &[
+            "wing-loads",
+            dir.join("wing.toml").to_str().unwrap(),
+            dir.join("markers.csv").to_str().unwrap(),
+            "--load-cell",
+            bad.to_str().unwrap(),
+        ],
+        &dir,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("bad_cell.csv") && e.contains("`lift` or `thrust`"),
+        "{e}"
+    );
 }

@@ -28,13 +28,36 @@ flap angle in degrees. Marker noise: Gaussian, `--noise-mm` per coordinate (seed
 mm); the flap angle's noise `--flap-noise-deg`. `--dropout P` blanks a marker's cells on a row
 with probability P.
 
-Writes markers.csv, wing.toml (the build: roles, rods, densities, weighed mass) and truth.csv
-(phase from the flap angle's maximum, per part force x, y, z in N, the wing's total, both
-wings' thrust and lift) with truth.json (masses, the parameters).
+The aerodynamic force is the generator's own quasi-steady blade-element sum (seed 001's rig
+is at zero wind): along the span, Gauss-Legendre points (12 per leading-edge interval) of
+strips of the film's exact chord (the leading edge X = 0 to the polygon's trailing edge).
+Each strip's frame is the true surface's: span along the leading edge's tangent dp/dY,
+chord along dp/dX made normal to it, normal = chord x span. Its forces, the air at rest:
+- translational: 1/2 rho |u|^2 c dY (C_L e_L + C_D e_u), u the air's velocity relative to the
+  leading edge in the plane normal to the span, C_L = 0.225 + 1.58 sin(2.13 a - 7.2 deg),
+  C_D = 1.92 - 1.55 cos(2.04 a - 9.82 deg) (Dickinson, Lehmann & Sane 1999, a in degrees,
+  folded into 0..90), e_u along u, e_L normal to u towards the side of the wing u crosses to;
+- rotational: Sane & Dickinson 2002's C_rot rho |u| q c^2 dY with C_rot = pi (3/4 - 0) for
+  rotation about the leading edge, q the strip's pitch rate about its span (from central
+  differences of its chord direction in time), against the normal when the trailing edge
+  rises relative to the leading edge;
+- added mass: -rho pi c^2 / 4 dY d(v . n)/dt n, v the mid-chord's velocity (the rate by
+  central differences in time).
+The load cell reads both wings' aerodynamic plus inertial force (the right wing the mirror
+image of the left), through a Butterworth low-pass designed here (analogue poles, bilinear
+transform with pre-warping, run forward only, so it lags as a real-time filter does; seed
+001: 30 Hz), sampled at `--load-cell-hz` with Gaussian noise `--load-cell-noise-gf`.
+
+Writes markers.csv, wing.toml (the build: roles, rods, densities, weighed mass; its [rig]
+names the load cell's filter), load_cell.csv (t on the markers' clock, lift and thrust in N)
+and truth.csv (phase from the flap angle's maximum, per part force x, y, z in N, the wing's
+total, both wings' thrust and lift; then the aerodynamic parts, their total and both wings'
+aerodynamic thrust and lift) with truth.json (masses, means, the parameters).
 
 Usage: tools/dove_markers.py --out DIR [--seed N] [--cycles 3] [--rate-hz 200] [--freq-hz 6]
        [--twist-deg 12] [--lag-rad 0.35] [--expand 0.12] [--noise-mm 0.23] [--dropout 0]
-       [--glue 1.25] [--rigid]
+       [--glue 1.25] [--rigid] [--load-cell-hz 1000] [--load-cell-noise-gf 2]
+       [--lowpass-hz 30] [--lowpass-order 2]
 """
 
 import argparse
@@ -140,6 +163,120 @@ class Motion:
         return pos, vel, acc
 
 
+RHO = 1.225
+GF = 9.80665e-3  # N per gram-force
+
+
+def trailing_edge_x(y, markers, outline):
+    """X of the film polygon's trailing edge at span y (the outline's aft boundary)."""
+    pts = [markers[m] for m in outline]
+    xs = []
+    for (x0, y0), (x1, y1) in zip(pts, pts[1:] + pts[:1]):
+        if min(y0, y1) <= y <= max(y0, y1) and y1 != y0:
+            xs.append(x0 + (x1 - x0) * (y - y0) / (y1 - y0))
+    return min(xs)
+
+
+def dickinson(a):
+    ad = np.degrees(a)
+    cl = 0.225 + 1.58 * np.sin(np.radians(2.13 * ad - 7.20))
+    cd = 1.92 - 1.55 * np.cos(np.radians(2.04 * ad - 9.82))
+    return cl, cd
+
+
+def unit(v):
+    """v over its length; zero where v is zero."""
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return v / np.where(n > 0, n, 1.0)
+
+
+def strip_frames(motion, t, y, dy=1e-6):
+    """Span, chord and normal unit vectors (each (len(t), 3)) of the surface at the leading edge
+    (0, y), from the positions' material derivatives by central differences."""
+    dp_dy = (motion.kinematics(t, 0.0, y + dy)[0] - motion.kinematics(t, 0.0, y - dy)[0]) / (2 * dy)
+    dp_dx = (motion.kinematics(t, dy, y)[0] - motion.kinematics(t, -dy, y)[0]) / (2 * dy)
+    span = unit(dp_dy)
+    chord = unit(dp_dx - span * np.sum(span * dp_dx, axis=1, keepdims=True))
+    return span, chord, np.cross(chord, span)
+
+
+def aero_forces(motion, t, markers, outline, n_gauss=12, dt=1e-6):
+    """Translational, rotational and added-mass force on the left wing at times t (module
+    docstring), each (len(t), 3), N."""
+    le_y = sorted({markers[m][1] for m in markers if m.startswith("L")})
+    xs, ws = gauss(n_gauss)
+    parts = [np.zeros((len(t), 3)) for _ in range(3)]
+    for y0, y1 in zip(le_y[:-1], le_y[1:]):
+        for x, w in zip(xs, ws):
+            y = y0 + x * (y1 - y0)
+            dy = w * (y1 - y0)
+            x_te = trailing_edge_x(y, markers, outline)
+            c = -x_te
+            span, chord, normal = strip_frames(motion, t, y)
+            v_le = motion.kinematics(t, 0.0, y)[1]
+            u = -v_le
+            u = u - span * np.sum(span * u, axis=1, keepdims=True)
+            speed = np.linalg.norm(u, axis=1)
+            e_u = unit(u)
+            alpha = np.arccos(np.clip(np.abs(np.sum(e_u * chord, axis=1)), 0, 1))
+            cl, cd = dickinson(alpha)
+            crossing = np.sign(np.sum(u * normal, axis=1))
+            n_s = normal * crossing[:, None]
+            e_l = unit(n_s - e_u * np.sum(n_s * e_u, axis=1, keepdims=True))
+            q = 0.5 * RHO * speed ** 2 * c * dy
+            parts[0] += q[:, None] * (cl[:, None] * e_l + cd[:, None] * e_u)
+            # pitch rate about the span: the chord direction's rotation
+            _, ch_p, _ = strip_frames(motion, t + dt, y)
+            _, ch_m, _ = strip_frames(motion, t - dt, y)
+            chord_rate = (ch_p - ch_m) / (2 * dt)
+            rate = np.sum(np.cross(chord, chord_rate) * span, axis=1)
+            parts[1] -= (np.pi * 0.75 * RHO * speed * c * c * dy * rate)[:, None] * normal
+            # added mass on the rate of the mid-chord's normal velocity
+            def vn(tt):
+                _, _, nn = strip_frames(motion, tt, y)
+                v = motion.kinematics(tt, 0.5 * x_te, y)[1]
+                return np.sum(v * nn, axis=1)
+            rate_vn = (vn(t + dt) - vn(t - dt)) / (2 * dt)
+            parts[2] -= (RHO * np.pi * c * c / 4 * dy * rate_vn)[:, None] * normal
+    return parts
+
+
+def butterworth_causal(x, rate_hz, cutoff_hz, order):
+    """x through a digital Butterworth low-pass, forward only: the analogue prototype's poles
+    on the unit circle, pre-warped to the cut-off, mapped by the bilinear transform, run as
+    second-order (and one first-order) sections in direct form II transposed."""
+    wa = 2 * rate_hz * np.tan(np.pi * cutoff_hz / rate_hz)
+    k = 2 * rate_hz
+    y = np.asarray(x, dtype=float).copy()
+    poles = [wa * np.exp(1j * np.pi * (2 * m + order + 1) / (2 * order)) for m in range(order)]
+    upper = [p for p in poles if p.imag > 1e-12 * wa]
+    real = [p.real for p in poles if abs(p.imag) <= 1e-12 * wa]
+    sections = []
+    for p in upper:
+        # H(s) = |p|^2 / (s^2 - 2 Re p s + |p|^2), s = k (z - 1) / (z + 1)
+        a2, a1, a0 = 1.0, -2 * p.real, abs(p) ** 2
+        d = a2 * k * k + a1 * k + a0
+        b = np.array([a0, 2 * a0, a0]) / d
+        a = np.array([1.0, (2 * a0 - 2 * a2 * k * k) / d, (a2 * k * k - a1 * k + a0) / d])
+        sections.append((b, a))
+    for p in real:
+        # H(s) = -p / (s - p)
+        d = k - p
+        b = np.array([-p, -p, 0.0]) / d
+        a = np.array([1.0, (-p - k) / d, 0.0])
+        sections.append((b, a))
+    for b, a in sections:
+        out = np.empty_like(y)
+        s1 = s2 = 0.0
+        for i, v in enumerate(y):
+            o = b[0] * v + s1
+            s1 = b[1] * v - a[1] * o + s2
+            s2 = b[2] * v - a[2] * o
+            out[i] = o
+        y = out
+    return y
+
+
 def gauss(n):
     x, w = np.polynomial.legendre.leggauss(n)
     return 0.5 * (x + 1), 0.5 * w
@@ -202,6 +339,10 @@ def main():
     ap.add_argument("--start-s", type=float, default=0.0123,
                     help="the record starts this long after a flap maximum")
     ap.add_argument("--rigid", action="store_true", help="no twist, lag or expansion")
+    ap.add_argument("--load-cell-hz", type=float, default=1000.0)
+    ap.add_argument("--load-cell-noise-gf", type=float, default=2.0)
+    ap.add_argument("--lowpass-hz", type=float, default=30.0)
+    ap.add_argument("--lowpass-order", type=int, default=2)
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     rng = np.random.default_rng(a.seed)
@@ -249,7 +390,13 @@ def main():
     cols = ["phase [1]"] + [f"{name}_{c} [N]" for name, _, _ in parts for c in "xyz"]
     cols += ["wing_x [N]", "wing_y [N]", "wing_z [N]", "both_wings_thrust [N]",
              "both_wings_lift [N]"]
-    data = np.column_stack([phase] + forces + [total, 2 * total[:, 0], 2 * total[:, 2]])
+    aero = aero_forces(motion, tt, markers, outline)
+    aero_total = sum(aero)
+    aero_names = ["translational", "rotational", "added_mass", "aero"]
+    cols += [f"{name}_{c} [N]" for name in aero_names for c in "xyz"]
+    cols += ["both_wings_aero_thrust [N]", "both_wings_aero_lift [N]"]
+    data = np.column_stack([phase] + forces + [total, 2 * total[:, 0], 2 * total[:, 2]]
+                           + aero + [aero_total, 2 * aero_total[:, 0], 2 * aero_total[:, 2]])
     np.savetxt(os.path.join(a.out, "truth.csv"), data, delimiter=",", header=",".join(cols),
                comments="", fmt="%.9e")
 
@@ -265,10 +412,32 @@ def main():
         for name, ms, lam in rods:
             f.write(f'\n[[rod]]\nname = "{name}"\nmarkers = [' + ", ".join(f'"{m}"' for m in ms)
                     + f"]\nlinear_density_kg_m = {lam}\n")
+        f.write(f"\n[rig]\nlowpass_hz = {a.lowpass_hz}\nlowpass_order = {a.lowpass_order}\n"
+                'lowpass_phase = "causal"\n')
+
+    # the load cell: both wings' aerodynamic and inertial force through the causal filter,
+    # run from five cycles before the record so that its start-up has died away
+    lead = 5.0 / a.freq_hz
+    n_cell = int(round((lead + n / a.rate_hz) * a.load_cell_hz))
+    tc = a.start_s - lead + np.arange(n_cell) / a.load_cell_hz
+    cell = sum(part_force(motion, tc, p, m) for _, p, m in parts)
+    cell = 2 * (cell + sum(aero_forces(motion, tc, markers, outline)))
+    keep = tc >= a.start_s
+    with open(os.path.join(a.out, "load_cell.csv"), "w") as f:
+        f.write("t [s],lift [N],thrust [N]\n")
+        channels = []
+        for k in (2, 0):
+            filtered = butterworth_causal(cell[:, k], a.load_cell_hz, a.lowpass_hz,
+                                          a.lowpass_order)[keep]
+            channels.append(filtered + rng.normal(0, a.load_cell_noise_gf * GF, keep.sum()))
+        for ti, lift, thrust in zip(tc[keep] - a.start_s, *channels):
+            f.write(f"{ti:.6f},{lift:.6e},{thrust:.6e}\n")
     with open(os.path.join(a.out, "truth.json"), "w") as f:
         json.dump({"weighed_mass_kg": weighed, "film_mass_kg": film_mass.sum(),
                    "rod_nominal_mass_kg": rod_nominal, "glue": a.glue,
                    "parts": {name: m.sum() for name, _, m in parts},
+                   "aero_mean_thrust_both_wings_gf": 2 * aero_total[:, 0].mean() / GF,
+                   "aero_lift_peak_both_wings_gf": 2 * np.abs(aero_total[:, 2]).max() / GF,
                    "args": vars(a)}, f, indent=1)
 
 

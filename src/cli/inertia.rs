@@ -1,16 +1,18 @@
-//! `flapsim inertia`: the inertial force of a measured deforming wing, part by part (seed 001).
+//! `flapsim inertia` and `flapsim wing-loads`: the inertial force of a measured deforming wing,
+//! part by part, and its aerodynamic force and their sum against a load cell (seed 001).
 
 use super::*;
-use flapsim::deform::{DeformError, DeformingWing, inertia, report, shape};
+use flapsim::compare::load_cell;
+use flapsim::deform::{DeformError, DeformingWing, aero, inertia, report, shape};
 
-/// The arguments of `flapsim inertia`.
+/// The files and output options `flapsim inertia` and `flapsim wing-loads` share.
 #[derive(Debug, clap::Args)]
-pub(crate) struct InertiaArgs {
+pub(crate) struct WingFiles {
     /// The wing description (TOML: marker roles, rods, film, weighed mass; docs/DOVE.md).
     wing: PathBuf,
     /// The markers CSV (`t [s]`, `flap [deg]`, `<marker>_x [mm]`, `_y`, `_z`).
     markers: PathBuf,
-    /// Output folder (default `out/inertia-<wing name>`).
+    /// Output folder (default `out/<command>-<wing name>`).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Instants per cycle in the outputs (default: the description's, 500).
@@ -22,59 +24,165 @@ pub(crate) struct InertiaArgs {
     frames: usize,
 }
 
+/// The arguments of `flapsim inertia`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct InertiaArgs {
+    #[command(flatten)]
+    files: WingFiles,
+}
+
+/// The arguments of `flapsim wing-loads`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct WingLoadsArgs {
+    #[command(flatten)]
+    files: WingFiles,
+    /// The load cell's record (CSV: `t [s]` on the markers' clock, `lift [N]` and/or `thrust
+    /// [N]`): the model (both wings, aerodynamic plus inertial, through the description's
+    /// `[rig]` low-pass) is compared with it into DIR/load_cell/.
+    #[arg(long)]
+    load_cell: Option<PathBuf>,
+}
+
 impl From<DeformError> for Failure {
     fn from(e: DeformError) -> Self {
-        Failure {
-            code: EXIT_BAD_INPUT,
-            error: e.into(),
-        }
+        bad_input(e)
+    }
+}
+
+fn bad_input(e: impl Into<anyhow::Error>) -> Failure {
+    Failure {
+        code: EXIT_BAD_INPUT,
+        error: e.into(),
     }
 }
 
 impl InertiaArgs {
     /// Runs the command.
     pub(crate) fn run(self) -> Result<(), Failure> {
-        let wing = DeformingWing::load(&self.wing, &self.markers)?;
-        let samples = self.samples.unwrap_or(wing.build.samples_per_cycle);
-        if samples < 8 {
-            return Err(Failure {
-                code: EXIT_BAD_INPUT,
-                error: anyhow::anyhow!(
-                    "--samples {samples}: expected at least 8 instants per cycle"
-                ),
-            });
-        }
-        let series = inertia::inertia(&wing, samples);
-        let twist = shape::rib_twist(&wing, &series.phase);
-        let expansion = shape::expansion(&wing, &series.phase);
-        let summary = report::summarise(&wing, &series, &twist, expansion);
-        let out = self
-            .out
-            .unwrap_or_else(|| PathBuf::from(format!("out/inertia-{}", wing.build.name)));
-        let mut files =
-            report::write_outputs(&out, &series, &twist, &summary, wing.stroke.period_s)
-                .with_context(|| format!("cannot write the outputs in {}", out.display()))
+        run_wing(self.files, "inertia", false, None)
+    }
+}
+
+impl WingLoadsArgs {
+    /// Runs the command.
+    pub(crate) fn run(self) -> Result<(), Failure> {
+        run_wing(self.files, "wing-loads", true, self.load_cell)
+    }
+}
+
+/// The inertia (and with `with_aero` the aerodynamic force and a load cell's comparison) of the
+/// wing in `files`, written into its output folder.
+fn run_wing(
+    files: WingFiles,
+    command: &str,
+    with_aero: bool,
+    load_cell: Option<PathBuf>,
+) -> Result<(), Failure> {
+    let wing = DeformingWing::load(&files.wing, &files.markers)?;
+    let samples = files.samples.unwrap_or(wing.build.samples_per_cycle);
+    if samples < 8 {
+        return Err(bad_input(anyhow::anyhow!(
+            "--samples {samples}: expected at least 8 instants per cycle"
+        )));
+    }
+    let series = inertia::inertia(&wing, samples);
+    let twist = shape::rib_twist(&wing, &series.phase);
+    let expansion = shape::expansion(&wing, &series.phase);
+    let mut summary = report::summarise(&wing, &series, &twist, expansion);
+    let aero_series = if with_aero {
+        let a = aero::aero(&wing, samples).map_err(bad_input)?;
+        summary.aero = Some(report::summarise_aero(&wing.build.aero, &a, &series));
+        Some(a)
+    } else {
+        None
+    };
+    let out = files
+        .out
+        .unwrap_or_else(|| PathBuf::from(format!("out/{command}-{}", wing.build.name)));
+    let mut written = report::write_outputs(
+        &out,
+        &series,
+        aero_series.as_ref(),
+        &twist,
+        &summary,
+        wing.stroke.period_s,
+    )
+    .with_context(|| format!("cannot write the outputs in {}", out.display()))
+    .map_err(io_failure)?;
+    if files.frames > 0 {
+        written.push(
+            write_frames(&out, &wing, files.frames)
+                .with_context(|| {
+                    format!(
+                        "cannot write the frames in {}",
+                        out.join("frames").display()
+                    )
+                })
+                .map_err(io_failure)?,
+        );
+    }
+    print_table(&summary);
+    let comparison = match &load_cell {
+        Some(path) => {
+            let c = load_cell::against_load_cell(&wing, path).map_err(bad_input)?;
+            let dir = out.join("load_cell");
+            flapsim::compare::write_report(&dir, &c.comparison)
+                .and_then(|()| {
+                    std::fs::write(
+                        dir.join("means.json"),
+                        serde_json::to_string_pretty(&c.means).map_err(std::io::Error::other)?
+                            + "\n",
+                    )
+                })
+                .with_context(|| format!("cannot write the comparison in {}", dir.display()))
                 .map_err(io_failure)?;
-        if self.frames > 0 {
-            files.push(
-                write_frames(&out, &wing, self.frames)
-                    .with_context(|| {
-                        format!(
-                            "cannot write the frames in {}",
-                            out.join("frames").display()
-                        )
-                    })
-                    .map_err(io_failure)?,
-            );
+            print_load_cell(&c, path);
+            written.push(dir.join("report.html"));
+            Some(c)
         }
-        print_table(&summary);
-        for f in files {
-            println!("wrote {}", f.display());
-        }
-        let json = serde_json::to_value(&summary).unwrap_or_default();
-        let mut bad = Vec::new();
-        non_finite(&json, "summary", &mut bad);
-        non_finite_failure("the summary's figures", &bad)
+        None => None,
+    };
+    for f in written {
+        println!("wrote {}", f.display());
+    }
+    let mut bad = Vec::new();
+    non_finite(
+        &serde_json::to_value(&summary).unwrap_or_default(),
+        "summary",
+        &mut bad,
+    );
+    if let Some(c) = &comparison {
+        non_finite(
+            &serde_json::to_value(&c.comparison.channels).unwrap_or_default(),
+            "load_cell",
+            &mut bad,
+        );
+    }
+    non_finite_failure("the summary's figures", &bad)
+}
+
+fn print_load_cell(c: &load_cell::LoadCellComparison, path: &Path) {
+    let gf = 1.0 / flapsim::measure::units::GRAM_FORCE_N;
+    println!(
+        "against the load cell {} ({:.0} Hz, {} complete cycles), both wings, aerodynamic + inertial through the rig's filter:",
+        path.display(),
+        c.rate_hz,
+        c.comparison.cycles
+    );
+    for (r, (_, model_mean, measured_mean)) in c.comparison.channels.iter().zip(&c.means) {
+        let worst = r.worst.first().map_or(String::new(), |w| {
+            format!("; worst at t/T = {:.3} ({})", w.0, w.1)
+        });
+        println!(
+            "  {:<7} RMS error {:.2} gf = {:.3} of the measured RMS (floor {:.3}), correlation {:.3}, mean model {:.2} gf / measured {:.2} gf{worst}",
+            r.channel,
+            r.rms_error * gf,
+            r.normalized_rms_error,
+            r.floor,
+            r.correlation,
+            model_mean * gf,
+            measured_mean * gf
+        );
     }
 }
 
@@ -116,6 +224,23 @@ fn non_finite(v: &serde_json::Value, path: &str, bad: &mut Vec<String>) {
     }
 }
 
+/// A part's mean thrust and the extremes of thrust and lift with their phases, gram-force.
+fn extremes(thrust: &report::ChannelStats, lift: &report::ChannelStats) -> String {
+    let gf = 1.0 / flapsim::measure::units::GRAM_FORCE_N;
+    format!(
+        "{:>9.3} {:>9.2} @ {:.3} {:>9.2} @ {:.3} {:>9.2} @ {:.3} {:>9.2} @ {:.3}",
+        thrust.mean_gf,
+        thrust.max_n * gf,
+        thrust.phase_of_max,
+        thrust.min_n * gf,
+        thrust.phase_of_min,
+        lift.max_n * gf,
+        lift.phase_of_max,
+        lift.min_n * gf,
+        lift.phase_of_min
+    )
+}
+
 fn print_table(s: &report::Summary) {
     let gf = 1.0 / flapsim::measure::units::GRAM_FORCE_N;
     println!(
@@ -134,18 +259,10 @@ fn print_table(s: &report::Summary) {
     );
     for p in s.parts.iter().chain([&s.wing_total]) {
         println!(
-            "{:<10} {:>8.3} {:>9.3} {:>9.2} @ {:.3} {:>9.2} @ {:.3} {:>9.2} @ {:.3} {:>9.2} @ {:.3}",
+            "{:<10} {:>8.3} {}",
             p.name,
             p.mass_kg * 1e3,
-            p.thrust.mean_gf,
-            p.thrust.max_n * gf,
-            p.thrust.phase_of_max,
-            p.thrust.min_n * gf,
-            p.thrust.phase_of_min,
-            p.lift.max_n * gf,
-            p.lift.phase_of_max,
-            p.lift.min_n * gf,
-            p.lift.phase_of_min
+            extremes(&p.thrust, &p.lift)
         );
     }
     let noise = s.wing_total.noise_rms_n;
@@ -173,5 +290,45 @@ fn print_table(s: &report::Summary) {
         s.expansion.rigid_m * 1e3,
         s.expansion.expansion_m * 1e3,
         100.0 * s.expansion.fraction
+    );
+    if let Some(a) = &s.aero {
+        print_aero(a);
+    }
+}
+
+fn print_aero(a: &report::AeroSummary) {
+    let gf = 1.0 / flapsim::measure::units::GRAM_FORCE_N;
+    println!(
+        "aerodynamic force of the measured wing, gram-force: {}, {} strips",
+        a.model, a.strips
+    );
+    println!(
+        "{:<14} {:>9} {:>16} {:>16} {:>16} {:>16}",
+        "part", "thrust", "thrust max", "thrust min", "lift max", "lift min"
+    );
+    for p in &a.parts {
+        println!("{:<14} {}", p.name, extremes(&p.thrust, &p.lift));
+    }
+    let both = |label: &str, t: &report::ChannelStats, l: &report::ChannelStats| {
+        println!(
+            "both wings, {label}: thrust mean {:.2} gf (max {:.2} @ {:.3}), lift {:.2} @ {:.3} to {:.2} @ {:.3} gf",
+            t.mean_gf,
+            t.max_n * gf,
+            t.phase_of_max,
+            l.min_n * gf,
+            l.phase_of_min,
+            l.max_n * gf,
+            l.phase_of_max
+        );
+    };
+    both("aerodynamic", &a.both_wings_thrust, &a.both_wings_lift);
+    both(
+        "aerodynamic + inertial",
+        &a.both_wings_total_thrust,
+        &a.both_wings_total_lift,
+    );
+    println!(
+        "aerodynamic lift's range over the inertial lift's: {:.2}",
+        a.lift_range_ratio_aero_to_inertia
     );
 }

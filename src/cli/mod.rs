@@ -92,6 +92,9 @@ pub(crate) enum Command {
     /// The inertial force of a measured deforming wing, part by part (seed 001): markers CSV
     /// and wing description in, DIR/inertia.csv, twist.csv and summary.json out (docs/DOVE.md).
     Inertia(inertia::InertiaArgs),
+    /// The aerodynamic (quasi-steady blade elements) and inertial force of a measured deforming
+    /// wing, and with --load-cell their sum against the load cell (seed 001; docs/DOVE.md).
+    WingLoads(inertia::WingLoadsArgs),
     /// Benchmark the induced-velocity engine on every backend; print a table and write JSON.
     Bench(bench::BenchArgs),
 }
@@ -177,6 +180,7 @@ pub(crate) fn execute(cli: Cli) -> Result<(), Failure> {
         Command::Stability(args) => args.run(),
         Command::ControlSweep(args) => args.run(),
         Command::Inertia(args) => args.run(),
+        Command::WingLoads(args) => args.run(),
         Command::Bench(args) => args.run(),
     }
 }

@@ -18,6 +18,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 pub mod calibrate;
+pub mod load_cell;
 pub mod noise;
 pub mod synth;
 
@@ -701,60 +702,99 @@ impl Baseline {
 
     /// The report of channel `k`.
     fn channel_report(&self, k: usize, channel: &str) -> ChannelReport {
-        let p = &self.prepared;
-        let (mm, dd) = (&self.model[k], &self.measured[k]);
-        let n = mm.len().max(1) as f64;
-        let res = &self.residual[k];
-        let mean = |v: &[f64]| v.iter().sum::<f64>() / n;
-        let (m_mean, d_mean) = (mean(mm), mean(dd));
-        let cov: f64 = mm
+        channel_report(
+            channel,
+            ChannelSeries {
+                model: &self.model[k],
+                measured: &self.measured[k],
+                residual: &self.residual[k],
+                times: &self.times,
+            },
+            &self.prepared.cycles,
+            &self.bin_windows,
+            (
+                self.kinematics_floor[k],
+                self.force_noise_floor[k],
+                self.floor[k],
+            ),
+        )
+    }
+}
+
+/// One channel's compared samples: the model through the instrument, the measurement, their
+/// difference and the samples' times.
+#[derive(Debug, Clone, Copy)]
+pub struct ChannelSeries<'a> {
+    /// The model, SI.
+    pub model: &'a [f64],
+    /// The measurement, SI.
+    pub measured: &'a [f64],
+    /// Model minus measurement.
+    pub residual: &'a [f64],
+    /// Times, s.
+    pub times: &'a [f64],
+}
+
+/// The report of one channel from its series, the wingbeats the phase bins are taken over, the
+/// bins' window names and the floors `(kinematics, force noise, combined)`.
+pub fn channel_report(
+    channel: &str,
+    series: ChannelSeries<'_>,
+    cycles: &Cycles,
+    bin_windows: &[&'static str],
+    (kinematics_floor, force_noise_floor, floor): (f64, f64, f64),
+) -> ChannelReport {
+    let (mm, dd, res) = (series.model, series.measured, series.residual);
+    let n = mm.len().max(1) as f64;
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / n;
+    let (m_mean, d_mean) = (mean(mm), mean(dd));
+    let cov: f64 = mm
+        .iter()
+        .zip(dd)
+        .map(|(a, b)| (a - m_mean) * (b - d_mean))
+        .sum();
+    let var = |v: &[f64], c: f64| v.iter().map(|x| (x - c).powi(2)).sum::<f64>();
+    let meas_bins = phase_average(cycles, series.times, dd, BINS);
+    let model_bins = phase_average(cycles, series.times, mm, BINS);
+    let profile: Vec<PhaseBin> = (0..BINS)
+        .map(|b| PhaseBin {
+            phase: (b as f64 + 0.5) / BINS as f64,
+            window: bin_windows[b],
+            measured: meas_bins[b].0,
+            spread: meas_bins[b].1,
+            model: model_bins[b].0,
+            residual: model_bins[b].0 - meas_bins[b].0,
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..BINS)
+        .filter(|&b| profile[b].residual.is_finite())
+        .collect();
+    order.sort_by(|&a, &b| {
+        profile[b]
+            .residual
+            .abs()
+            .total_cmp(&profile[a].residual.abs())
+    });
+    let measured_rms = rms(dd);
+    ChannelReport {
+        channel: channel.to_string(),
+        rms_error: rms(res),
+        normalized_rms_error: rms(res) / measured_rms.max(f64::MIN_POSITIVE),
+        kinematics_floor,
+        force_noise_floor,
+        floor,
+        correlation: cov
+            / (var(mm, m_mean) * var(dd, d_mean))
+                .sqrt()
+                .max(f64::MIN_POSITIVE),
+        mean_error: mean(res),
+        measured_rms,
+        worst: order
             .iter()
-            .zip(dd)
-            .map(|(a, b)| (a - m_mean) * (b - d_mean))
-            .sum();
-        let var = |v: &[f64], c: f64| v.iter().map(|x| (x - c).powi(2)).sum::<f64>();
-        let meas_bins = phase_average(&p.cycles, &self.times, dd, BINS);
-        let model_bins = phase_average(&p.cycles, &self.times, mm, BINS);
-        let profile: Vec<PhaseBin> = (0..BINS)
-            .map(|b| PhaseBin {
-                phase: (b as f64 + 0.5) / BINS as f64,
-                window: self.bin_windows[b],
-                measured: meas_bins[b].0,
-                spread: meas_bins[b].1,
-                model: model_bins[b].0,
-                residual: model_bins[b].0 - meas_bins[b].0,
-            })
-            .collect();
-        let mut order: Vec<usize> = (0..BINS)
-            .filter(|&b| profile[b].residual.is_finite())
-            .collect();
-        order.sort_by(|&a, &b| {
-            profile[b]
-                .residual
-                .abs()
-                .total_cmp(&profile[a].residual.abs())
-        });
-        let measured_rms = rms(dd);
-        ChannelReport {
-            channel: channel.to_string(),
-            rms_error: rms(res),
-            normalized_rms_error: rms(res) / measured_rms.max(f64::MIN_POSITIVE),
-            kinematics_floor: self.kinematics_floor[k],
-            force_noise_floor: self.force_noise_floor[k],
-            floor: self.floor[k],
-            correlation: cov
-                / (var(mm, m_mean) * var(dd, d_mean))
-                    .sqrt()
-                    .max(f64::MIN_POSITIVE),
-            mean_error: mean(res),
-            measured_rms,
-            worst: order
-                .iter()
-                .take(3)
-                .map(|&b| (profile[b].phase, profile[b].window, profile[b].residual))
-                .collect(),
-            profile,
-        }
+            .take(3)
+            .map(|&b| (profile[b].phase, profile[b].window, profile[b].residual))
+            .collect(),
+        profile,
     }
 }
 

@@ -30,11 +30,16 @@ impl InertiaSeries {
     /// The total of both wings, the right one the mirror image of the left across the rig's
     /// `x`-`z` plane (the seed measures one wing and assumes the other alike): `(2 F_x, 0, 2 F_z)`.
     pub fn both_wings(&self) -> Vec<DVec3> {
-        self.total
-            .iter()
-            .map(|f| DVec3::new(2.0 * f.x, 0.0, 2.0 * f.z))
-            .collect()
+        mirrored_pair(&self.total)
     }
+}
+
+/// A force on the left wing and its mirror image on the right, across the rig's `x`-`z`
+/// plane, added: `(2 F_x, 0, 2 F_z)`.
+pub fn mirrored_pair(left: &[DVec3]) -> Vec<DVec3> {
+    left.iter()
+        .map(|f| DVec3::new(2.0 * f.x, 0.0, 2.0 * f.z))
+        .collect()
 }
 
 /// The standard deviation of `-sum_j W_j a_j` for marker masses `W_j` and independent marker
@@ -48,9 +53,19 @@ pub fn noise_sd(marker_masses: &[f64], variance: &[DVec3]) -> DVec3 {
         .map(f64::sqrt)
 }
 
+/// `samples` instants evenly over one cycle from t/T = 0.
+pub fn cycle_phases(samples: usize) -> Vec<f64> {
+    (0..samples).map(|k| k as f64 / samples as f64).collect()
+}
+
 /// The inertial force at `samples` instants evenly over one cycle from t/T = 0.
 pub fn inertia(wing: &DeformingWing, samples: usize) -> InertiaSeries {
-    let phase: Vec<f64> = (0..samples).map(|k| k as f64 / samples as f64).collect();
+    inertia_at(wing, cycle_phases(samples))
+}
+
+/// The inertial force at the phases `phase` (t/T from the flap angle's maximum).
+pub fn inertia_at(wing: &DeformingWing, phase: Vec<f64>) -> InertiaSeries {
+    let samples = phase.len();
     let parts = &wing.masses.parts;
     let mut force = vec![Vec::with_capacity(samples); parts.len()];
     let mut total = Vec::with_capacity(samples);

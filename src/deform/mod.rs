@@ -14,6 +14,7 @@
 //! 5. [`inertia`]: `-sum m a` per part over the cycle; [`shape`]: the ribs' twist and the
 //!    flapping expansion; [`report`]: the summary (the seed's Tables 3 and 4) and the files.
 
+pub mod aero;
 pub mod fit;
 pub mod inertia;
 pub mod map;

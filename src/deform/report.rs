@@ -4,9 +4,11 @@
 //! units are given), the masses and the glue factor, the fits' residuals and the expansion.
 
 use super::DeformingWing;
+use super::aero::{AERO_PARTS, AeroSeries};
 use super::inertia::InertiaSeries;
 use super::mass::PartKind;
 use super::shape::{Expansion, RibTwist};
+use super::wing::AeroSettings;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -136,6 +138,140 @@ pub struct Summary {
     pub twist: Vec<TwistSummary>,
     /// The flapping expansion.
     pub expansion: Expansion,
+    /// The aerodynamic force and the sum (`flapsim wing-loads`; absent from `flapsim
+    /// inertia`'s summary).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub aero: Option<AeroSummary>,
+}
+
+/// One aerodynamic part's force on the measured wing.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AeroPartSummary {
+    /// `translational`, `rotational`, `added_mass` or `aero` (their sum).
+    pub name: String,
+    /// Thrust (`x`).
+    pub thrust: ChannelStats,
+    /// Lift (`z`).
+    pub lift: ChannelStats,
+    /// Side force (`y`).
+    pub side: ChannelStats,
+}
+
+/// The aerodynamic force of the quasi-steady model and the sum with the inertia (seed 001,
+/// Table 3 and Fig. 17).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AeroSummary {
+    /// The model: `quasi-steady blade elements` with its fit and options.
+    pub model: String,
+    /// Chordwise strips.
+    pub strips: usize,
+    /// Per part on the measured wing, then their sum.
+    pub parts: Vec<AeroPartSummary>,
+    /// Both wings' aerodynamic thrust.
+    pub both_wings_thrust: ChannelStats,
+    /// Both wings' aerodynamic lift.
+    pub both_wings_lift: ChannelStats,
+    /// Both wings, aerodynamic plus inertial: what an ideal load cell reads, thrust.
+    pub both_wings_total_thrust: ChannelStats,
+    /// The same, lift.
+    pub both_wings_total_lift: ChannelStats,
+    /// The aerodynamic lift's range (max - min) over the inertial lift's (the seed: about 2).
+    pub lift_range_ratio_aero_to_inertia: f64,
+}
+
+/// The summary of the aerodynamic force beside the inertia of the same cycle.
+pub fn summarise_aero(
+    settings: &AeroSettings,
+    aero: &AeroSeries,
+    inertia: &InertiaSeries,
+) -> AeroSummary {
+    let ph = &aero.phase;
+    let part = |name: &str, f: &[glam::DVec3]| AeroPartSummary {
+        name: name.to_string(),
+        thrust: ChannelStats::of(ph, &axis(f, 0)),
+        lift: ChannelStats::of(ph, &axis(f, 2)),
+        side: ChannelStats::of(ph, &axis(f, 1)),
+    };
+    let mut parts: Vec<AeroPartSummary> = AERO_PARTS
+        .iter()
+        .zip(&aero.force)
+        .map(|(n, f)| part(n, f))
+        .collect();
+    parts.push(part("aero", &aero.total));
+    let both = aero.both_wings();
+    let total: Vec<glam::DVec3> = both
+        .iter()
+        .zip(inertia.both_wings())
+        .map(|(a, i)| *a + i)
+        .collect();
+    let range = |s: &ChannelStats| s.max_n - s.min_n;
+    let aero_lift = ChannelStats::of(ph, &axis(&both, 2));
+    let inertia_lift = ChannelStats::of(ph, &axis(&inertia.both_wings(), 2));
+    AeroSummary {
+        model: format!(
+            "quasi-steady blade elements ({:?} translational fit{}{})",
+            settings.fit,
+            if settings.rotational {
+                ", rotational force"
+            } else {
+                ""
+            },
+            if settings.added_mass {
+                ", added mass"
+            } else {
+                ""
+            }
+        ),
+        strips: aero.strips.len(),
+        parts,
+        both_wings_thrust: ChannelStats::of(ph, &axis(&both, 0)),
+        both_wings_lift: aero_lift,
+        both_wings_total_thrust: ChannelStats::of(ph, &axis(&total, 0)),
+        both_wings_total_lift: ChannelStats::of(ph, &axis(&total, 2)),
+        lift_range_ratio_aero_to_inertia: range(&aero_lift)
+            / range(&inertia_lift).max(f64::MIN_POSITIVE),
+    }
+}
+
+/// The table of `aero.csv`: phase, time from the phase origin, each aerodynamic part's and
+/// their sum's force on the measured wing (`x, y, z`), both wings' aerodynamic thrust and lift
+/// and both wings' aerodynamic plus inertial thrust and lift, N.
+pub fn aero_table(
+    aero: &AeroSeries,
+    inertia: &InertiaSeries,
+    period_s: f64,
+) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut header = vec!["phase [1]".to_string(), "t [s]".to_string()];
+    for name in AERO_PARTS.iter().copied().chain(["aero"]) {
+        for a in ["x", "y", "z"] {
+            header.push(format!("{name}_{a} [N]"));
+        }
+    }
+    for h in [
+        "both_wings_aero_thrust [N]",
+        "both_wings_aero_lift [N]",
+        "both_wings_total_thrust [N]",
+        "both_wings_total_lift [N]",
+    ] {
+        header.push(h.into());
+    }
+    let both = aero.both_wings();
+    let inertial = inertia.both_wings();
+    let rows = aero
+        .phase
+        .iter()
+        .enumerate()
+        .map(|(k, &p)| {
+            let mut row = vec![p, p * period_s];
+            for f in aero.force.iter().map(|f| f[k]).chain([aero.total[k]]) {
+                row.extend(f.to_array());
+            }
+            let total = both[k] + inertial[k];
+            row.extend([both[k].x, both[k].z, total.x, total.z]);
+            row
+        })
+        .collect();
+    (header, rows)
 }
 
 fn axis(series: &[glam::DVec3], k: usize) -> Vec<f64> {
@@ -243,6 +379,7 @@ pub fn summarise(
             })
             .collect(),
         expansion,
+        aero: None,
     }
 }
 
@@ -291,11 +428,12 @@ pub fn twist_table(phase: &[f64], twist: &[RibTwist]) -> (Vec<String>, Vec<Vec<f
     (header, rows)
 }
 
-/// Writes `inertia.csv`, `twist.csv` and `summary.json` into `dir` (created if needed); returns
-/// the files written.
+/// Writes `inertia.csv`, `twist.csv`, `aero.csv` (with an aerodynamic series) and
+/// `summary.json` into `dir` (created if needed); returns the files written.
 pub fn write_outputs(
     dir: &Path,
     inertia: &InertiaSeries,
+    aero: Option<&AeroSeries>,
     twist: &[RibTwist],
     summary: &Summary,
     period_s: f64,
@@ -304,10 +442,13 @@ pub fn write_outputs(
     let mut files = Vec::new();
     let forces: fn(&f64) -> String = |v| format!("{v:.9e}");
     let angles: fn(&f64) -> String = |v| format!("{v:.6}");
-    let tables = [
+    let mut tables = vec![
         ("inertia.csv", inertia_table(inertia, period_s), forces),
         ("twist.csv", twist_table(&inertia.phase, twist), angles),
     ];
+    if let Some(a) = aero {
+        tables.push(("aero.csv", aero_table(a, inertia, period_s), forces));
+    }
     for (name, (header, rows), format) in tables {
         let path = dir.join(name);
         let mut w = csv::Writer::from_path(&path)?;

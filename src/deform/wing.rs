@@ -21,8 +21,22 @@
 //! name = "leading"
 //! markers = ["L1", "L2", "L3"]
 //! linear_density_kg_m = 0.010
+//!
+//! [aero]                             # optional: the quasi-steady model (`flapsim wing-loads`)
+//! strips = 20                        # chordwise strips along the leading edge
+//! fit = "dickinson1999"              # or "wang2004"
+//! rotational = true                  # Sane & Dickinson's rotational force about the leading edge
+//! added_mass = true
+//! air_density_kg_m3 = 1.225
+//!
+//! [rig]                              # optional: the load cell's low-pass
+//! lowpass_hz = 30.0
+//! lowpass_order = 2
+//! lowpass_phase = "causal"           # (default) a real-time filter; or "zero"
 //! ```
 
+use crate::aero::quasi_steady::TranslationalFit;
+use crate::measure::filter::LowPass;
 use crate::toml_place::{line_col, locate};
 use glam::DVec3;
 use serde::Deserialize;
@@ -54,6 +68,8 @@ struct WingFile {
     film: FilmFile,
     rod: Vec<RodFile>,
     fit: Option<FitFile>,
+    aero: Option<AeroFile>,
+    rig: Option<RigFile>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -87,6 +103,50 @@ struct RodFile {
 struct FitFile {
     fourier_order: Option<i64>,
     samples_per_cycle: Option<i64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AeroFile {
+    strips: Option<i64>,
+    fit: Option<String>,
+    rotational: Option<bool>,
+    added_mass: Option<bool>,
+    air_density_kg_m3: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RigFile {
+    lowpass_hz: Option<f64>,
+    lowpass_order: Option<i64>,
+    lowpass_phase: Option<String>,
+}
+
+/// The quasi-steady blade-element model of the wing's aerodynamic force (`[aero]`,
+/// [`super::aero`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AeroSettings {
+    /// Chordwise strips along the span (default 20).
+    pub strips: usize,
+    /// The translational coefficients (default Dickinson et al. 1999).
+    pub fit: TranslationalFit,
+    /// Sane & Dickinson's rotational force of the strips pitching about the leading edge
+    /// (default on).
+    pub rotational: bool,
+    /// The added mass of the strips' normal acceleration (default on).
+    pub added_mass: bool,
+    /// Air density, kg/m^3 (default 1.225, sea level).
+    pub air_density_kg_m3: f64,
+}
+
+/// The rig the wing was measured on (`[rig]`): the load cell's low-pass (seed 001: a
+/// Butterworth at 30 Hz that runs in real time, so it lags), applied to the model before it is
+/// compared with the load cell.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadCellRig {
+    /// The low-pass, or `None` for a load cell read unfiltered.
+    pub lowpass: Option<LowPass>,
 }
 
 /// What a marker marks (seed 001: seven on the leading edge, five on the trailing edge, five
@@ -149,6 +209,10 @@ pub struct WingBuild {
     pub fourier_order: usize,
     /// Output instants per cycle (default 500, seed 001).
     pub samples_per_cycle: usize,
+    /// The aerodynamic model (`[aero]`).
+    pub aero: AeroSettings,
+    /// The rig's load cell (`[rig]`).
+    pub rig: LoadCellRig,
 }
 
 impl WingBuild {
@@ -305,6 +369,61 @@ impl Checker<'_> {
         })
     }
 
+    fn aero(&self, aero: Option<&AeroFile>) -> Result<AeroSettings, WingError> {
+        let fit = match aero.and_then(|a| a.fit.as_deref()) {
+            None | Some("dickinson1999") => TranslationalFit::Dickinson1999,
+            Some("wang2004") => TranslationalFit::Wang2004,
+            Some(other) => {
+                return Err(self.at(
+                    "aero.fit",
+                    format!("\"{other}\"; expected \"dickinson1999\" or \"wang2004\""),
+                ));
+            }
+        };
+        Ok(AeroSettings {
+            strips: self.count(aero.and_then(|a| a.strips), 20, "aero.strips", (1, 1000))?,
+            fit,
+            rotational: aero.and_then(|a| a.rotational).unwrap_or(true),
+            added_mass: aero.and_then(|a| a.added_mass).unwrap_or(true),
+            air_density_kg_m3: match aero.and_then(|a| a.air_density_kg_m3) {
+                None => 1.225,
+                Some(v) => self.positive(v, "aero.air_density_kg_m3", "density in kg/m^3")?,
+            },
+        })
+    }
+
+    fn rig(&self, rig: Option<&RigFile>) -> Result<LoadCellRig, WingError> {
+        let Some(r) = rig else {
+            return Ok(LoadCellRig { lowpass: None });
+        };
+        let order = self.count(r.lowpass_order, 2, "rig.lowpass_order", (1, 12))?;
+        let causal = match r.lowpass_phase.as_deref() {
+            None | Some("causal") => true,
+            Some("zero") => false,
+            Some(other) => {
+                return Err(self.at(
+                    "rig.lowpass_phase",
+                    format!("\"{other}\"; expected \"causal\" or \"zero\""),
+                ));
+            }
+        };
+        let lowpass = match r.lowpass_hz {
+            None if r.lowpass_order.is_some() || r.lowpass_phase.is_some() => {
+                return Err(self.at(
+                    "rig",
+                    "a low-pass order or phase without `lowpass_hz`; give its cut-off in Hz".into(),
+                ));
+            }
+            None => None,
+            Some(hz) => Some(LowPass {
+                cutoff_hz: self.positive(hz, "rig.lowpass_hz", "cut-off in Hz")?,
+                order,
+                causal,
+            }),
+        };
+        Ok(LoadCellRig { lowpass })
+    }
+
     fn rods(&self, rods: &[RodFile]) -> Result<Vec<Rod>, WingError> {
         if rods.is_empty() {
             return Err(self.at("rod", "expected at least one [[rod]]".into()));
@@ -373,6 +492,8 @@ pub fn parse_wing(path: &Path, src: &str) -> Result<WingBuild, WingError> {
         "fit.samples_per_cycle",
         (8, 100_000),
     )?;
+    let aero = c.aero(file.aero.as_ref())?;
+    let rig = c.rig(file.rig.as_ref())?;
     Ok(WingBuild {
         path: path.to_path_buf(),
         name: file.name.clone().unwrap_or_else(|| {
@@ -387,6 +508,8 @@ pub fn parse_wing(path: &Path, src: &str) -> Result<WingBuild, WingError> {
         rods,
         fourier_order,
         samples_per_cycle,
+        aero,
+        rig,
     })
 }
 
@@ -427,6 +550,29 @@ linear_density_kg_m = 0.002
             (8, 500, 6)
         );
         assert_eq!(w.name, "w");
+        assert_eq!(
+            (
+                w.aero.strips,
+                w.aero.fit,
+                w.aero.rotational,
+                w.aero.added_mass
+            ),
+            (20, TranslationalFit::Dickinson1999, true, true)
+        );
+        assert_eq!(w.rig.lowpass, None);
+        let with_rig = parse_wing(
+            Path::new("w.toml"),
+            &format!("{GOOD}[rig]\nlowpass_hz = 30.0\n"),
+        )
+        .unwrap();
+        assert_eq!(
+            with_rig.rig.lowpass,
+            Some(LowPass {
+                cutoff_hz: 30.0,
+                order: 2,
+                causal: true
+            })
+        );
     }
 
     #[test]
@@ -442,6 +588,22 @@ linear_density_kg_m = 0.002
                 "field `rod[1].name`",
             ),
             (GOOD.replace("hinge_m", "hinge"), "unknown field `hinge`"),
+            (
+                format!("{GOOD}[aero]\nfit = \"robofly\"\n"),
+                "field `aero.fit`: \"robofly\"; expected",
+            ),
+            (
+                format!("{GOOD}[aero]\nstrips = 0\n"),
+                "field `aero.strips`: 0 is out of range",
+            ),
+            (
+                format!("{GOOD}[rig]\nlowpass_hz = 30.0\nlowpass_phase = \"late\"\n"),
+                "field `rig.lowpass_phase`",
+            ),
+            (
+                format!("{GOOD}[rig]\nlowpass_order = 4\n"),
+                "without `lowpass_hz`",
+            ),
             (
                 GOOD.replace(
                     r#"trailing_edge = ["T1", "T2"]"#,
