@@ -35,6 +35,7 @@ __all__ = [
     "Scene",
     "SceneError",
     "WingError",
+    "WingLoads",
     "SweepResult",
     "compare",
     "diagnose",
@@ -44,6 +45,7 @@ __all__ = [
     "split_unit",
     "sweep",
     "synth",
+    "wing_loads",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -204,6 +206,58 @@ def inertia(wing: PathLike, markers: PathLike, samples: Optional[int] = None) ->
     forces, units = _columns(names, data)
     twist, _ = _columns(twist_names, twist_data)
     return Inertia(forces=forces, units=units, twist=twist, summary=json.loads(summary))
+
+
+@dataclass
+class WingLoads:
+    """The aerodynamic and inertial force of a measured deforming wing (``flapsim wing-loads``,
+    docs/DOVE.md).
+
+    ``forces`` and ``twist`` are as :class:`Inertia`'s; ``aero`` maps each column of
+    ``aero.csv`` (``phase``, ``t``, ``translational_x`` ... ``aero_z`` in N, ``both_wings_aero_thrust``,
+    ``both_wings_aero_lift``, ``both_wings_total_thrust``, ``both_wings_total_lift``) to a numpy
+    array, ``units`` every name to its unit; ``summary`` is ``summary.json``'s content with its
+    ``aero`` part; ``load_cell`` the comparison with the load cell (``comparison`` as
+    ``load_cell/summary.json``, ``means`` per channel: name, model mean, measured mean in N,
+    ``rate_hz``), or ``None`` without one.
+    """
+
+    forces: Dict[str, np.ndarray]
+    aero: Dict[str, np.ndarray]
+    units: Dict[str, str]
+    twist: Dict[str, np.ndarray]
+    summary: Dict[str, Any]
+    load_cell: Optional[Dict[str, Any]]
+
+
+def wing_loads(
+    wing: PathLike,
+    markers: PathLike,
+    load_cell: Optional[PathLike] = None,
+    samples: Optional[int] = None,
+) -> WingLoads:
+    """The aerodynamic force (quasi-steady blade elements on the measured surface) and the
+    inertial force of the wing described by ``wing`` whose markers ``markers`` tracked, and with
+    ``load_cell`` (a CSV of ``t``, ``lift`` and/or ``thrust``) both wings' sum through the
+    description's ``[rig]`` filter against it, as ``flapsim wing-loads`` computes them. A bad
+    markers or load-cell file raises :class:`MeasurementError`, a bad description
+    :class:`WingError`, a load cell that cannot be compared :class:`CompareFailed`."""
+    summary, tables, comparison = _native.wing_loads(
+        os.fspath(wing),
+        os.fspath(markers),
+        None if load_cell is None else os.fspath(load_cell),
+        samples,
+    )
+    (forces, units), (aero, aero_units), (twist, _) = (_columns(n, d) for n, d in tables)
+    units.update(aero_units)
+    return WingLoads(
+        forces=forces,
+        aero=aero,
+        units=units,
+        twist=twist,
+        summary=json.loads(summary),
+        load_cell=None if comparison is None else json.loads(comparison),
+    )
 
 
 class RunFailed(FlapsimError):

@@ -110,3 +110,9 @@ def synth(
 def inertia(
     wing: str, markers: str, samples: Optional[int] = None
 ) -> Tuple[str, List[str], List[bytes], List[str], List[bytes]]: ...
+
+def wing_loads(
+    wing: str, markers: str, load_cell: Optional[str] = None, samples: Optional[int] = None
+) -> Tuple[str, List[Tuple[List[str], List[bytes]]], Optional[str]]:
+    """The summary's JSON, the inertia, aero and twist tables (headers, f64 columns) and the
+    load cell's comparison as JSON."""

@@ -601,6 +601,86 @@ fn inertia<'py>(
     ))
 }
 
+/// What `wing_loads` hands back: the summary's JSON (with `aero`), `inertia.csv`'s, `aero.csv`'s
+/// and `twist.csv`'s headers and columns (f64 bytes), and the load cell's comparison as JSON.
+type WingLoadsResult<'py> = (
+    String,
+    Vec<(Vec<String>, Vec<Bound<'py, PyBytes>>)>,
+    Option<String>,
+);
+
+/// Why `wing_loads` failed, as the CLI says it.
+enum WingLoadsFailure {
+    Deform(flapsim::deform::DeformError),
+    Strips(flapsim::deform::aero::StripError),
+    LoadCell(flapsim::compare::load_cell::LoadCellError),
+}
+
+/// The aerodynamic and inertial force of a measured deforming wing and, with a load cell, their
+/// comparison (as `flapsim wing-loads`), without the interpreter held.
+#[pyfunction]
+#[pyo3(signature = (wing, markers, load_cell=None, samples=None))]
+fn wing_loads<'py>(
+    py: Python<'py>,
+    wing: PathBuf,
+    markers: PathBuf,
+    load_cell: Option<PathBuf>,
+    samples: Option<usize>,
+) -> PyResult<WingLoadsResult<'py>> {
+    use flapsim::compare::load_cell::{LoadCellError, against_load_cell};
+    use flapsim::deform::{DeformingWing, aero, inertia, report, shape};
+    if samples.is_some_and(|n| n < 8) {
+        return Err(PyValueError::new_err(
+            "samples: expected at least 8 instants per cycle",
+        ));
+    }
+    let (summary, tables, comparison) = py
+        .detach(|| {
+            let w = DeformingWing::load(&wing, &markers).map_err(WingLoadsFailure::Deform)?;
+            let n = samples.unwrap_or(w.build.samples_per_cycle);
+            let series = inertia::inertia(&w, n);
+            let a = aero::aero(&w, n).map_err(WingLoadsFailure::Strips)?;
+            let twist = shape::rib_twist(&w, &series.phase);
+            let expansion = shape::expansion(&w, &series.phase);
+            let mut summary = report::summarise(&w, &series, &twist, expansion);
+            summary.aero = Some(report::summarise_aero(&w.build.aero, &a, &series));
+            let comparison = load_cell
+                .as_deref()
+                .map(|path| against_load_cell(&w, path))
+                .transpose()
+                .map_err(WingLoadsFailure::LoadCell)?;
+            let period = w.stroke.period_s;
+            Ok((
+                summary,
+                [
+                    report::inertia_table(&series, period),
+                    report::aero_table(&a, &series, period),
+                    report::twist_table(&series.phase, &twist),
+                ],
+                comparison,
+            ))
+        })
+        .map_err(|e| match e {
+            WingLoadsFailure::Deform(e) => deform_error(py, &e),
+            WingLoadsFailure::LoadCell(LoadCellError::File(m)) => measurement_error(py, &m),
+            WingLoadsFailure::LoadCell(other) => CompareFailed::new_err(other.to_string()),
+            WingLoadsFailure::Strips(e) => FlapsimError::new_err(e.to_string()),
+        })?;
+    let tables = tables
+        .into_iter()
+        .map(|(header, rows)| {
+            let width = header.len();
+            let cols = transpose(rows.into_iter(), width);
+            (header, columns_bytes(py, &cols))
+        })
+        .collect();
+    Ok((
+        json_text(&summary)?,
+        tables,
+        comparison.as_ref().map(json_text).transpose()?,
+    ))
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -621,6 +701,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(synth, m)?)?;
     m.add_function(wrap_pyfunction!(inertia, m)?)?;
+    m.add_function(wrap_pyfunction!(wing_loads, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -428,3 +428,37 @@ def test_inertia_of_a_measured_wing_is_the_command_lines(tmp_path):
     with pytest.raises(flapsim.WingError) as e:
         flapsim.inertia(bad, data / "markers.csv")
     assert e.value.file.endswith("bad.toml") and e.value.line is not None
+
+
+def test_wing_loads_are_the_command_lines_with_the_load_cell(tmp_path):
+    data = tmp_path / "dove"
+    subprocess.run(
+        [sys.executable, str(REPO / "tools" / "dove_markers.py"), "--out", str(data), "--cycles", "3"],
+        check=True,
+    )
+    result = flapsim.wing_loads(
+        data / "wing.toml", data / "markers.csv", load_cell=data / "load_cell.csv", samples=100
+    )
+    assert result.units["aero_z"] == "N" and len(result.aero["phase"]) == 100
+    out = tmp_path / "cli"
+    done = cli(
+        "wing-loads", data / "wing.toml", data / "markers.csv",
+        "--load-cell", data / "load_cell.csv", "--out", out, "--samples", "100",
+    )
+    assert done.returncode == 0, done.stderr
+    assert result.summary == json.loads((out / "summary.json").read_text())
+    assert result.load_cell["comparison"] == json.loads((out / "load_cell" / "summary.json").read_text())
+    table = np.loadtxt(out / "aero.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(table[:, -1], result.aero["both_wings_total_lift"], rtol=1e-8, atol=1e-12)
+    # the twisted wing makes thrust; the load cell's mean thrust is the model's within 10 %
+    assert result.summary["aero"]["both_wings_thrust"]["mean_gf"] > 1.0
+    name, model, measured = result.load_cell["means"][1]
+    assert name == "thrust" and abs(model - measured) < 0.1 * measured
+    # a load cell with a cell that is not a number names the file and the row
+    bad = tmp_path / "bad_cell.csv"
+    lines = (data / "load_cell.csv").read_text().splitlines()
+    lines[5] = lines[5].replace(",", ",x", 1)
+    bad.write_text("\n".join(lines) + "\n")
+    with pytest.raises(flapsim.MeasurementError) as e:
+        flapsim.wing_loads(data / "wing.toml", data / "markers.csv", load_cell=bad)
+    assert e.value.file.endswith("bad_cell.csv") and e.value.row == 6

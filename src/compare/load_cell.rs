@@ -213,6 +213,8 @@ pub fn against_load_cell(
             channels: reports,
             kinematics_fits: Vec::new(),
             run_error: None,
+            phase_origin: Some("the flap angle's maximum, seed 001's t/T = 0".into()),
+            floor_note: Some("the markers' scatter through the inertial force (its standard deviation from the Fourier fits' covariance, both wings), RMS over the record over the measured RMS; the aerodynamic force's share of the scatter is not included, so this floor is a lower bound".into()),
         },
         means,
         rate_hz: rate,

@@ -52,7 +52,8 @@ pub enum CompareError {
 /// One phase bin of a channel.
 #[derive(Debug, Clone, Serialize)]
 pub struct PhaseBin {
-    /// Bin centre, fraction of the wingbeat from the flapping angle's upward mean crossing.
+    /// Bin centre, fraction of the wingbeat from the flapping angle's upward mean crossing (or
+    /// from [`Comparison::phase_origin`] where it names another).
     pub phase: f64,
     /// Where in the stroke this is.
     pub window: &'static str,
@@ -107,7 +108,17 @@ pub struct Comparison {
     pub kinematics_fits: Vec<FitSummary>,
     /// The model run's error, if it stopped early.
     pub run_error: Option<String>,
+    /// Where the phase bins start, where not the flapping angle's upward mean crossing (a load
+    /// cell's comparison: the flap angle's maximum, seed 001's t/T = 0).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub phase_origin: Option<String>,
+    /// What the kinematics floor is, where not the re-run within the fits' uncertainty.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub floor_note: Option<String>,
 }
+
+/// The report's words for the kinematics floor of a balance comparison.
+const KINEMATICS_FLOOR_NOTE: &str = "how far the normalised error moves when the model's kinematics move within the uncertainty of their Fourier fits (eight seeded draws); an error near it is what the kinematics' measurement leaves, not a missing effect";
 
 /// Names a phase of the stroke from the flapping angle's phase average: near its maximum the
 /// dorsal stroke reversal, where wings that meet ([`wings_meet`]) close (clap) and just after
@@ -697,6 +708,8 @@ impl Baseline {
             channels: reports,
             kinematics_fits: p.fit_summary.clone(),
             run_error: self.run.error.as_ref().map(|e| e.to_string()),
+            phase_origin: None,
+            floor_note: None,
         }
     }
 
@@ -852,7 +865,10 @@ pub fn write_report(dir: &std::path::Path, c: &Comparison) -> std::io::Result<()
             .collect();
         html.push_str(&format!("<tr><td>{}</td><td>{:.4e}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{:.4e}</td><td style=\"text-align:left\">{}</td></tr>\n", ch.channel, ch.rms_error, ch.normalized_rms_error, ch.kinematics_floor, ch.force_noise_floor, ch.floor, ch.correlation, ch.mean_error, worst.join("; ")));
     }
-    html.push_str("</table>\n<p>Kinematics floor: how far the normalised error moves when the model's kinematics move within the uncertainty of their Fourier fits (eight seeded draws); an error near it is what the kinematics' measurement leaves, not a missing effect.</p>\n");
+    html.push_str(&format!(
+        "</table>\n<p>Kinematics floor: {}.</p>\n",
+        c.floor_note.as_deref().unwrap_or(KINEMATICS_FLOOR_NOTE)
+    ));
     for ch in &c.channels {
         let half = 0.5 / BINS as f64;
         // the channel in the unit people quote (mN, uN m, Pa)
@@ -873,7 +889,12 @@ pub fn write_report(dir: &std::path::Path, c: &Comparison) -> std::io::Result<()
                 "{}: model against measurement over the wingbeat",
                 ch.channel
             ),
-            x_label: "phase (from the flapping angle's upward mean crossing)".into(),
+            x_label: format!(
+                "phase (from {})",
+                c.phase_origin
+                    .as_deref()
+                    .unwrap_or("the flapping angle's upward mean crossing")
+            ),
             y_label: format!("{} [{unit}]", ch.channel),
             lines: vec![
                 crate::render::plot::Line {

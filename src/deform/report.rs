@@ -9,6 +9,7 @@ use super::inertia::InertiaSeries;
 use super::mass::PartKind;
 use super::shape::{Expansion, RibTwist};
 use super::wing::AeroSettings;
+use crate::aero::quasi_steady::TranslationalFit;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -209,8 +210,11 @@ pub fn summarise_aero(
     let inertia_lift = ChannelStats::of(ph, &axis(&inertia.both_wings(), 2));
     AeroSummary {
         model: format!(
-            "quasi-steady blade elements ({:?} translational fit{}{})",
-            settings.fit,
+            "quasi-steady blade elements ({} translational fit{}{})",
+            match settings.fit {
+                TranslationalFit::Dickinson1999 => "dickinson1999",
+                TranslationalFit::Wang2004 => "wang2004",
+            },
             if settings.rotational {
                 ", rotational force"
             } else {
