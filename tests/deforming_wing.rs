@@ -609,3 +609,54 @@ fn flapsim_wing_loads_meets_the_generators_load_cell_at_its_floor() {
         "{e}"
     );
 }
+
+/// The Dove scene (`scenes/dove.toml`: rigid flat wings on the rigid-body tree, the strip
+/// model's quasi-steady force) and `flapsim wing-loads` on the generator's rigid wing of the
+/// same outline and flap (markers, map, blade elements on the mapped surface) give the same
+/// aerodynamic lift over the cycle: two paths to one force. (The scene's root edge is the issue's
+/// 0.1 m root chord, the generator's runs from its first trailing-edge marker to the root: 1 % of
+/// the area, near the hinge where the force is small.)
+#[test]
+fn the_dove_scene_and_wing_loads_on_a_rigid_wing_agree() {
+    let Some(py) = common::rig_python() else {
+        return;
+    };
+    let dir = common::temp_dir("dove-scene-rigid");
+    generate(
+        &py,
+        &dir,
+        &[
+            "--rigid",
+            "--amplitude-deg",
+            "40",
+            "--mean-deg",
+            "0",
+            "--noise-mm",
+            "0",
+            "--flap-noise-deg",
+            "0",
+            "--load-cell-hz",
+            "200",
+        ],
+    );
+    let wing = DeformingWing::load(&dir.join("wing.toml"), &dir.join("markers.csv")).unwrap();
+    let scene = flapsim::scene::Scene::load(&common::repo().join("scenes/dove.toml")).unwrap();
+    let model = flapsim::sim::Model::from_scene(&scene);
+    let out = flapsim::sim::run::run(&model, &scene, &mut |_| {});
+    // the last of the scene's three cycles, its t = 0 a flap maximum as the generator's phase 0
+    let period = 1.0 / 6.0;
+    let rows: Vec<_> = out.rows.iter().filter(|r| r.t >= 2.0 * period).collect();
+    let phases: Vec<f64> = rows.iter().map(|r| (r.t / period).fract()).collect();
+    let series = aero::aero_at(&wing, phases).unwrap();
+    let model: Vec<f64> = series.both_wings().iter().map(|f| f.z).collect();
+    let scene_lift: Vec<f64> = rows
+        .iter()
+        .map(|r| r.aero.wing_force[0].z + r.aero.wing_force[1].z)
+        .collect();
+    let rms = |v: &dyn Fn(usize) -> f64| {
+        ((0..model.len()).map(|k| v(k).powi(2)).sum::<f64>() / model.len() as f64).sqrt()
+    };
+    let error = rms(&|k| model[k] - scene_lift[k]) / rms(&|k| scene_lift[k]);
+    eprintln!("scene against wing-loads, aerodynamic lift: {error:.4}");
+    assert!(error < 0.03, "{error}");
+}

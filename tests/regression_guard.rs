@@ -156,6 +156,7 @@ guarded! {
     peer_flap_u7: "scenes/peer_flap_u7.toml", 24;
     peer_flap_u8: "scenes/peer_flap_u8.toml", 24;
     yeo2011: "scenes/yeo2011.toml", 24;
+    dove: "scenes/dove.toml", 240;
     steady_ellipse: "scenes/validation/steady_ellipse.toml", 24;
     steady_rectangle: "scenes/validation/steady_rectangle.toml", 24;
     theodorsen_pitch: "scenes/validation/theodorsen_pitch.toml", 40;
