@@ -512,6 +512,64 @@ fn the_independent_generators_aerodynamic_force_is_recovered_and_thrust_grows_wi
     );
 }
 
+/// The generator's record for the load cell's tests: six cycles of markers (five complete cycles
+/// of the load cell, enough for the diagnosis to judge), the load cell at 500 Hz.
+const LOAD_CELL_RECORD: &[&str] = &["--cycles", "6", "--load-cell-hz", "500"];
+
+/// The load cell's diagnosis on the generator's data with one mechanism changed in the
+/// generator's own code: a translational force 0.8 of the quasi-steady one (as a downwash the
+/// model lacks would make it), an added mass 1.5 times the flat plate's, and a load cell that
+/// stamps its samples 3 ms late. Each is the best candidate, significant, at its strength, and
+/// adding it takes the lift's error down to near its floor. (With nothing hidden nothing is
+/// significant: the test above.)
+#[test]
+fn the_load_cell_diagnosis_finds_each_hidden_mechanism_at_its_strength() {
+    let Some(py) = common::rig_python() else {
+        return;
+    };
+    let cases: [(&str, &str, &str, f64, f64); 3] = [
+        (
+            "translational",
+            "--hidden-translational-scale",
+            "0.8",
+            -0.2,
+            0.03,
+        ),
+        ("added_mass", "--hidden-added-mass-scale", "1.5", 0.5, 0.06),
+        ("time_offset", "--clock-offset-s", "0.003", 0.003, 0.0003),
+    ];
+    for (name, flag, value, truth, tolerance) in cases {
+        let dir = common::temp_dir(&format!("dove-hidden-{name}"));
+        let args: Vec<&str> = LOAD_CELL_RECORD
+            .iter()
+            .copied()
+            .chain([flag, value])
+            .collect();
+        generate(&py, &dir, &args);
+        let wing = DeformingWing::load(&dir.join("wing.toml"), &dir.join("markers.csv")).unwrap();
+        let b = flapsim::compare::load_cell::load_cell_baseline(&wing, &dir.join("load_cell.csv"))
+            .unwrap();
+        let d = flapsim::diagnose::load_cell::diagnose_load_cell(&b);
+        eprintln!("hidden {name} {value}: {}", d.verdict);
+        let best = &d.candidates[0];
+        assert_eq!(best.name, name, "{}", d.verdict);
+        assert!(best.significant, "{}", d.verdict);
+        assert!(
+            (best.amplitude - truth).abs() < tolerance,
+            "{name}: amplitude {} against {truth}",
+            best.amplitude
+        );
+        let lift = |e: &[(String, f64)]| e.iter().find(|c| c.0 == "lift").unwrap().1;
+        let floor = b.comparison().comparison.channels[0].floor;
+        assert!(
+            lift(&best.errors_after) < 2.0 * floor && lift(&d.errors) > 3.0 * floor,
+            "{name}: lift error {} -> {} against the floor {floor}",
+            lift(&d.errors),
+            lift(&best.errors_after)
+        );
+    }
+}
+
 /// `flapsim wing-loads` against the generator's load cell (both wings' aerodynamic and inertial
 /// force through its own causal second-order Butterworth at 30 Hz, 2 gf of noise; markers with
 /// the seed's 0.23 mm): the errors sit at the floors flapsim reports and the means agree; read
@@ -523,7 +581,7 @@ fn flapsim_wing_loads_meets_the_generators_load_cell_at_its_floor() {
         return;
     };
     let dir = common::temp_dir("dove-load-cell");
-    generate(&py, &dir, &[]);
+    generate(&py, &dir, LOAD_CELL_RECORD);
     let exe = env!("CARGO_BIN_EXE_flapsim");
     let run = |wing: &Path, out: &str| {
         let o = common::flapsim(
@@ -543,9 +601,21 @@ fn flapsim_wing_loads_meets_the_generators_load_cell_at_its_floor() {
         let json = |f: &str| -> serde_json::Value {
             serde_json::from_str(&std::fs::read_to_string(dir.join(out).join(f)).unwrap()).unwrap()
         };
-        (json("load_cell/summary.json"), json("load_cell/means.json"))
+        (
+            json("load_cell/summary.json"),
+            json("load_cell/means.json"),
+            json("load_cell/diagnosis.json"),
+        )
     };
-    let (causal, means) = run(&dir.join("wing.toml"), "out");
+    let (causal, means, diagnosis) = run(&dir.join("wing.toml"), "out");
+    // nothing hidden: nothing significant
+    let found: Vec<&serde_json::Value> = diagnosis["candidates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["significant"] == true)
+        .collect();
+    assert!(found.is_empty(), "{}", diagnosis["verdict"]);
     let channel = |c: &serde_json::Value, name: &str, field: &str| {
         c["channels"]
             .as_array()
@@ -582,7 +652,7 @@ fn flapsim_wing_loads_meets_the_generators_load_cell_at_its_floor() {
         text.replace(r#"lowpass_phase = "causal""#, r#"lowpass_phase = "zero""#),
     )
     .unwrap();
-    let (zero_phase, _) = run(&zero, "zero");
+    let (zero_phase, _, _) = run(&zero, "zero");
     let (a, b) = (
         channel(&causal, "lift", "normalized_rms_error"),
         channel(&zero_phase, "lift", "normalized_rms_error"),

@@ -57,7 +57,8 @@ aerodynamic thrust and lift) with truth.json (masses, means, the parameters).
 Usage: tools/dove_markers.py --out DIR [--seed N] [--cycles 3] [--rate-hz 200] [--freq-hz 6]
        [--twist-deg 12] [--lag-rad 0.35] [--expand 0.12] [--noise-mm 0.23] [--dropout 0]
        [--glue 1.25] [--rigid] [--load-cell-hz 1000] [--load-cell-noise-gf 2]
-       [--lowpass-hz 30] [--lowpass-order 2]
+       [--lowpass-hz 30] [--lowpass-order 2]; hidden physics for the load cell's diagnosis:
+       [--hidden-translational-scale S] [--hidden-added-mass-scale S] [--clock-offset-s D]
 """
 
 import argparse
@@ -200,7 +201,7 @@ def strip_frames(motion, t, y, dy=1e-6):
     return span, chord, np.cross(chord, span)
 
 
-def aero_forces(motion, t, markers, outline, n_gauss=12, dt=1e-6):
+def aero_forces(motion, t, markers, outline, scales=(1.0, 1.0, 1.0), n_gauss=12, dt=1e-6):
     """Translational, rotational and added-mass force on the left wing at times t (module
     docstring), each (len(t), 3), N."""
     le_y = sorted({markers[m][1] for m in markers if m.startswith("L")})
@@ -238,7 +239,7 @@ def aero_forces(motion, t, markers, outline, n_gauss=12, dt=1e-6):
                 return np.sum(v * nn, axis=1)
             rate_vn = (vn(t + dt) - vn(t - dt)) / (2 * dt)
             parts[2] -= (RHO * np.pi * c * c / 4 * dy * rate_vn)[:, None] * normal
-    return parts
+    return [s * p for s, p in zip(scales, parts)]
 
 
 def butterworth_causal(x, rate_hz, cutoff_hz, order):
@@ -343,6 +344,13 @@ def main():
     ap.add_argument("--load-cell-noise-gf", type=float, default=2.0)
     ap.add_argument("--lowpass-hz", type=float, default=30.0)
     ap.add_argument("--lowpass-order", type=int, default=2)
+    # hidden physics for the load cell's diagnosis (in truth.csv and the load cell alike)
+    ap.add_argument("--hidden-translational-scale", type=float, default=1.0,
+                    help="the true translational force over the quasi-steady one")
+    ap.add_argument("--hidden-added-mass-scale", type=float, default=1.0,
+                    help="the true added mass over the flat plate's")
+    ap.add_argument("--clock-offset-s", type=float, default=0.0,
+                    help="the load cell stamps its samples this much late against the markers")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     rng = np.random.default_rng(a.seed)
@@ -390,7 +398,8 @@ def main():
     cols = ["phase [1]"] + [f"{name}_{c} [N]" for name, _, _ in parts for c in "xyz"]
     cols += ["wing_x [N]", "wing_y [N]", "wing_z [N]", "both_wings_thrust [N]",
              "both_wings_lift [N]"]
-    aero = aero_forces(motion, tt, markers, outline)
+    scales = (a.hidden_translational_scale, 1.0, a.hidden_added_mass_scale)
+    aero = aero_forces(motion, tt, markers, outline, scales)
     aero_total = sum(aero)
     aero_names = ["translational", "rotational", "added_mass", "aero"]
     cols += [f"{name}_{c} [N]" for name in aero_names for c in "xyz"]
@@ -421,7 +430,7 @@ def main():
     n_cell = int(round((lead + n / a.rate_hz) * a.load_cell_hz))
     tc = a.start_s - lead + np.arange(n_cell) / a.load_cell_hz
     cell = sum(part_force(motion, tc, p, m) for _, p, m in parts)
-    cell = 2 * (cell + sum(aero_forces(motion, tc, markers, outline)))
+    cell = 2 * (cell + sum(aero_forces(motion, tc, markers, outline, scales)))
     keep = tc >= a.start_s
     with open(os.path.join(a.out, "load_cell.csv"), "w") as f:
         f.write("t [s],lift [N],thrust [N]\n")
@@ -430,7 +439,7 @@ def main():
             filtered = butterworth_causal(cell[:, k], a.load_cell_hz, a.lowpass_hz,
                                           a.lowpass_order)[keep]
             channels.append(filtered + rng.normal(0, a.load_cell_noise_gf * GF, keep.sum()))
-        for ti, lift, thrust in zip(tc[keep] - a.start_s, *channels):
+        for ti, lift, thrust in zip(tc[keep] - a.start_s + a.clock_offset_s, *channels):
             f.write(f"{ti:.6f},{lift:.6e},{thrust:.6e}\n")
     with open(os.path.join(a.out, "truth.json"), "w") as f:
         json.dump({"weighed_mass_kg": weighed, "film_mass_kg": film_mass.sum(),

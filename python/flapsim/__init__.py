@@ -219,7 +219,7 @@ class WingLoads:
     array, ``units`` every name to its unit; ``summary`` is ``summary.json``'s content with its
     ``aero`` part; ``load_cell`` the comparison with the load cell (``comparison`` as
     ``load_cell/summary.json``, ``means`` per channel: name, model mean, measured mean in N,
-    ``rate_hz``), or ``None`` without one.
+    ``rate_hz``, ``diagnosis`` as ``load_cell/diagnosis.json``), or ``None`` without one.
     """
 
     forces: Dict[str, np.ndarray]

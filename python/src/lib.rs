@@ -627,7 +627,7 @@ fn wing_loads<'py>(
     load_cell: Option<PathBuf>,
     samples: Option<usize>,
 ) -> PyResult<WingLoadsResult<'py>> {
-    use flapsim::compare::load_cell::{LoadCellError, against_load_cell};
+    use flapsim::compare::load_cell::{LoadCellError, load_cell_baseline};
     use flapsim::deform::{DeformingWing, aero, inertia, report, shape};
     if samples.is_some_and(|n| n < 8) {
         return Err(PyValueError::new_err(
@@ -646,7 +646,16 @@ fn wing_loads<'py>(
             summary.aero = Some(report::summarise_aero(&w.build.aero, &a, &series));
             let comparison = load_cell
                 .as_deref()
-                .map(|path| against_load_cell(&w, path))
+                .map(|path| {
+                    load_cell_baseline(&w, path).map(|b| {
+                        let mut v = serde_json::to_value(b.comparison()).unwrap_or_default();
+                        v["diagnosis"] = serde_json::to_value(
+                            flapsim::diagnose::load_cell::diagnose_load_cell(&b),
+                        )
+                        .unwrap_or_default();
+                        v
+                    })
+                })
                 .transpose()
                 .map_err(WingLoadsFailure::LoadCell)?;
             let period = w.stroke.period_s;

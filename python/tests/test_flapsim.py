@@ -448,6 +448,7 @@ def test_wing_loads_are_the_command_lines_with_the_load_cell(tmp_path):
     assert done.returncode == 0, done.stderr
     assert result.summary == json.loads((out / "summary.json").read_text())
     assert result.load_cell["comparison"] == json.loads((out / "load_cell" / "summary.json").read_text())
+    assert result.load_cell["diagnosis"] == json.loads((out / "load_cell" / "diagnosis.json").read_text())
     table = np.loadtxt(out / "aero.csv", delimiter=",", skiprows=1)
     np.testing.assert_allclose(table[:, -1], result.aero["both_wings_total_lift"], rtol=1e-8, atol=1e-12)
     # the twisted wing makes thrust; the load cell's mean thrust is the model's within 10 %

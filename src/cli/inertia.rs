@@ -124,20 +124,19 @@ fn run_wing(
     print_table(&summary);
     let comparison = match &load_cell {
         Some(path) => {
-            let c = load_cell::against_load_cell(&wing, path).map_err(bad_input)?;
+            let baseline = load_cell::load_cell_baseline(&wing, path).map_err(bad_input)?;
+            let c = baseline.comparison();
+            let diagnosis = flapsim::diagnose::load_cell::diagnose_load_cell(&baseline);
             let dir = out.join("load_cell");
             flapsim::compare::write_report(&dir, &c.comparison)
-                .and_then(|()| {
-                    std::fs::write(
-                        dir.join("means.json"),
-                        serde_json::to_string_pretty(&c.means).map_err(std::io::Error::other)?
-                            + "\n",
-                    )
-                })
+                .and_then(|()| write_json(&dir.join("means.json"), &c.means))
+                .and_then(|()| write_json(&dir.join("diagnosis.json"), &diagnosis))
                 .with_context(|| format!("cannot write the comparison in {}", dir.display()))
                 .map_err(io_failure)?;
             print_load_cell(&c, path);
+            print_wing_diagnosis(&diagnosis);
             written.push(dir.join("report.html"));
+            written.push(dir.join("diagnosis.json"));
             Some(c)
         }
         None => None,
@@ -159,6 +158,49 @@ fn run_wing(
         );
     }
     non_finite_failure("the summary's figures", &bad)
+}
+
+/// Writes `value` as pretty JSON with a final newline.
+fn write_json(path: &Path, value: &impl serde::Serialize) -> std::io::Result<()> {
+    std::fs::write(
+        path,
+        serde_json::to_string_pretty(value).map_err(std::io::Error::other)? + "\n",
+    )
+}
+
+fn print_wing_diagnosis(d: &flapsim::diagnose::load_cell::WingDiagnosis) {
+    println!(
+        "diagnosis over {} complete cycles (what each part of the model, scaled or added, explains of the residual):",
+        d.cycles
+    );
+    println!(
+        "  {:<13} {:>10} {:>10} {:>9}  what it says",
+        "candidate", "amplitude", "std error", "explains"
+    );
+    for c in &d.candidates {
+        println!(
+            "  {:<13} {:>10.4} {:>10.4} {:>8.1} %  {}{}",
+            c.name,
+            c.amplitude,
+            c.amplitude_sd,
+            100.0 * c.explained,
+            c.meaning,
+            if c.significant { " (significant)" } else { "" }
+        );
+    }
+    println!("verdict: {}", d.verdict);
+    let best = &d.candidates[0];
+    let steps: Vec<String> = d
+        .errors
+        .iter()
+        .zip(&best.errors_after)
+        .map(|((c, e), (_, a))| format!("{c} {e:.3} -> {a:.3}"))
+        .collect();
+    println!(
+        "with {} applied at its amplitude: normalised RMS errors {}",
+        best.name,
+        steps.join(", ")
+    );
 }
 
 fn print_load_cell(c: &load_cell::LoadCellComparison, path: &Path) {

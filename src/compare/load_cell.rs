@@ -21,10 +21,11 @@
 //! band ([`super::noise`]).
 
 use super::noise;
-use super::{BINS, ChannelReport, ChannelSeries, Comparison, channel_report, rms, window_names};
+use super::{BINS, ChannelSeries, Comparison, channel_report, rms, window_names};
 use crate::deform::DeformingWing;
-use crate::deform::aero::{StripError, aero_at};
+use crate::deform::aero::{AERO_PARTS, StripError, aero_with};
 use crate::deform::inertia::{inertia_at, mirrored_pair};
+use crate::deform::wing::AeroSettings;
 use crate::measure::process::Cycles;
 use crate::measure::spec::Instrument;
 use crate::measure::{MeasureError, read_csv};
@@ -67,30 +68,74 @@ pub struct LoadCellComparison {
     pub rate_hz: f64,
 }
 
-/// A channel pair per instant, in the order of [`CHANNELS`] (lift, thrust), N.
-type Pair = [f64; 2];
+/// What a load cell's comparison and diagnosis start from: the model and the measurement at the
+/// record's samples, through the rig's filter, and what each of the model's parts adds there
+/// (the diagnosis's signatures, so it never evaluates the model again).
+#[derive(Debug, Clone)]
+pub struct LoadCellBaseline {
+    /// The compared channels (`lift`, `thrust`).
+    pub channels: Vec<String>,
+    /// The record's times, s (the markers' clock).
+    pub times: Vec<f64>,
+    /// The model per channel through the filter, N.
+    pub model: Vec<Vec<f64>>,
+    /// The load cell per channel, N.
+    pub measured: Vec<Vec<f64>>,
+    /// Model minus measurement.
+    pub residual: Vec<Vec<f64>>,
+    /// Per part of the model (`translational`, `rotational`, `added_mass`, `inertia`), the
+    /// part's own force per channel through the filter (every aerodynamic part, whether the
+    /// description's `[aero]` includes it or not; [`Self::included`] says which the model has),
+    /// and `time_offset`: minus the filtered model's time derivative, N/s (what a load cell that
+    /// stamps its samples `d` seconds late against the markers' clock adds to the model, per
+    /// second of `d`: it reads `F(t - d)` at stamp `t`).
+    pub signatures: Vec<(String, Vec<Vec<f64>>)>,
+    /// Whether each signature's part is in the model (`time_offset`: false).
+    pub included: Vec<bool>,
+    /// The markers' scatter through the inertial force, per channel, over the measured RMS.
+    pub kinematics_floor: Vec<f64>,
+    /// The load cell's noise above the model's band, per channel, over the measured RMS.
+    pub force_noise_floor: Vec<f64>,
+    /// The complete cycles from one flap maximum to the next.
+    pub cycles: Cycles,
+    /// The stroke window of each phase bin.
+    pub windows: Vec<&'static str>,
+    /// The sampling rate, Hz.
+    pub rate_hz: f64,
+}
 
-/// Both wings' model force (aerodynamic plus inertial, lift and thrust: the rig's `z`, `x`) at
-/// the times `t`, and the standard deviation of its inertial part from the markers' scatter.
-fn model_at(wing: &DeformingWing, t: &[f64]) -> Result<(Vec<Pair>, Vec<Pair>), StripError> {
+/// Both wings' force per part ([`mirrored_pair`]) at the times `t`: the aerodynamic parts with
+/// every one computed, the inertia, and the inertia's standard deviation from the markers'
+/// scatter.
+struct PartForces {
+    aero: Vec<Vec<glam::DVec3>>,
+    inertia: Vec<glam::DVec3>,
+    inertia_sd: Vec<glam::DVec3>,
+}
+
+fn part_forces(wing: &DeformingWing, t: &[f64]) -> Result<PartForces, StripError> {
     let period = wing.stroke.period_s;
     let phase: Vec<f64> = t
         .iter()
         .map(|&ti| ((ti - wing.stroke.origin_s) / period).rem_euclid(1.0))
         .collect();
-    let aero = aero_at(wing, phase.clone())?;
+    let every = AeroSettings {
+        rotational: true,
+        added_mass: true,
+        ..wing.build.aero
+    };
+    let aero = aero_with(wing, &every, phase.clone())?;
     let inertia = inertia_at(wing, phase);
-    let total: Vec<Pair> = mirrored_pair(&aero.total)
-        .iter()
-        .zip(inertia.both_wings())
-        .map(|(a, i)| [a.z + i.z, a.x + i.x])
-        .collect();
-    let noise = inertia
-        .total_noise_sd
-        .iter()
-        .map(|sd| [2.0 * sd.z, 2.0 * sd.x])
-        .collect();
-    Ok((total, noise))
+    Ok(PartForces {
+        aero: aero.force.iter().map(|f| mirrored_pair(f)).collect(),
+        inertia: inertia.both_wings(),
+        inertia_sd: inertia.total_noise_sd.iter().map(|sd| 2.0 * *sd).collect(),
+    })
+}
+
+/// The force's component a channel reads: lift is `z`, thrust `x`.
+fn component(channel: &str, f: glam::DVec3) -> f64 {
+    if channel == "lift" { f.z } else { f.x }
 }
 
 /// The load cell's uniform sampling rate, Hz, or why it has none.
@@ -114,14 +159,35 @@ pub fn against_load_cell(
     wing: &DeformingWing,
     path: &Path,
 ) -> Result<LoadCellComparison, LoadCellError> {
+    Ok(load_cell_baseline(wing, path)?.comparison())
+}
+
+/// The rig's low-pass as an instrument (no balance resonance: a load cell).
+fn rig_instrument(wing: &DeformingWing) -> Instrument {
+    let lowpass = wing.build.rig.lowpass;
+    Instrument {
+        lowpass_hz: lowpass.map(|l| l.cutoff_hz),
+        lowpass_order: lowpass.map_or(2, |l| l.order),
+        lowpass_causal: lowpass.is_some_and(|l| l.causal),
+        balance_hz: None,
+        balance_damping: 0.0,
+    }
+}
+
+/// The load cell's record: its channels, its uniform rate and the complete cycles in it.
+fn read_record(
+    wing: &DeformingWing,
+    path: &Path,
+) -> Result<(crate::measure::Series, Vec<String>, f64, Cycles), LoadCellError> {
     let content = |why: String| LoadCellError::Content {
         file: path.display().to_string(),
         why,
     };
     let cell = read_csv(path)?;
-    let channels: Vec<&str> = CHANNELS
+    let channels: Vec<String> = CHANNELS
         .into_iter()
         .filter(|c| cell.channel(c).is_some())
+        .map(String::from)
         .collect();
     if channels.is_empty() {
         return Err(content(
@@ -144,79 +210,145 @@ pub fn against_load_cell(
         starts: (first..=last).map(|k| origin + k as f64 * period).collect(),
         period,
     };
-    let pad = (PADDING_CYCLES * period * rate).ceil() as usize;
+    Ok((cell, channels, rate, cycles))
+}
+
+/// The [`LoadCellBaseline`] of the wing's model against the load cell in `path`.
+pub fn load_cell_baseline(
+    wing: &DeformingWing,
+    path: &Path,
+) -> Result<LoadCellBaseline, LoadCellError> {
+    let (cell, channels, rate, cycles) = read_record(wing, path)?;
+    let pad = (PADDING_CYCLES * cycles.period * rate).ceil() as usize;
     let n = cell.t.len();
+    let (t0, t1) = (cell.t[0], cell.t[n - 1]);
     let step = 1.0 / rate;
     let times: Vec<f64> = (0..pad)
         .map(|j| t0 - (pad - j) as f64 * step)
         .chain(cell.t.iter().copied())
         .chain((1..=pad).map(|j| t1 + j as f64 * step))
         .collect();
-    let (model, noise_sd) = model_at(wing, &times)?;
-    let instrument = Instrument {
-        lowpass_hz: wing.build.rig.lowpass.map(|l| l.cutoff_hz),
-        lowpass_order: wing.build.rig.lowpass.map_or(2, |l| l.order),
-        lowpass_causal: wing.build.rig.lowpass.is_some_and(|l| l.causal),
-        balance_hz: None,
-        balance_damping: 0.0,
-    };
+    let forces = part_forces(wing, &times)?;
+    let instrument = rig_instrument(wing);
+    let included = [
+        true,
+        wing.build.aero.rotational,
+        wing.build.aero.added_mass,
+        true,
+    ];
+    let mut signatures: Vec<(String, Vec<Vec<f64>>)> = AERO_PARTS
+        .iter()
+        .map(|p| p.to_string())
+        .chain(["inertia".to_string(), "time_offset".to_string()])
+        .map(|name| (name, Vec::new()))
+        .collect();
+    let (mut model, mut measured, mut kinematics_floor) = (Vec::new(), Vec::new(), Vec::new());
+    let crop = |v: &[f64]| v[pad..pad + n].to_vec();
+    for name in &channels {
+        let series = |f: &[glam::DVec3]| f.iter().map(|v| component(name, *v)).collect();
+        // each part through the filter (the filter is linear, so the model is their sum)
+        let parts: Vec<Vec<f64>> = forces
+            .aero
+            .iter()
+            .chain([&forces.inertia])
+            .map(|f| instrument.lowpass(series(f), rate))
+            .collect();
+        let total: Vec<f64> = (0..times.len())
+            .map(|j| {
+                parts
+                    .iter()
+                    .zip(included)
+                    .filter(|(_, on)| *on)
+                    .map(|(p, _)| p[j])
+                    .sum()
+            })
+            .collect();
+        let slope: Vec<f64> = (0..times.len())
+            .map(|j| {
+                let (a, b) = (j.saturating_sub(1), (j + 1).min(times.len() - 1));
+                -(total[b] - total[a]) / (times[b] - times[a])
+            })
+            .collect();
+        for (k, p) in parts.iter().chain([&slope]).enumerate() {
+            signatures[k].1.push(crop(p));
+        }
+        // read_csv refuses a value that is not a finite number, naming its row and column
+        let data = cell.channel(name).expect("filtered above").values.clone();
+        let sd: Vec<f64> = series(&forces.inertia_sd);
+        kinematics_floor.push(rms(&crop(&sd)) / rms(&data).max(f64::MIN_POSITIVE));
+        model.push(crop(&total));
+        measured.push(data);
+    }
+    let residual: Vec<Vec<f64>> = model
+        .iter()
+        .zip(&measured)
+        .map(|(m, d)| m.iter().zip(d).map(|(a, b)| a - b).collect())
+        .collect();
+    let force_noise_floor =
+        noise::force_noise_floor(&residual, &measured, &instrument, 1.0 / cycles.period, rate);
     let flap_bins: Vec<f64> = (0..BINS)
         .map(|b| {
             let t = wing.stroke.time_at((b as f64 + 0.5) / BINS as f64);
             wing.stroke.flap.sample(t).value
         })
         .collect();
-    let windows = window_names(&flap_bins, false);
-    let mut reports: Vec<ChannelReport> = Vec::new();
-    let mut means = Vec::new();
-    let mut series = Vec::new();
-    for name in &channels {
-        let k = CHANNELS
-            .iter()
-            .position(|c| c == name)
-            .expect("a known channel");
-        let filtered = instrument.lowpass(model.iter().map(|m| m[k]).collect(), rate);
-        let m_rec: Vec<f64> = filtered[pad..pad + n].to_vec();
-        // read_csv refuses a value that is not a finite number, naming its row and column
-        let measured = cell.channel(name).expect("filtered above").values.clone();
-        let residual: Vec<f64> = m_rec.iter().zip(&measured).map(|(a, b)| a - b).collect();
-        let sd: Vec<f64> = noise_sd[pad..pad + n].iter().map(|s| s[k]).collect();
-        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-        means.push((name.to_string(), mean(&m_rec), mean(&measured)));
-        series.push((m_rec, measured, residual, rms(&sd)));
-    }
-    let residuals: Vec<Vec<f64>> = series.iter().map(|s| s.2.clone()).collect();
-    let measured: Vec<Vec<f64>> = series.iter().map(|s| s.1.clone()).collect();
-    let force_floor =
-        noise::force_noise_floor(&residuals, &measured, &instrument, 1.0 / period, rate);
-    for ((name, (m_rec, measured, residual, sd_rms)), force) in
-        channels.iter().zip(&series).zip(force_floor)
-    {
-        let kinematics = sd_rms / rms(measured).max(f64::MIN_POSITIVE);
-        reports.push(channel_report(
-            name,
-            ChannelSeries {
-                model: m_rec,
-                measured,
-                residual,
-                times: &cell.t,
-            },
-            &cycles,
-            &windows,
-            (kinematics, force, noise::combined(kinematics, force)),
-        ));
-    }
-    Ok(LoadCellComparison {
-        comparison: Comparison {
-            period,
-            cycles: cycles.count(),
-            channels: reports,
-            kinematics_fits: Vec::new(),
-            run_error: None,
-            phase_origin: Some("the flap angle's maximum, seed 001's t/T = 0".into()),
-            floor_note: Some("the markers' scatter through the inertial force (its standard deviation from the Fourier fits' covariance, both wings), RMS over the record over the measured RMS; the aerodynamic force's share of the scatter is not included, so this floor is a lower bound".into()),
-        },
-        means,
+    Ok(LoadCellBaseline {
+        channels,
+        times: cell.t,
+        model,
+        measured,
+        residual,
+        signatures,
+        included: included.into_iter().chain([false]).collect(),
+        kinematics_floor,
+        force_noise_floor,
+        cycles,
+        windows: window_names(&flap_bins, false),
         rate_hz: rate,
     })
+}
+
+impl LoadCellBaseline {
+    /// The comparison: per channel as for a balance, and the means.
+    pub fn comparison(&self) -> LoadCellComparison {
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+        let reports = self
+            .channels
+            .iter()
+            .enumerate()
+            .map(|(k, name)| {
+                let (kin, force) = (self.kinematics_floor[k], self.force_noise_floor[k]);
+                channel_report(
+                    name,
+                    ChannelSeries {
+                        model: &self.model[k],
+                        measured: &self.measured[k],
+                        residual: &self.residual[k],
+                        times: &self.times,
+                    },
+                    &self.cycles,
+                    &self.windows,
+                    (kin, force, noise::combined(kin, force)),
+                )
+            })
+            .collect();
+        LoadCellComparison {
+            comparison: Comparison {
+                period: self.cycles.period,
+                cycles: self.cycles.count(),
+                channels: reports,
+                kinematics_fits: Vec::new(),
+                run_error: None,
+                phase_origin: Some("the flap angle's maximum, seed 001's t/T = 0".into()),
+                floor_note: Some("the markers' scatter through the inertial force (its standard deviation from the Fourier fits' covariance, both wings), RMS over the record over the measured RMS; the aerodynamic force's share of the scatter is not included, so this floor is a lower bound".into()),
+            },
+            means: self
+                .channels
+                .iter()
+                .enumerate()
+                .map(|(k, c)| (c.clone(), mean(&self.model[k]), mean(&self.measured[k])))
+                .collect(),
+            rate_hz: self.rate_hz,
+        }
+    }
 }

@@ -269,7 +269,17 @@ pub fn aero(wing: &DeformingWing, samples: usize) -> Result<AeroSeries, StripErr
 
 /// The aerodynamic force at the phases `phase` (t/T from the flap angle's maximum).
 pub fn aero_at(wing: &DeformingWing, phase: Vec<f64>) -> Result<AeroSeries, StripError> {
-    let settings = wing.build.aero;
+    aero_with(wing, &wing.build.aero, phase)
+}
+
+/// The aerodynamic force at the phases `phase` with `settings` in place of the description's
+/// (the load cell's diagnosis takes every part, whether the model includes it or not).
+pub fn aero_with(
+    wing: &DeformingWing,
+    settings: &AeroSettings,
+    phase: Vec<f64>,
+) -> Result<AeroSeries, StripError> {
+    let settings = *settings;
     let strips = blade_strips(wing, settings.strips)?;
     let samples = phase.len();
     let mut force = vec![Vec::with_capacity(samples); AERO_PARTS.len()];

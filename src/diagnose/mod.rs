@@ -21,6 +21,7 @@
 mod hints;
 mod joint;
 mod ladder;
+pub mod load_cell;
 mod report;
 mod search;
 mod signature;
