@@ -267,3 +267,35 @@ fn yeo2011_effect_study() {
         );
     }
 }
+
+/// The sidecar declares the wing rigid and flat (data/yeo2011/README.md: a rigid flat plate):
+/// the diagnosis does not offer the effects that deform a wing (twist, peel) or shape it
+/// (camber), which on the one wingbeat of these data, judged in-sample, won as stand-ins
+/// (docs/VORTEX.md); the mount's incidence, a rig setting, stays. Without the declarations it
+/// offers twist and camber.
+#[test]
+fn a_rigid_flat_wing_is_not_offered_a_twist_or_a_camber() {
+    let path = common::repo().join("data/yeo2011/flapsim/measurement.toml");
+    let m = flapsim::measure::spec::load(&path).unwrap();
+    assert!(
+        m.rig.rigid_wings,
+        "the shipped sidecar declares the wing rigid"
+    );
+    let scene = Scene::load(&common::repo().join("scenes/yeo2011.toml")).unwrap();
+    let offered = flapsim::diagnose::candidate_effects(&scene, &m);
+    assert!(
+        !offered.contains(&"twist") && !offered.contains(&"peel") && !offered.contains(&"camber"),
+        "{offered:?}"
+    );
+    assert!(offered.contains(&"incidence"), "{offered:?}");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("rigid_wings = true", "rigid_wings = false")
+        .replace("flat_wings = true", "flat_wings = false");
+    let flexible = flapsim::measure::spec::parse(&path, &text).unwrap();
+    let offered = flapsim::diagnose::candidate_effects(&scene, &flexible);
+    assert!(
+        offered.contains(&"twist") && offered.contains(&"camber"),
+        "{offered:?}"
+    );
+}

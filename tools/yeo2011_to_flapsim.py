@@ -6,7 +6,7 @@ Shyy (2011) data of data/yeo2011/ in flapsim's measurement format (docs/MEASUREM
 The published data are one phase-averaged wingbeat (t/T in [0, 0.99], 100 samples each); they are
 written three times in a row (3 wingbeats at 3.3 Hz), which is what wingbeat detection and the
 comparison (the first wingbeat left out) need. Pressures stay in inches of water (the header says
-so); ports are the README's table.
+so); ports are the README's table; `[rig] rigid_wings = true` and `flat_wings = true`, as the README describes the wing.
 """
 import csv, os
 
@@ -42,6 +42,8 @@ def main():
         f.write('[files]\nkinematics = "kinematics.csv"\nforces = "forces.csv"\n\n[ports]\n')
         for s, p, x, y in PORTS:
             f.write(f"{s}_{p} = {{ x_from_leading_edge_m = {x}, y_m = {y} }}\n")
+        # the README: a rigid flat plate; the diagnosis then offers no wing deformation or camber
+        f.write("\n[rig]\nrigid_wings = true\nflat_wings = true\n")
 
 
 if __name__ == "__main__":

@@ -205,6 +205,164 @@ fn probe_signature(
     )
 }
 
+/// The residual's phase sums: per channel, wingbeat and phase bin the sum and count of `left`
+/// (weighted, channels end to end), with each row's wingbeat and bin.
+struct PhaseSums {
+    beat_of_row: Vec<Option<usize>>,
+    beats: usize,
+    bin_of: Vec<Option<usize>>,
+    sum: Vec<Vec<Vec<f64>>>,
+    count: Vec<Vec<Vec<usize>>>,
+}
+
+impl PhaseSums {
+    fn new(b: &Baseline, left: &[f64]) -> Self {
+        let (beat_of_row, beats) = joint::beat_of_rows(b);
+        let n = b.times.len();
+        let channels = b.prepared.channels.len();
+        let bin_of: Vec<Option<usize>> = b
+            .times
+            .iter()
+            .map(|&t| {
+                b.prepared
+                    .cycles
+                    .phase(t)
+                    .map(|p| ((p * BINS as f64) as usize).min(BINS - 1))
+            })
+            .collect();
+        let mut sum = vec![vec![vec![0.0; BINS]; beats]; channels];
+        let mut count = vec![vec![vec![0usize; BINS]; beats]; channels];
+        for c in 0..channels {
+            for k in 0..n {
+                if let (Some(beat), Some(bin)) = (beat_of_row[c * n + k], bin_of[k]) {
+                    sum[c][beat][bin] += left[c * n + k];
+                    count[c][beat][bin] += 1;
+                }
+            }
+        }
+        Self {
+            beat_of_row,
+            beats,
+            bin_of,
+            sum,
+            count,
+        }
+    }
+}
+
+/// How the residual repeats: per wingbeat the power its prediction by the other wingbeats'
+/// phase average removes and its power; per channel the systematic (phase-averaged) power; per
+/// stroke window the same.
+struct Repeatability {
+    gains: Vec<f64>,
+    power: Vec<f64>,
+    systematic: Vec<f64>,
+    window_power: Vec<(String, f64)>,
+}
+
+fn repeatability(b: &Baseline, left: &[f64], p: &PhaseSums) -> Repeatability {
+    let n = b.times.len();
+    let channels = b.prepared.channels.len();
+    let mut r = Repeatability {
+        gains: vec![0.0; p.beats],
+        power: vec![0.0; p.beats],
+        systematic: vec![0.0; channels],
+        window_power: Vec::new(),
+    };
+    for c in 0..channels {
+        for k in 0..n {
+            let (Some(beat), Some(bin)) = (p.beat_of_row[c * n + k], p.bin_of[k]) else {
+                continue;
+            };
+            let (s_all, n_all): (f64, usize) = (0..p.beats)
+                .map(|j| (p.sum[c][j][bin], p.count[c][j][bin]))
+                .fold((0.0, 0), |a, x| (a.0 + x.0, a.1 + x.1));
+            let others = n_all - p.count[c][beat][bin];
+            let v = left[c * n + k];
+            r.power[beat] += v * v;
+            if others > 0 {
+                let pred = (s_all - p.sum[c][beat][bin]) / others as f64;
+                r.gains[beat] += v * v - (v - pred) * (v - pred);
+            }
+            let mean = s_all / n_all.max(1) as f64;
+            r.systematic[c] += mean * mean;
+            let w = b.sample_windows[k];
+            match r.window_power.iter_mut().find(|(name, _)| name == w) {
+                Some(e) => e.1 += mean * mean,
+                None => r.window_power.push((w.to_string(), mean * mean)),
+            }
+        }
+    }
+    r
+}
+
+/// The kinematic regressors the residual `left` follows, ranked by the share of it each removes
+/// (on held-out wingbeats where there are enough): four more runs of the model.
+fn ranked_regressors(
+    b: &Baseline,
+    m: &Measurement,
+    left: &[f64],
+    added_mass: Option<&[f64]>,
+    p: &PhaseSums,
+    held_out: bool,
+) -> Vec<Regressor> {
+    let mut candidates: Vec<(String, String, Vec<f64>)> = Vec::new();
+    if let Some(d) = probe_signature(b, m, &PITCH_RATE_SPEED, None) {
+        candidates.push((
+            "pitch rate x speed".into(),
+            "a rotational force (circulation of a wing pitching while it translates)".into(),
+            d,
+        ));
+    }
+    if let Some(d) = probe_signature(b, m, &QUARTER_CHORD, None) {
+        candidates.push((
+            "|v| v at the quarter chord".into(),
+            "a centre of pressure ahead of mid-chord, or the flow seen at another chord point"
+                .into(),
+            d,
+        ));
+    }
+    for f in DELAYS {
+        if let Some(d) = probe_signature(b, m, &NORMAL_FORCE, Some(f)) {
+            candidates.push((
+                format!("normal force delayed by {f} wingbeats"),
+                "a lag: circulation building up, or an induced inflow that follows the force"
+                    .into(),
+                d,
+            ));
+        }
+    }
+    if let Some(d) = added_mass {
+        candidates.push((
+            "normal acceleration".into(),
+            "an added mass (the air accelerated with the wing)".into(),
+            d.to_vec(),
+        ));
+    }
+    let mut regressors: Vec<Regressor> = candidates
+        .into_iter()
+        .map(|(name, suggests, d)| {
+            let system = System::new(
+                left,
+                &[&d],
+                &p.beat_of_row,
+                p.beats,
+                vec![f64::NEG_INFINITY],
+                vec![f64::INFINITY],
+            );
+            let before: f64 = system.errors(&[], held_out).iter().sum();
+            let after: f64 = system.errors(&[0], held_out).iter().sum();
+            Regressor {
+                name,
+                suggests,
+                share: 1.0 - after / before.max(f64::MIN_POSITIVE),
+            }
+        })
+        .collect();
+    regressors.sort_by(|a, b| b.share.total_cmp(&a.share));
+    regressors
+}
+
 /// The hint for the residual `left` (weighted, channels end to end: what the selected terms
 /// leave) of baseline `b`; `added_mass` is the added mass's signature where it is a candidate.
 /// The regressors are run (four more runs of the model) only with `rank_regressors`: the
@@ -217,124 +375,27 @@ pub(super) fn hint(
     harmonics: &dyn Fn(&[f64]) -> usize,
     rank_regressors: bool,
 ) -> Hint {
-    let (beat_of_row, beats) = joint::beat_of_rows(b);
     let n = b.times.len();
-    let channels = b.prepared.channels.len();
-    let bin_of: Vec<Option<usize>> = b
-        .times
-        .iter()
-        .map(|&t| {
-            b.prepared
-                .cycles
-                .phase(t)
-                .map(|p| ((p * BINS as f64) as usize).min(BINS - 1))
-        })
-        .collect();
-    // per channel, beat and bin: sums and counts of the residual
-    let mut sum = vec![vec![vec![0.0; BINS]; beats]; channels];
-    let mut count = vec![vec![vec![0usize; BINS]; beats]; channels];
-    for c in 0..channels {
-        for k in 0..n {
-            if let (Some(beat), Some(bin)) = (beat_of_row[c * n + k], bin_of[k]) {
-                sum[c][beat][bin] += left[c * n + k];
-                count[c][beat][bin] += 1;
-            }
-        }
-    }
+    let sums = PhaseSums::new(b, left);
+    let r = repeatability(b, left, &sums);
     // each beat predicted by the others' phase average
-    let mut gains = vec![0.0; beats];
-    let mut power = vec![0.0; beats];
-    let mut systematic = vec![0.0; channels];
-    let mut window_power: Vec<(String, f64)> = Vec::new();
-    for c in 0..channels {
-        for k in 0..n {
-            let (Some(beat), Some(bin)) = (beat_of_row[c * n + k], bin_of[k]) else {
-                continue;
-            };
-            let (s_all, n_all): (f64, usize) = (0..beats)
-                .map(|j| (sum[c][j][bin], count[c][j][bin]))
-                .fold((0.0, 0), |a, x| (a.0 + x.0, a.1 + x.1));
-            let others = n_all - count[c][beat][bin];
-            let r = left[c * n + k];
-            power[beat] += r * r;
-            if others > 0 {
-                let pred = (s_all - sum[c][beat][bin]) / others as f64;
-                gains[beat] += r * r - (r - pred) * (r - pred);
-            }
-            let mean = s_all / n_all.max(1) as f64;
-            systematic[c] += mean * mean;
-            let w = b.sample_windows[k];
-            match window_power.iter_mut().find(|(name, _)| name == w) {
-                Some(e) => e.1 += mean * mean,
-                None => window_power.push((w.to_string(), mean * mean)),
-            }
-        }
-    }
-    let (share, t) = joint::consistency(&gains, power.iter().sum());
-    let threshold = joint::t_quantile(beats.saturating_sub(1));
-    let held_out = beats >= joint::MIN_HELD_OUT_WINGBEATS;
+    let (share, t) = joint::consistency(&r.gains, r.power.iter().sum());
+    let threshold = joint::t_quantile(sums.beats.saturating_sub(1));
+    let held_out = sums.beats >= joint::MIN_HELD_OUT_WINGBEATS;
     let above_noise = share > joint::MIN_SHARE && (!held_out || t > threshold);
-    let worst = (0..channels)
-        .max_by(|&a, &b| systematic[a].total_cmp(&systematic[b]))
+    let worst = (0..b.prepared.channels.len())
+        .max_by(|&a, &c| r.systematic[a].total_cmp(&r.systematic[c]))
         .unwrap_or(0);
-    let window = window_power
+    let window = r
+        .window_power
         .iter()
-        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .max_by(|a, c| a.1.total_cmp(&c.1))
         .map_or_else(String::new, |w| w.0.clone());
-    let mut regressors = Vec::new();
-    if above_noise && rank_regressors {
-        let mut candidates: Vec<(String, String, Vec<f64>)> = Vec::new();
-        if let Some(d) = probe_signature(b, m, &PITCH_RATE_SPEED, None) {
-            candidates.push((
-                "pitch rate x speed".into(),
-                "a rotational force (circulation of a wing pitching while it translates)".into(),
-                d,
-            ));
-        }
-        if let Some(d) = probe_signature(b, m, &QUARTER_CHORD, None) {
-            candidates.push((
-                "|v| v at the quarter chord".into(),
-                "a centre of pressure ahead of mid-chord, or the flow seen at another chord point"
-                    .into(),
-                d,
-            ));
-        }
-        for f in DELAYS {
-            if let Some(d) = probe_signature(b, m, &NORMAL_FORCE, Some(f)) {
-                candidates.push((
-                    format!("normal force delayed by {f} wingbeats"),
-                    "a lag: circulation building up, or an induced inflow that follows the force"
-                        .into(),
-                    d,
-                ));
-            }
-        }
-        if let Some(d) = added_mass {
-            candidates.push((
-                "normal acceleration".into(),
-                "an added mass (the air accelerated with the wing)".into(),
-                d.to_vec(),
-            ));
-        }
-        for (name, suggests, d) in candidates {
-            let system = System::new(
-                left,
-                &[&d],
-                &beat_of_row,
-                beats,
-                vec![f64::NEG_INFINITY],
-                vec![f64::INFINITY],
-            );
-            let before: f64 = system.errors(&[], held_out).iter().sum();
-            let after: f64 = system.errors(&[0], held_out).iter().sum();
-            regressors.push(Regressor {
-                name,
-                suggests,
-                share: 1.0 - after / before.max(f64::MIN_POSITIVE),
-            });
-        }
-        regressors.sort_by(|a, b| b.share.total_cmp(&a.share));
-    }
+    let regressors = if above_noise && rank_regressors {
+        ranked_regressors(b, m, left, added_mass, &sums, held_out)
+    } else {
+        Vec::new()
+    };
     let channel_left: Vec<f64> = left[worst * n..(worst + 1) * n].to_vec();
     Hint {
         above_noise,

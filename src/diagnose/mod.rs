@@ -194,6 +194,31 @@ struct Candidates {
     window_floor: Vec<f64>,
 }
 
+/// Whether the diagnosis offers `effect` for `scene` against `m`: it means something on the
+/// scene's aerodynamic model, it does not deform a wing the measurement declares rigid, and it
+/// does not shape one it declares flat.
+fn offered(effect: &dyn crate::aero::effects::Effect, scene: &Scene, m: &Measurement) -> bool {
+    effect.applies(&scene.aero)
+        && !(m.rig.rigid_wings && effect.deforms_the_wing())
+        && !(m.rig.flat_wings && effect.shapes_the_wing())
+}
+
+/// The effects the diagnosis tries for `scene` against `m` (those the scene has off), in the
+/// registry's order.
+pub fn candidate_effects(scene: &Scene, m: &Measurement) -> Vec<&'static str> {
+    registry()
+        .iter()
+        .filter(|e| offered(**e, scene, m))
+        .filter(|e| {
+            scene
+                .effects
+                .iter()
+                .any(|s| s.effect.name() == e.name() && !s.on)
+        })
+        .map(|e| e.name())
+        .collect()
+}
+
 impl Candidates {
     fn of(current: &Baseline, m: &Measurement, kept: Option<&[(String, Vec<f64>)]>) -> Self {
         let fit = SignatureFit::new(current, m);
@@ -205,7 +230,7 @@ impl Candidates {
         // their order): on two cores a diagnosis otherwise used about one and a half
         let fitted = registry()
             .par_iter()
-            .filter(|effect| effect.applies(&current.prepared.scene.aero))
+            .filter(|effect| offered(**effect, &current.prepared.scene, m))
             .filter_map(|effect| {
                 let setting = current
                     .prepared

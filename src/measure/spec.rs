@@ -309,6 +309,8 @@ struct RigFile {
     moment_reference_m: Option<[f64; 2]>,
     kinematics_hz: Option<f64>,
     forces_hz: Option<f64>,
+    rigid_wings: Option<bool>,
+    flat_wings: Option<bool>,
 }
 
 /// What the rig was, beyond its instrument: the conditions the model is run at, and where the
@@ -322,6 +324,12 @@ pub struct RigConditions {
     /// The balance's moment reference relative to the model's tether point (the thorax frame's
     /// origin), world x (forward) and z (up), m.
     pub moment_reference: Option<[f64; 2]>,
+    /// The wings were rigid (`rigid_wings = true`): the diagnosis does not offer effects that
+    /// deform a wing (twist, peel), which on a rigid wing could only stand in for something
+    /// else.
+    pub rigid_wings: bool,
+    /// The wings were flat at rest (`flat_wings = true`): the diagnosis does not offer a camber.
+    pub flat_wings: bool,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -646,5 +654,7 @@ fn rig_conditions(path: &Path, rig: &RigFile) -> Result<RigConditions, MeasureEr
             }
             other => other,
         },
+        rigid_wings: rig.rigid_wings.unwrap_or(false),
+        flat_wings: rig.flat_wings.unwrap_or(false),
     })
 }

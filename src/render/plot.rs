@@ -136,65 +136,14 @@ impl Plot<'_> {
     /// The plot as an SVG document, `w` x `h` pixels.
     pub fn svg(&self, w: f64, h: f64) -> String {
         let (l, r, t, b) = (70.0, 20.0, 30.0, 45.0);
-        let xs = self
-            .lines
-            .iter()
-            .flat_map(|li| li.points.iter().map(|p| p.0))
-            .chain(self.band.iter().map(|p| p.0));
-        let ys = self
-            .lines
-            .iter()
-            .flat_map(|li| li.points.iter().map(|p| p.1))
-            .chain(self.band.iter().flat_map(|p| [p.1, p.2]));
-        let (x0, x1) = xs
-            .filter(|v| v.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                (a.min(v), b.max(v))
-            });
-        let (mut y0, mut y1) = ys
-            .filter(|v| v.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                (a.min(v), b.max(v))
-            });
-        if y1.partial_cmp(&y0) != Some(std::cmp::Ordering::Greater) {
-            y0 -= 1.0;
-            y1 += 1.0;
-        }
-        let pad = 0.05 * (y1 - y0);
-        let (y0, y1) = (y0 - pad, y1 + pad);
-        let (x0, x1) = if x1 > x0 { (x0, x1) } else { (0.0, 1.0) };
+        let ((x0, x1), (y0, y1)) = self.ranges();
         let px = |x: f64| l + (x - x0) / (x1 - x0) * (w - l - r);
         let py = |y: f64| t + (y1 - y) / (y1 - y0) * (h - t - b);
         let mut s = format!(
             "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\" font-size=\"11\">\n"
         );
         let _ = writeln!(s, "<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>");
-        for (a, c, label) in &self.shaded {
-            let _ = writeln!(
-                s,
-                "<rect x=\"{:.1}\" y=\"{t}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"#f4c7a1\" opacity=\"0.5\"><title>{}</title></rect>",
-                px(*a),
-                px(*c) - px(*a),
-                h - t - b,
-                esc(label)
-            );
-        }
-        if !self.band.is_empty() {
-            let mut d = String::new();
-            for (i, (x, lo, _)) in self.band.iter().enumerate() {
-                let _ = write!(
-                    d,
-                    "{}{:.1},{:.1} ",
-                    if i == 0 { "M" } else { "L" },
-                    px(*x),
-                    py(*lo)
-                );
-            }
-            for (x, _, hi) in self.band.iter().rev() {
-                let _ = write!(d, "L{:.1},{:.1} ", px(*x), py(*hi));
-            }
-            let _ = writeln!(s, "<path d=\"{d}Z\" fill=\"#9ecae1\" opacity=\"0.5\"/>");
-        }
+        self.write_shading(&mut s, &px, &py, (t, h - t - b));
         // axes and ticks: round values (nice_ticks) inside the plotted range
         frame(&mut s, (w, h), (l, r, t, b));
         let (xstep, ystep) = (nice_ticks(x0, x1, 6), nice_ticks(y0, y1, 6));
@@ -232,6 +181,92 @@ impl Plot<'_> {
                 py(0.0)
             );
         }
+        self.write_lines(&mut s, &px, &py, (l, t));
+        close(
+            &mut s,
+            (w, h),
+            (l, r, t, b),
+            [&self.title, &self.x_label, &self.y_label],
+        );
+        s
+    }
+
+    /// The plotted ranges: the data's, the value range padded by 5 % (a flat one widened by one
+    /// unit each way), an empty time range taken as 0 to 1.
+    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+        let xs = self
+            .lines
+            .iter()
+            .flat_map(|li| li.points.iter().map(|p| p.0))
+            .chain(self.band.iter().map(|p| p.0));
+        let ys = self
+            .lines
+            .iter()
+            .flat_map(|li| li.points.iter().map(|p| p.1))
+            .chain(self.band.iter().flat_map(|p| [p.1, p.2]));
+        let (x0, x1) = xs
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+        let (mut y0, mut y1) = ys
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+        if y1.partial_cmp(&y0) != Some(std::cmp::Ordering::Greater) {
+            y0 -= 1.0;
+            y1 += 1.0;
+        }
+        let pad = 0.05 * (y1 - y0);
+        let x = if x1 > x0 { (x0, x1) } else { (0.0, 1.0) };
+        (x, (y0 - pad, y1 + pad))
+    }
+
+    /// The shaded windows and the band, at `top` and of `height` (the plot area's).
+    fn write_shading(
+        &self,
+        s: &mut String,
+        px: &dyn Fn(f64) -> f64,
+        py: &dyn Fn(f64) -> f64,
+        (top, height): (f64, f64),
+    ) {
+        for (a, c, label) in &self.shaded {
+            let _ = writeln!(
+                s,
+                "<rect x=\"{:.1}\" y=\"{top}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"#f4c7a1\" opacity=\"0.5\"><title>{}</title></rect>",
+                px(*a),
+                px(*c) - px(*a),
+                height,
+                esc(label)
+            );
+        }
+        if !self.band.is_empty() {
+            let mut d = String::new();
+            for (i, (x, lo, _)) in self.band.iter().enumerate() {
+                let _ = write!(
+                    d,
+                    "{}{:.1},{:.1} ",
+                    if i == 0 { "M" } else { "L" },
+                    px(*x),
+                    py(*lo)
+                );
+            }
+            for (x, _, hi) in self.band.iter().rev() {
+                let _ = write!(d, "L{:.1},{:.1} ", px(*x), py(*hi));
+            }
+            let _ = writeln!(s, "<path d=\"{d}Z\" fill=\"#9ecae1\" opacity=\"0.5\"/>");
+        }
+    }
+
+    /// The lines and their legend, the legend from the plot area's left `l` and top `t`.
+    fn write_lines(
+        &self,
+        s: &mut String,
+        px: &dyn Fn(f64) -> f64,
+        py: &dyn Fn(f64) -> f64,
+        (l, t): (f64, f64),
+    ) {
         for li in &self.lines {
             let pts: Vec<String> = li
                 .points
@@ -264,13 +299,6 @@ impl Plot<'_> {
                 esc(li.label)
             );
         }
-        close(
-            &mut s,
-            (w, h),
-            (l, r, t, b),
-            [&self.title, &self.x_label, &self.y_label],
-        );
-        s
     }
 }
 

@@ -54,6 +54,10 @@ impl Effect for Camber {
         "camber"
     }
 
+    fn shapes_the_wing(&self) -> bool {
+        true
+    }
+
     fn description(&self) -> &'static str {
         "circular-arc camber line of height h c (thin-aerofoil zero-lift angle -2h)"
     }

@@ -111,6 +111,17 @@ pub trait Effect: Sync {
     fn is_rig_setting(&self) -> bool {
         false
     }
+    /// The effect deforms a wing (a twist, a peel): a diagnosis of wings the measurement
+    /// declares rigid (`[rig] rigid_wings = true`) does not offer it.
+    fn deforms_the_wing(&self) -> bool {
+        false
+    }
+    /// The effect gives a wing a shape at rest other than flat (a camber; a mount incidence is
+    /// a rig setting, not a shape): a diagnosis of wings the measurement declares flat (`[rig]
+    /// flat_wings = true`) does not offer it.
+    fn shapes_the_wing(&self) -> bool {
+        false
+    }
     /// Sets model switches; called for every effect, on or off.
     fn configure(&self, _config: &mut ModelConfig, _on: bool, _params: &[f64]) {}
     /// Extra strip forces; called for effects that are on.

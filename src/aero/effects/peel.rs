@@ -43,6 +43,10 @@ impl Effect for Peel {
     fn name(&self) -> &'static str {
         "peel"
     }
+
+    fn deforms_the_wing(&self) -> bool {
+        true
+    }
     fn description(&self) -> &'static str {
         "the wings peel apart from the leading edge at the start of the downstroke: two plates with a nodal line moving backward (Senda et al., seed 000 section 4)"
     }

@@ -62,6 +62,10 @@ impl Effect for Twist {
         "twist"
     }
 
+    fn deforms_the_wing(&self) -> bool {
+        true
+    }
+
     fn description(&self) -> &'static str {
         "spanwise twist growing linearly to the tip, following the stroke (a flexible wing)"
     }
