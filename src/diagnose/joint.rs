@@ -549,6 +549,38 @@ pub(super) struct PassResult {
     pub left: Vec<f64>,
 }
 
+/// The fit of the terms `set` on [`BOOTSTRAP_DRAWS`] resamplings of the wingbeats (each drawn
+/// with replacement, seeded).
+fn bootstrap(system: &System, set: &[usize], beats: usize) -> Vec<Vec<f64>> {
+    let mut rng = crate::rng::SplitMix64(0x626f_6f74_7374_7261);
+    (0..BOOTSTRAP_DRAWS)
+        .map(|_| {
+            let mut w = vec![0.0; beats];
+            for _ in 0..beats {
+                w[(rng.uniform() * beats as f64) as usize % beats] += 1.0;
+            }
+            system.solve(set, &w)
+        })
+        .collect()
+}
+
+/// Each channel's RMS of the weighted residual `left` (channels end to end).
+fn channel_errors(b: &Baseline, left: &[f64]) -> Vec<(String, f64)> {
+    let n_samples = b.times.len();
+    b.prepared
+        .channels
+        .iter()
+        .enumerate()
+        .map(|(c, ch)| {
+            let power: f64 = left[c * n_samples..(c + 1) * n_samples]
+                .iter()
+                .map(|x| x * x)
+                .sum();
+            (ch.clone(), (power / n_samples.max(1) as f64).sqrt())
+        })
+        .collect()
+}
+
 /// The selection of one pass, its bootstrap intervals and the calibration it implies.
 pub(super) fn run_pass(pass: &Pass) -> Result<PassResult, CompareError> {
     let b = pass.baseline;
@@ -590,17 +622,7 @@ pub(super) fn run_pass(pass: &Pass) -> Result<PassResult, CompareError> {
     );
     let all = vec![1.0; beats];
     let coef = system.solve(&set, &all);
-    // the bootstrap over wingbeats
-    let mut rng = crate::rng::SplitMix64(0x626f_6f74_7374_7261);
-    let draws: Vec<Vec<f64>> = (0..BOOTSTRAP_DRAWS)
-        .map(|_| {
-            let mut w = vec![0.0; beats];
-            for _ in 0..beats {
-                w[(rng.uniform() * beats as f64) as usize % beats] += 1.0;
-            }
-            system.solve(&set, &w)
-        })
-        .collect();
+    let draws = bootstrap(&system, &set, beats);
     let interval = |k: usize, f: &dyn Fn(f64) -> f64| -> [f64; 2] {
         let mut v: Vec<f64> = draws.iter().map(|d| f(d[k])).collect();
         v.sort_by(f64::total_cmp);
@@ -645,8 +667,6 @@ pub(super) fn run_pass(pass: &Pass) -> Result<PassResult, CompareError> {
         .collect();
     let before: f64 = system.errors(&[], held_out).iter().sum();
     let after: f64 = system.errors(&set, held_out).iter().sum();
-    // each channel's error after the full fit
-    let n_samples = b.times.len();
     let left: Vec<f64> = (0..residual.len())
         .map(|row| {
             residual[row]
@@ -657,19 +677,7 @@ pub(super) fn run_pass(pass: &Pass) -> Result<PassResult, CompareError> {
                     .sum::<f64>()
         })
         .collect();
-    let errors_after = b
-        .prepared
-        .channels
-        .iter()
-        .enumerate()
-        .map(|(c, ch)| {
-            let power: f64 = left[c * n_samples..(c + 1) * n_samples]
-                .iter()
-                .map(|x| x * x)
-                .sum();
-            (ch.clone(), (power / n_samples.max(1) as f64).sqrt())
-        })
-        .collect();
+    let errors_after = channel_errors(b, &left);
     Ok(PassResult {
         selection: Selection {
             held_out,
