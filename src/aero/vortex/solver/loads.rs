@@ -18,56 +18,8 @@ impl VortexSolver {
         for t in 0..nw {
             let l = &self.lattices[t];
             let ring = &world[t].ring;
-            let gam = &self.state.gamma[t];
-            let g = |i: isize, j: isize| {
-                if i < 0 || j < 0 || i as usize >= l.nc || j as usize >= l.ns {
-                    0.0
-                } else {
-                    gam[i as usize * l.ns + j as usize]
-                }
-            };
-            // bound segments carrying force: each element's leading segment (net of the element
-            // ahead) and its side legs (net of the spanwise neighbours, shared half and half)
-            // (2-D strips: the spanwise segments only, a strip has no chordwise vorticity)
-            struct Piece {
-                /// Ring node indices of the segment's start and end.
-                nodes: (usize, usize),
-                net: f64,
-                owners: [(usize, f64); 2],
-                strip: usize,
-            }
             let two_d = self.two_d();
-            let mut pieces = Vec::new();
-            for i in 0..l.nc {
-                for j in 0..l.ns {
-                    let (ii, jj) = (i as isize, j as isize);
-                    let e = i * l.ns + j;
-                    pieces.push(Piece {
-                        nodes: (l.node_index(i, j), l.node_index(i, j + 1)),
-                        net: g(ii, jj) - g(ii - 1, jj),
-                        owners: [(e, 1.0), (e, 0.0)],
-                        strip: j,
-                    });
-                }
-                for j in (0..=l.ns).filter(|_| !two_d) {
-                    let (ii, jj) = (i as isize, j as isize);
-                    let left = (j > 0).then(|| i * l.ns + j - 1);
-                    let right = (j < l.ns).then(|| i * l.ns + j);
-                    let owners = match (left, right) {
-                        (Some(a), Some(b)) => [(a, 0.5), (b, 0.5)],
-                        (Some(a), None) => [(a, 1.0), (a, 0.0)],
-                        (None, Some(b)) => [(b, 1.0), (b, 0.0)],
-                        (None, None) => unreachable!("a strip has two sides"),
-                    };
-                    pieces.push(Piece {
-                        nodes: (l.node_index(i, j), l.node_index(i + 1, j)),
-                        net: g(ii, jj - 1) - g(ii, jj),
-                        owners,
-                        // (read in 2-D strips only, where side legs are no pieces)
-                        strip: j.min(l.ns - 1),
-                    });
-                }
-            }
+            let pieces = force_pieces(l, &self.state.gamma[t], two_d);
             let ends = |p: &Piece| (ring[p.nodes.0], ring[p.nodes.1]);
             let mids: Vec<DVec3> = pieces
                 .iter()
@@ -330,4 +282,60 @@ fn add_bound_f64(u: &mut [DVec3], bound: &[VortexSegment], mids: &[DVec3], core:
     u.par_iter_mut().zip(mids).for_each(|(u, m)| {
         *u += bound.iter().map(|g| g.velocity_at(*m, core)).sum::<DVec3>();
     });
+}
+
+/// A bound segment carrying force: its ring nodes, its net circulation, the elements that own
+/// its force (with their shares) and its strip.
+struct Piece {
+    /// Ring node indices of the segment's start and end.
+    nodes: (usize, usize),
+    net: f64,
+    owners: [(usize, f64); 2],
+    strip: usize,
+}
+
+/// The bound segments carrying force on lattice `l` with ring strengths `gam`: each element's
+/// leading segment (net of the element ahead) and its side legs (net of the spanwise
+/// neighbours, shared half and half); 2-D strips (`two_d`) the spanwise segments only, a strip
+/// having no chordwise vorticity.
+fn force_pieces(l: &Lattice, gam: &[f64], two_d: bool) -> Vec<Piece> {
+    let g = |i: isize, j: isize| {
+        if i < 0 || j < 0 || i as usize >= l.nc || j as usize >= l.ns {
+            0.0
+        } else {
+            gam[i as usize * l.ns + j as usize]
+        }
+    };
+    let mut pieces = Vec::new();
+    for i in 0..l.nc {
+        for j in 0..l.ns {
+            let (ii, jj) = (i as isize, j as isize);
+            let e = i * l.ns + j;
+            pieces.push(Piece {
+                nodes: (l.node_index(i, j), l.node_index(i, j + 1)),
+                net: g(ii, jj) - g(ii - 1, jj),
+                owners: [(e, 1.0), (e, 0.0)],
+                strip: j,
+            });
+        }
+        for j in (0..=l.ns).filter(|_| !two_d) {
+            let (ii, jj) = (i as isize, j as isize);
+            let left = (j > 0).then(|| i * l.ns + j - 1);
+            let right = (j < l.ns).then(|| i * l.ns + j);
+            let owners = match (left, right) {
+                (Some(a), Some(b)) => [(a, 0.5), (b, 0.5)],
+                (Some(a), None) => [(a, 1.0), (a, 0.0)],
+                (None, Some(b)) => [(b, 1.0), (b, 0.0)],
+                (None, None) => unreachable!("a strip has two sides"),
+            };
+            pieces.push(Piece {
+                nodes: (l.node_index(i, j), l.node_index(i + 1, j)),
+                net: g(ii, jj - 1) - g(ii, jj),
+                owners,
+                // (read in 2-D strips only, where side legs are no pieces)
+                strip: j.min(l.ns - 1),
+            });
+        }
+    }
+    pieces
 }
