@@ -160,7 +160,15 @@ pub struct Hint {
     pub harmonic: usize,
     /// The regressors, best first (empty when the residual is noise).
     pub regressors: Vec<Regressor>,
+    /// With one wingbeat compared (nothing to hold out, nothing to repeat), the largest
+    /// channel's RMS left over its floor (fitted kinematics and force noise), which decides
+    /// `above_noise` instead: above [`FLOOR_MARGIN`] times the floor.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub single_wingbeat_floor_ratio: Option<f64>,
 }
+
+/// With one wingbeat, what is left stands above the noise beyond this many times its floor.
+pub(super) const FLOOR_MARGIN: f64 = 2.0;
 
 /// The weighted channels of `scene` with one probe on, minus the baseline's.
 fn probe_signature(
@@ -382,10 +390,22 @@ pub(super) fn hint(
     let (share, t) = joint::consistency(&r.gains, r.power.iter().sum());
     let threshold = joint::t_quantile(sums.beats.saturating_sub(1));
     let held_out = sums.beats >= joint::MIN_HELD_OUT_WINGBEATS;
-    let above_noise = share > joint::MIN_SHARE && (!held_out || t > threshold);
     let worst = (0..b.prepared.channels.len())
         .max_by(|&a, &c| r.systematic[a].total_cmp(&r.systematic[c]))
         .unwrap_or(0);
+    // one wingbeat: no other wingbeat predicts it, so its repeatability cannot be judged; the
+    // floors the measurement sets judge it instead
+    let single_wingbeat_floor_ratio = (sums.beats < 2).then(|| {
+        (0..b.prepared.channels.len())
+            .map(|c| {
+                crate::compare::rms(&left[c * n..(c + 1) * n]) / b.floor[c].max(f64::MIN_POSITIVE)
+            })
+            .fold(0.0, f64::max)
+    });
+    let above_noise = match single_wingbeat_floor_ratio {
+        Some(ratio) => ratio > FLOOR_MARGIN,
+        None => share > joint::MIN_SHARE && (!held_out || t > threshold),
+    };
     let window = r
         .window_power
         .iter()
@@ -406,11 +426,27 @@ pub(super) fn hint(
         window,
         harmonic: harmonics(&channel_left),
         regressors,
+        single_wingbeat_floor_ratio,
     }
 }
 
 impl std::fmt::Display for Hint {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if let Some(ratio) = self.single_wingbeat_floor_ratio {
+            write!(
+                f,
+                "one wingbeat compared, so whether what is left repeats cannot be judged; it is {ratio:.1} times the floor the measurement sets (fitted kinematics and force noise)"
+            )?;
+            if !self.above_noise {
+                return Ok(());
+            }
+            write!(
+                f,
+                ", largest in `{}`, in the {}, at harmonic {} of the wingbeat",
+                self.channel, self.window, self.harmonic
+            )?;
+            return self.write_regressors(f);
+        }
         if !self.above_noise {
             return write!(
                 f,
@@ -426,6 +462,13 @@ impl std::fmt::Display for Hint {
             self.window,
             self.harmonic
         )?;
+        self.write_regressors(f)
+    }
+}
+
+impl Hint {
+    /// The regressors' part of the hint's words.
+    fn write_regressors(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         if let Some(first) = self.regressors.first() {
             let ranked: Vec<String> = self
                 .regressors
