@@ -146,6 +146,23 @@ fn a_hidden_skin_friction_is_found_and_its_product_with_the_amplitude_recovered(
         .find(|c| c.0 == "drag")
         .map_or(0.0, |c| c.1);
     assert!(drag >= 0.75, "drag: {drag}");
+    // the ladder adds it at that product (the amplitude applied through c_f, the parameter the
+    // force is proportional to), and the drag's error falls
+    let rungs = flapsim::diagnose::ladder(&model, &m, 1).unwrap();
+    assert_eq!(rungs[1].added.as_deref(), Some("skin_friction"));
+    let rung_c_f = rungs[1].parameters.iter().find(|p| p.0 == "c_f").unwrap().1;
+    assert!(
+        (rung_c_f / fitted - 1.0).abs() < 1e-9,
+        "{rung_c_f} vs {fitted}"
+    );
+    let drag_error =
+        |r: &flapsim::diagnose::Rung| r.errors.iter().find(|e| e.0 == "drag").unwrap().1;
+    assert!(
+        drag_error(&rungs[1]) < 0.5 * drag_error(&rungs[0]),
+        "{} -> {}",
+        drag_error(&rungs[0]),
+        drag_error(&rungs[1])
+    );
 }
 
 /// No candidate is significant, overall or in any stroke window on its own.

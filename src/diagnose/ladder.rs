@@ -68,8 +68,16 @@ pub fn ladder_from(
         let Some(best) = d.best() else {
             break;
         };
+        // the fitted amplitude scales the effect's signature: applied through the parameter
+        // the force is proportional to (an effect without one is added at its fitted
+        // parameters, the amplitude left out)
         let mut params: Vec<f64> = best.parameters.iter().map(|p| p.1).collect();
-        if let Some(i) = best.parameters.iter().position(|p| p.0 == "coefficient") {
+        let strength = crate::aero::effects::find(&best.effect).and_then(|e| e.linear_strength());
+        if let Some(i) = best
+            .parameters
+            .iter()
+            .position(|p| Some(p.0.as_str()) == strength)
+        {
             params[i] *= best.amplitude;
         }
         current = with_effect(&current, &best.effect, &params);

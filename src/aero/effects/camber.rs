@@ -54,6 +54,10 @@ impl Effect for Camber {
         "camber"
     }
 
+    fn linear_strength(&self) -> Option<&'static str> {
+        Some("height_ratio")
+    }
+
     fn shapes_the_wing(&self) -> bool {
         true
     }

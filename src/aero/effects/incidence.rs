@@ -35,6 +35,10 @@ impl Effect for Incidence {
         "incidence"
     }
 
+    fn linear_strength(&self) -> Option<&'static str> {
+        Some("offset_deg")
+    }
+
     fn description(&self) -> &'static str {
         "the wing's surface at a constant angle to its feathering hinge (mount incidence)"
     }

@@ -111,6 +111,16 @@ pub trait Effect: Sync {
     fn is_rig_setting(&self) -> bool {
         false
     }
+    /// The parameter the effect's force is proportional to (a `coefficient`; camber's height by
+    /// thin-aerofoil theory, an incidence at small angles, a friction coefficient), if it has
+    /// one: the error ladder adds the effect with it multiplied by the diagnosis's fitted
+    /// amplitude, which scales the effect's signature.
+    fn linear_strength(&self) -> Option<&'static str> {
+        self.parameters()
+            .iter()
+            .find(|p| p.name == "coefficient")
+            .map(|p| p.name)
+    }
     /// The effect deforms a wing (a twist, a peel): a diagnosis of wings the measurement
     /// declares rigid (`[rig] rigid_wings = true`) does not offer it.
     fn deforms_the_wing(&self) -> bool {

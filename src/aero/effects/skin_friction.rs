@@ -25,6 +25,10 @@ impl Effect for SkinFriction {
         "skin_friction"
     }
 
+    fn linear_strength(&self) -> Option<&'static str> {
+        Some("c_f")
+    }
+
     fn description(&self) -> &'static str {
         "laminar skin friction on both sides of each strip"
     }
