@@ -759,7 +759,29 @@ fn build_wing(
             format!("got {}, expected an integer in [1, 1000]", w.chordwise),
         ));
     }
-    let p = &w.planform;
+    let planform = build_planform(ctx, &w.planform)?;
+    planform
+        .validate()
+        .map_err(|d| ctx.field("wing.planform", format!("{d}")))?;
+    let mass_centre_chord_fraction = w
+        .mass_centre_chord_fraction
+        .map(|f| check(ctx, "wing.mass_centre_chord_fraction", f, 0.0, 0.5, true))
+        .transpose()?;
+    Ok(WingSpec {
+        mass_kg,
+        mass_centre_chord_fraction,
+        root_thorax,
+        planform,
+        strips: w.strips as usize,
+        strip_spacing,
+        chordwise: w.chordwise as usize,
+        mirror: w.mirror,
+    })
+}
+
+/// `[wing.planform]` checked into a planform (a rectangle, an ellipse, or an outline scaled to
+/// its span and area), not yet validated as a whole.
+fn build_planform(ctx: &ErrorContext, p: &schema::PlanformFile) -> Result<Planform, SceneError> {
     let fraction = check(
         ctx,
         "wing.planform.axis_chord_fraction",
@@ -831,23 +853,7 @@ fn build_wing(
             ));
         }
     };
-    planform
-        .validate()
-        .map_err(|d| ctx.field("wing.planform", format!("{d}")))?;
-    let mass_centre_chord_fraction = w
-        .mass_centre_chord_fraction
-        .map(|f| check(ctx, "wing.mass_centre_chord_fraction", f, 0.0, 0.5, true))
-        .transpose()?;
-    Ok(WingSpec {
-        mass_kg,
-        mass_centre_chord_fraction,
-        root_thorax,
-        planform,
-        strips: w.strips as usize,
-        strip_spacing,
-        chordwise: w.chordwise as usize,
-        mirror: w.mirror,
-    })
+    Ok(planform)
 }
 
 fn build_aero(ctx: &ErrorContext, f: &SceneFile) -> Result<AeroModel, SceneError> {
