@@ -138,41 +138,7 @@ impl SweepSpec {
         if file.parameter.is_empty() {
             return Err(ctx.field("parameter", "a sweep needs at least one [[parameter]]"));
         }
-        let method = match file.method.as_str() {
-            "grid" => Method::Grid,
-            "list" => Method::List,
-            "latin_hypercube" => {
-                let samples = file.samples.ok_or_else(|| {
-                    ctx.field("samples", "latin_hypercube needs `samples` (runs, >= 1)")
-                })?;
-                if !(1..=1_000_000).contains(&samples) {
-                    return Err(ctx.field(
-                        "samples",
-                        format!("expected 1 to 1000000 runs, got {samples}"),
-                    ));
-                }
-                Method::LatinHypercube {
-                    samples: samples as usize,
-                    seed: file.seed.unwrap_or(1),
-                }
-            }
-            other => {
-                return Err(ctx.field(
-                    "method",
-                    format!("unknown method `{other}`; expected grid, list or latin_hypercube"),
-                ));
-            }
-        };
-        if !matches!(method, Method::LatinHypercube { .. }) {
-            for (field, present) in [
-                ("samples", file.samples.is_some()),
-                ("seed", file.seed.is_some()),
-            ] {
-                if present {
-                    return Err(ctx.field(field, "only a latin_hypercube sweep takes this"));
-                }
-            }
-        }
+        let method = sampling_method(&ctx, &file)?;
         let mut axes = Vec::new();
         let mut names: Vec<String> = Vec::new();
         for (i, p) in file.parameter.iter().enumerate() {
@@ -239,6 +205,47 @@ impl SweepSpec {
             runs,
         })
     }
+}
+
+/// The sweep's `method` with its `samples` and `seed`, each checked (only a latin hypercube
+/// takes them).
+fn sampling_method(ctx: &ErrorContext, file: &SweepFile) -> Result<Method, SceneError> {
+    let method = match file.method.as_str() {
+        "grid" => Method::Grid,
+        "list" => Method::List,
+        "latin_hypercube" => {
+            let samples = file.samples.ok_or_else(|| {
+                ctx.field("samples", "latin_hypercube needs `samples` (runs, >= 1)")
+            })?;
+            if !(1..=1_000_000).contains(&samples) {
+                return Err(ctx.field(
+                    "samples",
+                    format!("expected 1 to 1000000 runs, got {samples}"),
+                ));
+            }
+            Method::LatinHypercube {
+                samples: samples as usize,
+                seed: file.seed.unwrap_or(1),
+            }
+        }
+        other => {
+            return Err(ctx.field(
+                "method",
+                format!("unknown method `{other}`; expected grid, list or latin_hypercube"),
+            ));
+        }
+    };
+    if !matches!(method, Method::LatinHypercube { .. }) {
+        for (field, present) in [
+            ("samples", file.samples.is_some()),
+            ("seed", file.seed.is_some()),
+        ] {
+            if present {
+                return Err(ctx.field(field, "only a latin_hypercube sweep takes this"));
+            }
+        }
+    }
+    Ok(method)
 }
 
 /// One parameter's values (grid, list) or an empty axis (latin hypercube, which draws later).
