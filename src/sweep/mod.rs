@@ -615,28 +615,7 @@ pub fn run_sweep(
     } else {
         BTreeMap::new()
     };
-    // rewrite both files with the complete rows only, so a torn line never survives
-    let mut csv_text = csv_line(&header);
-    for fields in finished.values() {
-        csv_text.push_str(&csv_line(fields));
-    }
-    let old_json = std::fs::read_to_string(&jsonl_path).unwrap_or_default();
-    let mut json_text = String::new();
-    let mut json_seen = BTreeSet::new();
-    for line in old_json.lines() {
-        let id = serde_json::from_str::<serde_json::Value>(line)
-            .ok()
-            .and_then(|v| v.get("run").and_then(serde_json::Value::as_u64));
-        if let Some(id) = id.map(|i| i as usize)
-            && finished.contains_key(&id)
-            && json_seen.insert(id)
-        {
-            json_text.push_str(line);
-            json_text.push('\n');
-        }
-    }
-    std::fs::write(&csv_path, &csv_text).map_err(|e| io_error(&csv_path, "write", e))?;
-    std::fs::write(&jsonl_path, &json_text).map_err(|e| io_error(&jsonl_path, "write", e))?;
+    keep_complete_rows(&csv_path, &jsonl_path, &header, &finished)?;
     let open = |p: &Path| {
         std::fs::OpenOptions::new()
             .append(true)
@@ -658,21 +637,7 @@ pub fn run_sweep(
     let write_error: Mutex<Option<SweepError>> = Mutex::new(None);
     let done = std::sync::atomic::AtomicUsize::new(0);
     let failed = std::sync::atomic::AtomicUsize::new(0);
-    let mut pool = rayon::ThreadPoolBuilder::new();
-    if let Some(j) = opts.jobs {
-        pool = pool.num_threads(j.max(1));
-    }
-    let batch_group = opts
-        .gpu_batch_wait
-        .map(crate::induced::batch::BatchGroup::new);
-    if let Some(group) = &batch_group {
-        let group = group.clone();
-        pool = pool.start_handler(move |_| crate::induced::batch::enter(Some(group.clone())));
-    }
-    let pool = pool.build().map_err(|e| SweepError::Output {
-        path: opts.out.clone(),
-        message: format!("cannot start the worker threads: {e}"),
-    })?;
+    let (pool, batch_group) = worker_pool(opts)?;
     pool.install(|| {
         use rayon::prelude::*;
         todo.par_iter().with_max_len(1).for_each(|&id| {
@@ -722,6 +687,67 @@ pub fn run_sweep(
         jsonl: jsonl_path,
         gpu_batch: batch_group.map(|g| g.stats()),
     })
+}
+
+/// Rewrites a resumed sweep's two files with the complete rows `finished` only (the CSV's and
+/// their JSON lines, each once), so a line torn by a kill never survives.
+fn keep_complete_rows(
+    csv_path: &Path,
+    jsonl_path: &Path,
+    header: &[String],
+    finished: &BTreeMap<usize, Vec<String>>,
+) -> Result<(), SweepError> {
+    let mut csv_text = csv_line(header);
+    for fields in finished.values() {
+        csv_text.push_str(&csv_line(fields));
+    }
+    let old_json = std::fs::read_to_string(jsonl_path).unwrap_or_default();
+    let mut json_text = String::new();
+    let mut json_seen = BTreeSet::new();
+    for line in old_json.lines() {
+        let id = serde_json::from_str::<serde_json::Value>(line)
+            .ok()
+            .and_then(|v| v.get("run").and_then(serde_json::Value::as_u64));
+        if let Some(id) = id.map(|i| i as usize)
+            && finished.contains_key(&id)
+            && json_seen.insert(id)
+        {
+            json_text.push_str(line);
+            json_text.push('\n');
+        }
+    }
+    std::fs::write(csv_path, &csv_text).map_err(|e| io_error(csv_path, "write", e))?;
+    std::fs::write(jsonl_path, &json_text).map_err(|e| io_error(jsonl_path, "write", e))?;
+    Ok(())
+}
+
+/// The sweep's worker threads (`--jobs`), each entering the GPU batch group when `opts` asks
+/// for batching, and that group.
+fn worker_pool(
+    opts: &Options,
+) -> Result<
+    (
+        rayon::ThreadPool,
+        Option<std::sync::Arc<crate::induced::batch::BatchGroup>>,
+    ),
+    SweepError,
+> {
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(j) = opts.jobs {
+        pool = pool.num_threads(j.max(1));
+    }
+    let batch_group = opts
+        .gpu_batch_wait
+        .map(crate::induced::batch::BatchGroup::new);
+    if let Some(group) = &batch_group {
+        let group = group.clone();
+        pool = pool.start_handler(move |_| crate::induced::batch::enter(Some(group.clone())));
+    }
+    let pool = pool.build().map_err(|e| SweepError::Output {
+        path: opts.out.clone(),
+        message: format!("cannot start the worker threads: {e}"),
+    })?;
+    Ok((pool, batch_group))
 }
 
 /// What a merge found.
