@@ -818,13 +818,10 @@ pub fn compare(scene: &Scene, m: &Measurement) -> Result<(Comparison, RunOutput)
     Ok((b.comparison(), b.run))
 }
 
-/// Writes `compare.csv` (per channel and phase bin: measured mean and spread, model, residual),
-/// `summary.json`, one SVG plot per channel (measured mean with its spread band, model,
-/// residual, the worst windows shaded) and a self-contained `report.html` with the tables and
-/// the plots, into `dir`.
-pub fn write_report(dir: &std::path::Path, c: &Comparison) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    let mut w = csv::Writer::from_path(dir.join("compare.csv"))?;
+/// `compare.csv`: per channel and phase bin the measured mean and spread, the model and the
+/// residual.
+fn write_profile_csv(path: &std::path::Path, c: &Comparison) -> std::io::Result<()> {
+    let mut w = csv::Writer::from_path(path)?;
     w.write_record([
         "channel",
         "phase",
@@ -848,6 +845,16 @@ pub fn write_report(dir: &std::path::Path, c: &Comparison) -> std::io::Result<()
         }
     }
     w.flush()?;
+    Ok(())
+}
+
+/// Writes `compare.csv` (per channel and phase bin: measured mean and spread, model, residual),
+/// `summary.json`, one SVG plot per channel (measured mean with its spread band, model,
+/// residual, the worst windows shaded) and a self-contained `report.html` with the tables and
+/// the plots, into `dir`.
+pub fn write_report(dir: &std::path::Path, c: &Comparison) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    write_profile_csv(&dir.join("compare.csv"), c)?;
     std::fs::write(
         dir.join("summary.json"),
         serde_json::to_string_pretty(c).map_err(std::io::Error::other)? + "\n",
