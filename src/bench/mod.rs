@@ -18,6 +18,7 @@ mod batch;
 mod diagnosis;
 mod engine;
 mod peak;
+mod scaling;
 mod sources;
 mod sweep;
 mod vortex;
@@ -25,6 +26,7 @@ mod vortex;
 pub use batch::BatchedCalls;
 pub use diagnosis::{DiagnosisCase, DiagnosisTiming};
 pub use peak::{Peak, fma_peak};
+pub use scaling::{Scaling, ScalingRow};
 use sources::{cloud, particles, segments, time_per_call};
 pub use sweep::{SweepCase, SweepThroughput};
 pub use vortex::{TREECODE_THETA, VortexRun};
@@ -89,6 +91,8 @@ pub struct Report {
     pub sweeps: Vec<SweepThroughput>,
     /// Diagnoses of synthetic tethered records.
     pub diagnoses: Vec<DiagnosisTiming>,
+    /// The treecode's scaling with the wake's size.
+    pub scaling: Scaling,
     /// Adapters that could not be opened.
     pub unavailable: Vec<String>,
 }
@@ -120,6 +124,10 @@ pub struct Settings {
     /// Only the diagnosis cases (`flapsim bench --diagnosis`): the engine's throughput, the
     /// runs, the batches and the sweeps are left out.
     pub diagnosis_only: bool,
+    /// Wake sizes (segments) of the treecode's scaling benchmark.
+    pub scaling_sizes: Vec<usize>,
+    /// Only the scaling benchmark (`flapsim bench --scaling`).
+    pub scaling_only: bool,
 }
 
 /// The diagnosis cases of the full benchmark: 8 wingbeats of the simple method's butterfly,
@@ -197,6 +205,16 @@ impl Settings {
             batch_problems: 8,
             diagnosis_cases: diagnosis_cases(),
             diagnosis_only: false,
+            scaling_sizes: vec![1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000],
+            scaling_only: false,
+        }
+    }
+
+    /// The treecode's scaling alone (`flapsim bench --scaling`).
+    pub fn scaling() -> Self {
+        Self {
+            scaling_only: true,
+            ..Self::full()
         }
     }
 
@@ -204,6 +222,7 @@ impl Settings {
     pub fn diagnosis() -> Self {
         Self {
             diagnosis_only: true,
+            scaling_sizes: Vec::new(),
             ..Self::full()
         }
     }
@@ -236,6 +255,8 @@ impl Settings {
                 calibrate: "",
             }],
             diagnosis_only: false,
+            scaling_sizes: vec![1_000, 4_000],
+            scaling_only: false,
         }
     }
 }
@@ -261,7 +282,8 @@ pub fn run(settings: &Settings, log: &mut dyn FnMut(&str)) -> Report {
             Err(e) => unavailable.push(format!("{name}: {e}")),
         }
     }
-    let (throughput, step_calls, vortex_runs, batched_calls, sweeps) = if settings.diagnosis_only {
+    let only = settings.diagnosis_only || settings.scaling_only;
+    let (throughput, step_calls, vortex_runs, batched_calls, sweeps) = if only {
         Default::default()
     } else {
         (
@@ -272,9 +294,11 @@ pub fn run(settings: &Settings, log: &mut dyn FnMut(&str)) -> Report {
             sweep::sweeps(settings, &peak, log),
         )
     };
+    let scaling = scaling::scaling(&settings.scaling_sizes, log);
     let diagnoses = settings
         .diagnosis_cases
         .iter()
+        .filter(|_| !settings.scaling_only)
         .map(|c| {
             let t = diagnosis::diagnosis_timing(c);
             log(&format!(
@@ -304,6 +328,7 @@ pub fn run(settings: &Settings, log: &mut dyn FnMut(&str)) -> Report {
         batched_calls,
         sweeps,
         diagnoses,
+        scaling,
         unavailable,
     }
 }
@@ -402,12 +427,23 @@ pub fn table(r: &Report) -> String {
             )),
         }
     }
-    if !r.diagnoses.is_empty() {
+    s.push_str(&diagnosis_table(&r.diagnoses));
+    s.push_str(&scaling_table(&r.scaling));
+    for u in &r.unavailable {
+        s.push_str(&format!("unavailable: {u}\n"));
+    }
+    s
+}
+
+/// The diagnosis benchmark's rows.
+fn diagnosis_table(diagnoses: &[DiagnosisTiming]) -> String {
+    let mut s = String::new();
+    if !diagnoses.is_empty() {
         s.push_str(
             "diagnosis of a synthetic tethered record (hidden damming; s for the baseline + the diagnosis):\n",
         );
     }
-    for d in &r.diagnoses {
+    for d in diagnoses {
         let calibrated = if d.calibrate.is_empty() {
             "no calibration".to_string()
         } else {
@@ -430,8 +466,42 @@ pub fn table(r: &Report) -> String {
             )),
         }
     }
-    for u in &r.unavailable {
-        s.push_str(&format!("unavailable: {u}\n"));
+    s
+}
+
+/// The treecode's scaling rows and the fitted exponent.
+fn scaling_table(sc: &Scaling) -> String {
+    let mut s = String::new();
+    if sc.rows.is_empty() {
+        return s;
+    }
+    s.push_str(&format!(
+        "treecode scaling (theta {TREECODE_THETA}, fast CPU path; a plunging plate's wake sheet, its nodes the targets; coarse: elements 1 x 5 mm, fine: 0.25 x 1.25 mm, core 1 mm):\n  {:<7} {:>9} {:>9} {:>9} {:>10} {:>10} {:>12} {:>13} {:>10}\n",
+        "sheet", "segments", "targets", "build s", "evaluate s", "s/segment", "near/direct", "far/target", "B/segment"
+    ));
+    for r in &sc.rows {
+        let total = r.build_s + r.evaluate_s;
+        s.push_str(&format!(
+            "  {:<7} {:>9} {:>9} {:>9.4} {:>10.4} {:>10.3e} {:>12.4} {:>13.1} {:>10}\n",
+            format!("{:?}", r.spacing).to_lowercase(),
+            r.segments,
+            r.targets,
+            r.build_s,
+            r.evaluate_s,
+            total / r.segments as f64,
+            r.near_pairs as f64 / r.direct_pairs.max(1) as f64,
+            r.far_evaluations as f64 / r.targets.max(1) as f64,
+            format!("{:.0}", r.bytes_per_segment)
+        ));
+    }
+    for (spacing, p) in &sc.exponent_above_1e4 {
+        s.push_str(&format!(
+            "  {}: time ~ N^{p:.3} above 10^4 segments (least squares on log-log)\n",
+            format!("{spacing:?}").to_lowercase()
+        ));
+    }
+    if sc.exponent_above_1e4.is_empty() {
+        s.push_str("  (too few sizes above 10^4 segments to fit an exponent)\n");
     }
     s
 }

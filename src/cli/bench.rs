@@ -18,6 +18,10 @@ pub(crate) struct BenchArgs {
     /// a calibration).
     #[arg(long, conflicts_with = "quick")]
     diagnosis: bool,
+    /// Only the treecode's scaling: one free-wake evaluation of a wake sheet from 10^3 to 10^6
+    /// segments, the exponent fitted above 10^4, the memory per segment.
+    #[arg(long, conflicts_with_all = ["quick", "diagnosis"])]
+    scaling: bool,
 }
 
 impl BenchArgs {
@@ -28,11 +32,14 @@ impl BenchArgs {
             quick,
             budget_s,
             diagnosis,
+            scaling,
         } = self;
         let mut settings = if quick {
             flapsim::bench::Settings::quick()
         } else if diagnosis {
             flapsim::bench::Settings::diagnosis()
+        } else if scaling {
+            flapsim::bench::Settings::scaling()
         } else {
             flapsim::bench::Settings::full()
         };

@@ -118,6 +118,24 @@ pub struct SegmentsSoa {
 }
 
 impl SegmentsSoa {
+    /// Bytes its columns hold (capacities).
+    pub fn memory_bytes(&self) -> usize {
+        [
+            &self.ax,
+            &self.ay,
+            &self.az,
+            &self.bx,
+            &self.by,
+            &self.bz,
+            &self.inv_len2,
+            &self.inv_rc2,
+            &self.gamma4pi,
+        ]
+        .iter()
+        .map(|c| c.capacity() * std::mem::size_of::<f32>())
+        .sum()
+    }
+
     /// Empty arrays with room for `n` segments each.
     pub fn with_capacity(n: usize) -> Self {
         let v = || Vec::with_capacity(n);

@@ -327,6 +327,14 @@ impl SourceTree {
         &self.sorted
     }
 
+    /// Bytes the tree holds: its nodes (bounds, moments, packed expansions), its sorted copy of
+    /// the segments and their packed f32 columns (capacities, not lengths).
+    pub fn memory_bytes(&self) -> usize {
+        self.nodes.capacity() * std::mem::size_of::<Node>()
+            + self.sorted.capacity() * std::mem::size_of::<VortexSegment>()
+            + self.soa.memory_bytes()
+    }
+
     /// Builds the subtree of `segs` (sources `offset..` of the sorted list, already in tree
     /// order, [`tree_order`]) and returns its node. A leaf sums its moments directly; a parent
     /// splits at half (as [`order`] did), encloses its children's spheres (centre between their

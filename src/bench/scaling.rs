@@ -1,0 +1,258 @@
+//! The treecode's scaling benchmark (issue 23, item 3): the cost of one free-wake evaluation (the
+//! velocity every wake node needs to convect) against the number of wake segments, from a
+//! thousand to a million, on the fast CPU path at the benchmark's opening angle
+//! ([`super::TREECODE_THETA`]), with the exponent fitted above 10^4 segments and the memory per
+//! segment.
+//!
+//! The wake is a sheet like the one a plunging plate sheds (the peer's U5): a ring lattice of
+//! `SPAN_NODES` nodes across and as many rows downstream as the size asks, its rows displaced up
+//! and down along a sine of 50 mm wavelength and 10 mm amplitude (the wake of the plunge) and
+//! rolled up at the tips by a quarter of the amplitude; the rings' circulation varies along the
+//! sheet as a shed wake's does and is elliptic across it (the segments carry the rings' net);
+//! core 1 mm (Lamb-Oseen). Two spacings ([`Spacing`]): `coarse`, rows 1 mm apart on a 0.2 m span
+//! (elements 1 x 5 mm, larger than the core), and `fine`, rows 0.25 mm apart on a 50 mm span
+//! (elements 0.25 x 1.25 mm, smaller than the core: the fine butterfly's case, 160 strips on its
+//! 49 mm wing and 640 steps a wingbeat at 1 m/s shed rows 0.26 mm apart, where the clearance
+//! rule of the cored kernel keeps many neighbours near). The targets are the sheet's nodes. One
+//! evaluation is the tree's build plus the walk of every target leaf, as a time step of the free
+//! wake does it.
+//!
+//! Memory per segment: what the evaluation holds, counted from its containers' capacities (the
+//! segments and the nodes as the engine keeps them, the tree's nodes, sorted copy and packed
+//! columns, the velocities), over the segments; the allocator's own overhead is not counted.
+
+use super::TREECODE_THETA;
+use crate::induced::fast::SimdLevel;
+use crate::induced::tree::{LEAF_SOURCES, Precision, SourceTree, evaluate};
+use crate::induced::{CoreModel, VortexSegment};
+use glam::DVec3;
+use serde::Serialize;
+use std::time::Instant;
+
+/// Nodes across the sheet's span.
+const SPAN_NODES: usize = 41;
+
+/// The sheet's element spacing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Spacing {
+    /// Elements 1 x 5 mm, larger than the 1 mm core.
+    Coarse,
+    /// Elements 0.25 x 1.25 mm, smaller than the core.
+    Fine,
+}
+
+impl Spacing {
+    /// Streamwise spacing and span, m.
+    fn size(self) -> (f64, f64) {
+        match self {
+            Spacing::Coarse => (1e-3, 0.2),
+            Spacing::Fine => (0.25e-3, 0.05),
+        }
+    }
+}
+
+/// One size.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScalingRow {
+    /// The sheet's spacing.
+    pub spacing: Spacing,
+    /// Wake segments (sources).
+    pub segments: usize,
+    /// Wake nodes (targets).
+    pub targets: usize,
+    /// Seconds to build the source tree.
+    pub build_s: f64,
+    /// Seconds to evaluate it at every target.
+    pub evaluate_s: f64,
+    /// Segment-target pairs summed directly (near field).
+    pub near_pairs: u64,
+    /// Cluster expansions evaluated (far field).
+    pub far_evaluations: u64,
+    /// Pairs a direct sum would take.
+    pub direct_pairs: u64,
+    /// Bytes the evaluation holds per segment (segments, targets, the tree, the velocities).
+    pub bytes_per_segment: f64,
+}
+
+/// The scaling benchmark's result.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Scaling {
+    /// Per spacing and size, smallest first.
+    pub rows: Vec<ScalingRow>,
+    /// Per spacing, the exponent `p` of `time = c N^p` fitted by least squares on `log t`
+    /// against `log N` over the sizes from 10^4 segments (at least two), build and evaluation
+    /// together.
+    pub exponent_above_1e4: Vec<(Spacing, f64)>,
+}
+
+/// The sheet of `rows` rows: its segments (the net of the rings' edges) and its nodes.
+fn sheet(rows: usize, spacing: Spacing) -> (Vec<VortexSegment>, Vec<DVec3>) {
+    let (dx, span) = spacing.size();
+    let (wavelength, amplitude) = (0.05, 0.01);
+    let node = |i: usize, j: usize| {
+        let x = i as f64 * dx;
+        let s = j as f64 / (SPAN_NODES - 1) as f64;
+        let y = (s - 0.5) * span;
+        // the tips rolled up by a quarter of the amplitude
+        let tip = (2.0 * s - 1.0).powi(4);
+        let z = amplitude * (std::f64::consts::TAU * x / wavelength).sin() + 0.25 * amplitude * tip;
+        DVec3::new(x, y, z)
+    };
+    // ring (i, j) between rows i, i + 1 and columns j, j + 1: shed as the plunge's circulation
+    // changes, elliptic across the span
+    let ring = |i: isize, j: isize| {
+        if i < 0 || j < 0 || i as usize + 1 >= rows || j as usize + 1 >= SPAN_NODES {
+            return 0.0;
+        }
+        let s = (j as f64 + 0.5) / (SPAN_NODES - 1) as f64;
+        let x = (i as f64 + 0.5) * dx;
+        0.01 * (std::f64::consts::TAU * x / wavelength).cos()
+            * (1.0 - (2.0 * s - 1.0).powi(2)).sqrt()
+    };
+    let mut nodes = Vec::with_capacity(rows * SPAN_NODES);
+    for i in 0..rows {
+        for j in 0..SPAN_NODES {
+            nodes.push(node(i, j));
+        }
+    }
+    let segment = |a: DVec3, b: DVec3, circulation: f64| VortexSegment {
+        start: a,
+        end: b,
+        circulation,
+        core_radius: 1e-3,
+    };
+    let mut segments = Vec::with_capacity(2 * rows * SPAN_NODES);
+    for i in 0..rows {
+        for j in 0..SPAN_NODES {
+            let (ii, jj) = (i as isize, j as isize);
+            if j + 1 < SPAN_NODES {
+                // across, (i, j) -> (i, j + 1): ring i's leading edge, ring i - 1's trailing one
+                segments.push(segment(
+                    node(i, j),
+                    node(i, j + 1),
+                    ring(ii, jj) - ring(ii - 1, jj),
+                ));
+            }
+            if i + 1 < rows {
+                // downstream, (i, j) -> (i + 1, j): ring j - 1's right side, ring j's left
+                segments.push(segment(
+                    node(i, j),
+                    node(i + 1, j),
+                    ring(ii, jj - 1) - ring(ii, jj),
+                ));
+            }
+        }
+    }
+    (segments, nodes)
+}
+
+/// The rows a sheet of about `segments` segments needs.
+fn rows_for(segments: usize) -> usize {
+    (segments / (2 * SPAN_NODES - 1)).max(2)
+}
+
+/// One evaluation of a sheet of about `n` segments.
+fn row(n: usize, spacing: Spacing, level: SimdLevel) -> ScalingRow {
+    let (segments, targets) = sheet(rows_for(n), spacing);
+    let t0 = Instant::now();
+    let tree = SourceTree::new(&segments, LEAF_SOURCES);
+    let build_s = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let (u, stats) = evaluate(
+        &tree,
+        &targets,
+        CoreModel::LambOseen,
+        TREECODE_THETA,
+        Precision::Fast(level),
+    );
+    let evaluate_s = t1.elapsed().as_secs_f64();
+    let bytes = segments.capacity() * std::mem::size_of::<VortexSegment>()
+        + (targets.capacity() + u.capacity()) * std::mem::size_of::<DVec3>()
+        + tree.memory_bytes();
+    ScalingRow {
+        spacing,
+        segments: segments.len(),
+        targets: targets.len(),
+        build_s,
+        evaluate_s,
+        near_pairs: stats.near_pairs,
+        far_evaluations: stats.far_evaluations,
+        direct_pairs: stats.direct_pairs,
+        bytes_per_segment: bytes as f64 / segments.len() as f64,
+    }
+}
+
+/// The least-squares slope of `log t` against `log N` over the rows from 10^4 segments.
+fn exponent(rows: &[&ScalingRow]) -> Option<f64> {
+    let fit: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| r.segments >= 10_000)
+        .map(|r| ((r.segments as f64).ln(), (r.build_s + r.evaluate_s).ln()))
+        .collect();
+    (fit.len() >= 2).then(|| {
+        let n = fit.len() as f64;
+        let (mx, my) = (
+            fit.iter().map(|p| p.0).sum::<f64>() / n,
+            fit.iter().map(|p| p.1).sum::<f64>() / n,
+        );
+        let sxy: f64 = fit.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+        let sxx: f64 = fit.iter().map(|p| (p.0 - mx).powi(2)).sum();
+        sxy / sxx
+    })
+}
+
+/// Runs the benchmark at the given sizes (segments), both spacings; `log` receives a line per
+/// size.
+pub(super) fn scaling(sizes: &[usize], log: &mut dyn FnMut(&str)) -> Scaling {
+    let level = SimdLevel::detect();
+    let mut rows = Vec::new();
+    let mut exponent_above_1e4 = Vec::new();
+    for spacing in [Spacing::Coarse, Spacing::Fine] {
+        for &n in sizes {
+            let r = row(n, spacing, level);
+            log(&format!(
+                "treecode scaling ({spacing:?}): {} segments, {} targets: build {:.3} s, evaluate {:.3} s ({} near pairs, {} far evaluations; a direct sum {} pairs)",
+                r.segments,
+                r.targets,
+                r.build_s,
+                r.evaluate_s,
+                r.near_pairs,
+                r.far_evaluations,
+                r.direct_pairs
+            ));
+            rows.push(r);
+        }
+        let these: Vec<&ScalingRow> = rows.iter().filter(|r| r.spacing == spacing).collect();
+        if let Some(p) = exponent(&these) {
+            exponent_above_1e4.push((spacing, p));
+        }
+    }
+    Scaling {
+        rows,
+        exponent_above_1e4,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_sheet_has_the_segments_asked_for_and_closes_its_rings() {
+        let (segments, nodes) = sheet(rows_for(10_000), Spacing::Fine);
+        assert!((segments.len() as f64 / 10_000.0 - 1.0).abs() < 0.02);
+        assert_eq!(nodes.len(), rows_for(10_000) * SPAN_NODES);
+        // every node: the circulation in equals the circulation out (the sheet is rings)
+        let mut net = std::collections::HashMap::new();
+        for s in &segments {
+            let key = |p: DVec3| ((p.x * 1e6).round() as i64, (p.y * 1e6).round() as i64);
+            *net.entry(key(s.start)).or_insert(0.0) -= s.circulation;
+            *net.entry(key(s.end)).or_insert(0.0) += s.circulation;
+        }
+        for p in &nodes {
+            let k = ((p.x * 1e6).round() as i64, (p.y * 1e6).round() as i64);
+            assert!(net[&k].abs() < 1e-12, "{p:?}: {}", net[&k]);
+        }
+    }
+}
