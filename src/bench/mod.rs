@@ -93,6 +93,8 @@ pub struct Report {
     pub diagnoses: Vec<DiagnosisTiming>,
     /// The treecode's scaling with the wake's size.
     pub scaling: Scaling,
+    /// The vortex butterfly's stages at rising resolution.
+    pub profile: Vec<VortexRun>,
     /// Adapters that could not be opened.
     pub unavailable: Vec<String>,
 }
@@ -128,6 +130,10 @@ pub struct Settings {
     pub scaling_sizes: Vec<usize>,
     /// Only the scaling benchmark (`flapsim bench --scaling`).
     pub scaling_only: bool,
+    /// The vortex butterfly's profile: `(strips, steps a wingbeat)`, 1.1 wingbeats each.
+    pub profile_resolutions: Vec<(usize, usize)>,
+    /// Only the profile (`flapsim bench --profile`).
+    pub profile_only: bool,
 }
 
 /// The diagnosis cases of the full benchmark: 8 wingbeats of the simple method's butterfly,
@@ -207,6 +213,17 @@ impl Settings {
             diagnosis_only: false,
             scaling_sizes: vec![1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000],
             scaling_only: false,
+            profile_resolutions: vec![(20, 80), (40, 160), (80, 320)],
+            profile_only: false,
+        }
+    }
+
+    /// The vortex butterfly's profile alone (`flapsim bench --profile`).
+    pub fn profile() -> Self {
+        Self {
+            profile_only: true,
+            scaling_sizes: Vec::new(),
+            ..Self::full()
         }
     }
 
@@ -214,6 +231,7 @@ impl Settings {
     pub fn scaling() -> Self {
         Self {
             scaling_only: true,
+            profile_resolutions: Vec::new(),
             ..Self::full()
         }
     }
@@ -223,6 +241,7 @@ impl Settings {
         Self {
             diagnosis_only: true,
             scaling_sizes: Vec::new(),
+            profile_resolutions: Vec::new(),
             ..Self::full()
         }
     }
@@ -257,6 +276,8 @@ impl Settings {
             diagnosis_only: false,
             scaling_sizes: vec![1_000, 4_000],
             scaling_only: false,
+            profile_resolutions: vec![(10, 40)],
+            profile_only: false,
         }
     }
 }
@@ -282,7 +303,7 @@ pub fn run(settings: &Settings, log: &mut dyn FnMut(&str)) -> Report {
             Err(e) => unavailable.push(format!("{name}: {e}")),
         }
     }
-    let only = settings.diagnosis_only || settings.scaling_only;
+    let only = settings.diagnosis_only || settings.scaling_only || settings.profile_only;
     let (throughput, step_calls, vortex_runs, batched_calls, sweeps) = if only {
         Default::default()
     } else {
@@ -295,10 +316,11 @@ pub fn run(settings: &Settings, log: &mut dyn FnMut(&str)) -> Report {
         )
     };
     let scaling = scaling::scaling(&settings.scaling_sizes, log);
+    let profile = vortex::profile_runs(&settings.profile_resolutions, log);
     let diagnoses = settings
         .diagnosis_cases
         .iter()
-        .filter(|_| !settings.scaling_only)
+        .filter(|_| !settings.scaling_only && !settings.profile_only)
         .map(|c| {
             let t = diagnosis::diagnosis_timing(c);
             log(&format!(
@@ -329,6 +351,7 @@ pub fn run(settings: &Settings, log: &mut dyn FnMut(&str)) -> Report {
         sweeps,
         diagnoses,
         scaling,
+        profile,
         unavailable,
     }
 }
@@ -429,6 +452,7 @@ pub fn table(r: &Report) -> String {
     }
     s.push_str(&diagnosis_table(&r.diagnoses));
     s.push_str(&scaling_table(&r.scaling));
+    s.push_str(&profile_table(&r.profile));
     for u in &r.unavailable {
         s.push_str(&format!("unavailable: {u}\n"));
     }
@@ -464,6 +488,39 @@ fn diagnosis_table(diagnoses: &[DiagnosisTiming]) -> String {
                     d.selected.join(", ")
                 }
             )),
+        }
+    }
+    s
+}
+
+/// The profile's rows: per resolution the stages' share of the run and the time a step.
+fn profile_table(runs: &[VortexRun]) -> String {
+    let mut s = String::new();
+    if runs.is_empty() {
+        return s;
+    }
+    s.push_str(&format!(
+        "profile of the vortex butterfly (free wake one wingbeat long, treecode {TREECODE_THETA}, 1.1 wingbeats; s over the run):\n  {:<28} {:>6} {:>9} {:>9} {:>11} {:>8} {:>8} {:>8} {:>10}\n",
+        "case", "steps", "wall s", "engine", "convection", "solve", "loads", "wake", "ms/step"
+    ));
+    for r in runs {
+        match &r.note {
+            Some(n) => s.push_str(&format!("  {:<28} {n}\n", r.case)),
+            None => {
+                let st = &r.stages;
+                s.push_str(&format!(
+                    "  {:<28} {:>6} {:>9.2} {:>9.2} {:>11.2} {:>8.2} {:>8.2} {:>8.2} {:>10.2}\n",
+                    r.case,
+                    r.steps,
+                    r.wall_s,
+                    st.engine,
+                    st.engine_convection,
+                    st.solve,
+                    st.loads,
+                    st.wake,
+                    1e3 * r.wall_s / r.steps.max(1) as f64
+                ));
+            }
         }
     }
     s

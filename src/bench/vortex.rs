@@ -57,13 +57,26 @@ pub(super) fn vortex_run(
         far_field_theta,
         note: None,
     };
-    let mut scene = match crate::scene::Scene::load(std::path::Path::new(path)) {
-        Ok(s) => s,
+    match crate::scene::Scene::load(std::path::Path::new(path)) {
+        Ok(scene) => run_scene(scene, row),
         Err(e) => {
             row.note = Some(format!("skipped: {e}"));
+            row
+        }
+    }
+}
+
+/// Runs `scene` as `row` describes it (its backend, mirror shortcut and opening angle), filling
+/// in its timings.
+fn run_scene(mut scene: crate::scene::Scene, mut row: VortexRun) -> VortexRun {
+    let backend = match Backend::parse(&row.backend) {
+        Some(b) => b,
+        None => {
+            row.note = Some(format!("skipped: unknown backend {}", row.backend));
             return row;
         }
     };
+    let (mirror_shortcut, far_field_theta) = (row.mirror_shortcut, row.far_field_theta);
     if let Err(e) = Engine::new(backend) {
         row.note = Some(format!("skipped: {e}"));
         return row;
@@ -71,7 +84,9 @@ pub(super) fn vortex_run(
     scene.backend = backend;
     scene.vortex_mirror_shortcut = mirror_shortcut;
     scene.vortex_far_field_theta = far_field_theta;
-    row.case = scene.name.clone();
+    if row.case.ends_with(".toml") {
+        row.case = scene.name.clone();
+    }
     let model = crate::sim::Model::from_scene(&scene);
     let start = Instant::now();
     let out = crate::sim::run::run(&model, &scene, &mut |_| {});
@@ -85,6 +100,58 @@ pub(super) fn vortex_run(
         row.note = Some(format!("failed: {e}"));
     }
     row
+}
+
+/// The profile of issue 23: the vortex butterfly (`scenes/butterfly_vortex.toml`, free wake
+/// kept one wingbeat long, the treecode at [`TREECODE_THETA`], core 1 mm) at each `(strips,
+/// steps a wingbeat)` for 1.1 wingbeats, so its last steps carry a full wake; the stage timings
+/// (geometry, the engine and of it the wake's convection, the solve, the loads, the wake's
+/// shedding) over the run.
+pub(super) fn profile_runs(
+    resolutions: &[(usize, usize)],
+    log: &mut dyn FnMut(&str),
+) -> Vec<VortexRun> {
+    let path = std::path::Path::new("scenes/butterfly_vortex.toml");
+    resolutions
+        .iter()
+        .map(|&(strips, steps)| {
+            let row = VortexRun {
+                case: format!("butterfly_vortex {strips} x {steps}"),
+                backend: Backend::Cpu.name().into(),
+                steps: 0,
+                wall_s: 0.0,
+                stages: Default::default(),
+                mirror_shortcut: true,
+                far_field_theta: Some(TREECODE_THETA),
+                note: None,
+            };
+            let edits = [
+                ("wing.strips", toml::Value::Integer(strips as i64)),
+                ("run.dt_s", toml::Value::Float(1.0 / (6.0 * steps as f64))),
+                ("run.cycles", toml::Value::Float(1.1)),
+                ("aero.vortex.max_wake_rows", toml::Value::Integer(steps as i64)),
+            ];
+            let assignments: Vec<(&str, &toml::Value)> = edits.iter().map(|(p, v)| (*p, v)).collect();
+            let run = match std::fs::read_to_string(path)
+                .map_err(|e| e.to_string())
+                .and_then(|src| {
+                    crate::scene::edit::edited_scene(path, &src, &assignments)
+                        .map_err(|e| e.to_string())
+                }) {
+                Ok((scene, _)) => run_scene(scene, row),
+                Err(e) => VortexRun {
+                    note: Some(format!("skipped: {e}")),
+                    ..row
+                },
+            };
+            let st = &run.stages;
+            log(&format!(
+                "profile {}: {} steps, {:.2} s: engine {:.2} s (convection {:.2} s), solve {:.2} s, loads {:.2} s, wake {:.2} s",
+                run.case, run.steps, run.wall_s, st.engine, st.engine_convection, st.solve, st.loads, st.wake
+            ));
+            run
+        })
+        .collect()
 }
 
 pub(super) fn cpu_model() -> String {

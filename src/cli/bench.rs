@@ -22,6 +22,10 @@ pub(crate) struct BenchArgs {
     /// segments, the exponent fitted above 10^4, the memory per segment.
     #[arg(long, conflicts_with_all = ["quick", "diagnosis"])]
     scaling: bool,
+    /// Only the vortex butterfly's profile by stage at 20 x 80, 40 x 160 and 80 x 320 (strips
+    /// x steps a wingbeat), 1.1 wingbeats each so the last steps carry a full wake.
+    #[arg(long, conflicts_with_all = ["quick", "diagnosis", "scaling"])]
+    profile: bool,
 }
 
 impl BenchArgs {
@@ -33,6 +37,7 @@ impl BenchArgs {
             budget_s,
             diagnosis,
             scaling,
+            profile,
         } = self;
         let mut settings = if quick {
             flapsim::bench::Settings::quick()
@@ -40,6 +45,8 @@ impl BenchArgs {
             flapsim::bench::Settings::diagnosis()
         } else if scaling {
             flapsim::bench::Settings::scaling()
+        } else if profile {
+            flapsim::bench::Settings::profile()
         } else {
             flapsim::bench::Settings::full()
         };
