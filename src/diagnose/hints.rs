@@ -162,7 +162,7 @@ pub struct Hint {
     pub regressors: Vec<Regressor>,
     /// With one wingbeat compared (nothing to hold out, nothing to repeat), the largest
     /// channel's RMS left over its floor (fitted kinematics and force noise), which decides
-    /// `above_noise` instead: above [`FLOOR_MARGIN`] times the floor.
+    /// `above_noise` instead: above twice the floor.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub single_wingbeat_floor_ratio: Option<f64>,
 }
