@@ -533,7 +533,7 @@ fn scaling_table(sc: &Scaling) -> String {
         return s;
     }
     s.push_str(&format!(
-        "treecode scaling (theta {TREECODE_THETA}, fast CPU path; a plunging plate's wake sheet, its nodes the targets; coarse: elements 1 x 5 mm, fine: 0.25 x 1.25 mm, core 1 mm):\n  {:<7} {:>9} {:>9} {:>9} {:>10} {:>10} {:>12} {:>13} {:>10}\n",
+        "treecode scaling (theta {TREECODE_THETA}, fast CPU path; a plunging plate's wake sheet, its nodes the targets; coarse: elements 1 x 5 mm, fine: 0.25 x 1.25 mm, refined: one 0.1 x 0.05 m sheet of shrinking elements; core 1 mm):\n  {:<7} {:>9} {:>9} {:>9} {:>10} {:>10} {:>12} {:>13} {:>10}\n",
         "sheet", "segments", "targets", "build s", "evaluate s", "s/segment", "near/direct", "far/target", "B/segment"
     ));
     for r in &sc.rows {

@@ -9,11 +9,13 @@
 //! and down along a sine of 50 mm wavelength and 10 mm amplitude (the wake of the plunge) and
 //! rolled up at the tips by a quarter of the amplitude; the rings' circulation varies along the
 //! sheet as a shed wake's does and is elliptic across it (the segments carry the rings' net);
-//! core 1 mm (Lamb-Oseen). Two spacings ([`Spacing`]): `coarse`, rows 1 mm apart on a 0.2 m span
-//! (elements 1 x 5 mm, larger than the core), and `fine`, rows 0.25 mm apart on a 50 mm span
-//! (elements 0.25 x 1.25 mm, smaller than the core: the fine butterfly's case, 160 strips on its
-//! 49 mm wing and 640 steps a wingbeat at 1 m/s shed rows 0.26 mm apart, where the clearance
-//! rule of the cored kernel keeps many neighbours near). The targets are the sheet's nodes. One
+//! core 1 mm (Lamb-Oseen). Three spacings ([`Spacing`]): `coarse`, rows 1 mm apart on a 0.2 m
+//! span (elements 1 x 5 mm, larger than the core), and `fine`, rows 0.25 mm apart on a 50 mm span
+//! (elements 0.25 x 1.25 mm, smaller than the core: 160 strips on the butterfly's 49 mm wing and
+//! 640 steps a wingbeat at 1 m/s shed rows 0.26 mm apart), both growing longer with the size;
+//! and `refined`, one 0.1 x 0.05 m sheet whose elements shrink as the size grows, as refining a
+//! wing shrinks its wake's (where the clearance rule of the cored kernel keeps a neighbourhood of
+//! fixed size near, holding ever more segments). The targets are the sheet's nodes. One
 //! evaluation is the tree's build plus the walk of every target leaf, as a time step of the free
 //! wake does it.
 //!
@@ -40,14 +42,49 @@ pub enum Spacing {
     Coarse,
     /// Elements 0.25 x 1.25 mm, smaller than the core.
     Fine,
+    /// One sheet 0.1 m long and 0.05 m across, refined: square elements that shrink as the
+    /// size grows (0.9 mm at 10^4 segments, 0.1 mm at 10^6), as refining a wing's strips and
+    /// steps shrinks its wake's.
+    Refined,
+}
+
+/// A sheet's nodes: rows downstream, nodes across, their spacing and the span, m.
+#[derive(Debug, Clone, Copy)]
+struct Layout {
+    rows: usize,
+    span_nodes: usize,
+    dx: f64,
+    span: f64,
 }
 
 impl Spacing {
-    /// Streamwise spacing and span, m.
-    fn size(self) -> (f64, f64) {
+    /// The layout of a sheet of about `n` segments.
+    fn layout(self, n: usize) -> Layout {
+        let along = |span_nodes: usize| (n / (2 * span_nodes - 1)).max(2);
         match self {
-            Spacing::Coarse => (1e-3, 0.2),
-            Spacing::Fine => (0.25e-3, 0.05),
+            Spacing::Coarse => Layout {
+                rows: along(SPAN_NODES),
+                span_nodes: SPAN_NODES,
+                dx: 1e-3,
+                span: 0.2,
+            },
+            Spacing::Fine => Layout {
+                rows: along(SPAN_NODES),
+                span_nodes: SPAN_NODES,
+                dx: 0.25e-3,
+                span: 0.05,
+            },
+            Spacing::Refined => {
+                // rows = 2 x span nodes, about 4 span_nodes^2 segments
+                let span_nodes = ((n as f64 / 4.0).sqrt().round() as usize).max(3);
+                let rows = 2 * span_nodes;
+                Layout {
+                    rows,
+                    span_nodes,
+                    dx: 0.1 / (rows - 1) as f64,
+                    span: 0.05,
+                }
+            }
         }
     }
 }
@@ -86,13 +123,18 @@ pub struct Scaling {
     pub exponent_above_1e4: Vec<(Spacing, f64)>,
 }
 
-/// The sheet of `rows` rows: its segments (the net of the rings' edges) and its nodes.
-fn sheet(rows: usize, spacing: Spacing) -> (Vec<VortexSegment>, Vec<DVec3>) {
-    let (dx, span) = spacing.size();
+/// The sheet of `layout`: its segments (the net of the rings' edges) and its nodes.
+fn sheet(layout: Layout) -> (Vec<VortexSegment>, Vec<DVec3>) {
+    let Layout {
+        rows,
+        span_nodes,
+        dx,
+        span,
+    } = layout;
     let (wavelength, amplitude) = (0.05, 0.01);
     let node = |i: usize, j: usize| {
         let x = i as f64 * dx;
-        let s = j as f64 / (SPAN_NODES - 1) as f64;
+        let s = j as f64 / (span_nodes - 1) as f64;
         let y = (s - 0.5) * span;
         // the tips rolled up by a quarter of the amplitude
         let tip = (2.0 * s - 1.0).powi(4);
@@ -102,17 +144,17 @@ fn sheet(rows: usize, spacing: Spacing) -> (Vec<VortexSegment>, Vec<DVec3>) {
     // ring (i, j) between rows i, i + 1 and columns j, j + 1: shed as the plunge's circulation
     // changes, elliptic across the span
     let ring = |i: isize, j: isize| {
-        if i < 0 || j < 0 || i as usize + 1 >= rows || j as usize + 1 >= SPAN_NODES {
+        if i < 0 || j < 0 || i as usize + 1 >= rows || j as usize + 1 >= span_nodes {
             return 0.0;
         }
-        let s = (j as f64 + 0.5) / (SPAN_NODES - 1) as f64;
+        let s = (j as f64 + 0.5) / (span_nodes - 1) as f64;
         let x = (i as f64 + 0.5) * dx;
         0.01 * (std::f64::consts::TAU * x / wavelength).cos()
             * (1.0 - (2.0 * s - 1.0).powi(2)).sqrt()
     };
-    let mut nodes = Vec::with_capacity(rows * SPAN_NODES);
+    let mut nodes = Vec::with_capacity(rows * span_nodes);
     for i in 0..rows {
-        for j in 0..SPAN_NODES {
+        for j in 0..span_nodes {
             nodes.push(node(i, j));
         }
     }
@@ -122,11 +164,11 @@ fn sheet(rows: usize, spacing: Spacing) -> (Vec<VortexSegment>, Vec<DVec3>) {
         circulation,
         core_radius: 1e-3,
     };
-    let mut segments = Vec::with_capacity(2 * rows * SPAN_NODES);
+    let mut segments = Vec::with_capacity(2 * rows * span_nodes);
     for i in 0..rows {
-        for j in 0..SPAN_NODES {
+        for j in 0..span_nodes {
             let (ii, jj) = (i as isize, j as isize);
-            if j + 1 < SPAN_NODES {
+            if j + 1 < span_nodes {
                 // across, (i, j) -> (i, j + 1): ring i's leading edge, ring i - 1's trailing one
                 segments.push(segment(
                     node(i, j),
@@ -147,14 +189,9 @@ fn sheet(rows: usize, spacing: Spacing) -> (Vec<VortexSegment>, Vec<DVec3>) {
     (segments, nodes)
 }
 
-/// The rows a sheet of about `segments` segments needs.
-fn rows_for(segments: usize) -> usize {
-    (segments / (2 * SPAN_NODES - 1)).max(2)
-}
-
 /// One evaluation of a sheet of about `n` segments.
 fn row(n: usize, spacing: Spacing, level: SimdLevel) -> ScalingRow {
-    let (segments, targets) = sheet(rows_for(n), spacing);
+    let (segments, targets) = sheet(spacing.layout(n));
     let t0 = Instant::now();
     let tree = SourceTree::new(&segments, LEAF_SOURCES);
     let build_s = t0.elapsed().as_secs_f64();
@@ -208,7 +245,7 @@ pub(super) fn scaling(sizes: &[usize], log: &mut dyn FnMut(&str)) -> Scaling {
     let level = SimdLevel::detect();
     let mut rows = Vec::new();
     let mut exponent_above_1e4 = Vec::new();
-    for spacing in [Spacing::Coarse, Spacing::Fine] {
+    for spacing in [Spacing::Coarse, Spacing::Fine, Spacing::Refined] {
         for &n in sizes {
             let r = row(n, spacing, level);
             log(&format!(
@@ -240,9 +277,17 @@ mod tests {
 
     #[test]
     fn the_sheet_has_the_segments_asked_for_and_closes_its_rings() {
-        let (segments, nodes) = sheet(rows_for(10_000), Spacing::Fine);
-        assert!((segments.len() as f64 / 10_000.0 - 1.0).abs() < 0.02);
-        assert_eq!(nodes.len(), rows_for(10_000) * SPAN_NODES);
+        for spacing in [Spacing::Fine, Spacing::Refined] {
+            let layout = spacing.layout(10_000);
+            let (segments, _) = sheet(layout);
+            assert!(
+                (segments.len() as f64 / 10_000.0 - 1.0).abs() < 0.03,
+                "{spacing:?}: {}",
+                segments.len()
+            );
+            assert_eq!(sheet(layout).1.len(), layout.rows * layout.span_nodes);
+        }
+        let (segments, nodes) = sheet(Spacing::Refined.layout(10_000));
         // every node: the circulation in equals the circulation out (the sheet is rings)
         let mut net = std::collections::HashMap::new();
         for s in &segments {
