@@ -32,7 +32,6 @@
 //! right wing is the left one's mirror image across the rig's `x`-`z` plane.
 
 use super::DeformingWing;
-use super::map::apply;
 use super::wing::{AeroSettings, MarkerRole};
 use crate::aero::effects::rotational_circulation::{rotational_force, theoretical_c_rot};
 use crate::aero::quasi_steady::QuasiSteady;
@@ -306,12 +305,4 @@ pub fn aero_with(
         force,
         total,
     })
-}
-
-/// The points of a strip at an instant (leading edge, trailing edge), for tests and frames.
-pub fn strip_edges(strip: &BladeStrip, markers: &[DVec3]) -> (DVec3, DVec3) {
-    (
-        apply(&strip.weights[0], markers),
-        apply(&strip.weights[1], markers),
-    )
 }
