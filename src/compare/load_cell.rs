@@ -6,7 +6,8 @@
 //! balance is ([`super::channel_report`]: errors, correlation, the profile over the stroke in
 //! named windows, the floors).
 //!
-//! The load cell's clock is the markers' (the seed records both on one trigger). The model is
+//! The load cell's `t` is read on the markers' clock (an offset between the two is a candidate of
+//! the diagnosis, [`crate::diagnose::load_cell`]). The model is
 //! periodic, so it is evaluated five cycles beyond both ends of the record as well: the filter's
 //! start-up dies away there (a second-order Butterworth at 30 Hz settles within a few
 //! hundredths of a second), never inside the record. Phase bins run from the flap angle's
