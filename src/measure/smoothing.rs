@@ -99,22 +99,12 @@ pub struct SmoothingFit {
     pub smoother: Smoother,
 }
 
-/// Fits a smoothing spline with knots `spacing` apart (or a little closer, to end on the last
-/// sample) to `y` at strictly increasing times `t` (at least 4 samples).
-pub fn smoothing_spline(t: &[f64], y: &[f64], spacing: f64) -> SmoothingFit {
-    let n = t.len();
-    let (t0, t1) = (t[0], t[n - 1]);
-    let intervals = (((t1 - t0) / spacing).ceil() as usize).max(1);
-    let h = (t1 - t0) / intervals as f64;
-    let k = intervals + 3;
-    let mut curve = BSplineCurve {
-        t0,
-        spacing: h,
-        coefficients: vec![0.0; k],
-    };
-    let rows: Vec<(usize, [f64; 4])> = t.iter().map(|&ti| curve.weights(ti)).collect();
+/// The normal matrix `BᵀB` of the basis rows (each row's first basis function and its four
+/// weights), with a ridge of 1e-9 of its mean diagonal, and the penalty `DᵀD` of the
+/// coefficients' third differences, both `k x k`.
+fn normal_and_penalty(rows: &[(usize, [f64; 4])], k: usize) -> (DMatrix<f64>, DMatrix<f64>) {
     let mut gram = DMatrix::<f64>::zeros(k, k);
-    for &(j, w) in &rows {
+    for &(j, w) in rows {
         for a in 0..4 {
             for b in 0..4 {
                 gram[(j + a, j + b)] += w[a] * w[b];
@@ -135,6 +125,24 @@ pub fn smoothing_spline(t: &[f64], y: &[f64], spacing: f64) -> SmoothingFit {
             }
         }
     }
+    (gram, penalty)
+}
+
+/// Fits a smoothing spline with knots `spacing` apart (or a little closer, to end on the last
+/// sample) to `y` at strictly increasing times `t` (at least 4 samples).
+pub fn smoothing_spline(t: &[f64], y: &[f64], spacing: f64) -> SmoothingFit {
+    let n = t.len();
+    let (t0, t1) = (t[0], t[n - 1]);
+    let intervals = (((t1 - t0) / spacing).ceil() as usize).max(1);
+    let h = (t1 - t0) / intervals as f64;
+    let k = intervals + 3;
+    let mut curve = BSplineCurve {
+        t0,
+        spacing: h,
+        coefficients: vec![0.0; k],
+    };
+    let rows: Vec<(usize, [f64; 4])> = t.iter().map(|&ti| curve.weights(ti)).collect();
+    let (gram, penalty) = normal_and_penalty(&rows, k);
     let l = gram
         .cholesky()
         .expect("BᵀB with a ridge is positive definite")
