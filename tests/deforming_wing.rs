@@ -457,7 +457,8 @@ fn a_rigid_flat_plate_gets_the_quasi_steady_force_by_hand_and_no_thrust() {
 
 /// The aerodynamic force on `tools/dove_markers.py`'s wing (its own quasi-steady sum on the
 /// true surface, from its analytic deformation), noise-free: within 1.5 % in lift and 8 % in
-/// thrust (measured: 0.6 % and 4.1 %; the thrust's error is the map's between the ribs and the
+/// thrust (measured: lift 0.3 to 0.7 %, thrust 4.1 % at 12 deg of twist and 7.3 % at 6 deg, where
+/// the thrust is half as large; the thrust's error is the map's between the ribs and the
 /// Dickinson fit's lift of 0.10 at 90 deg, which points along the chord at the slightest tilt);
 /// the acceptance of issue 21: the rigid wing's mean thrust below 1 % of its peak lift, the
 /// twisted wing's positive and growing with the twist.

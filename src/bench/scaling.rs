@@ -279,13 +279,13 @@ mod tests {
     fn the_sheet_has_the_segments_asked_for_and_closes_its_rings() {
         for spacing in [Spacing::Fine, Spacing::Refined] {
             let layout = spacing.layout(10_000);
-            let (segments, _) = sheet(layout);
+            let (segments, nodes) = sheet(layout);
             assert!(
                 (segments.len() as f64 / 10_000.0 - 1.0).abs() < 0.03,
                 "{spacing:?}: {}",
                 segments.len()
             );
-            assert_eq!(sheet(layout).1.len(), layout.rows * layout.span_nodes);
+            assert_eq!(nodes.len(), layout.rows * layout.span_nodes);
         }
         let (segments, nodes) = sheet(Spacing::Refined.layout(10_000));
         // every node: the circulation in equals the circulation out (the sheet is rings)

@@ -73,17 +73,8 @@ pub struct WingDiagnosis {
     pub verdict: String,
 }
 
-/// Weighted inner product over both channels.
-fn dot(a: &[Vec<f64>], b: &[Vec<f64>], w: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .zip(w)
-        .map(|((x, y), w)| w * w * x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>())
-        .sum()
-}
-
-/// The same restricted to the samples `keep`.
-fn dot_on(a: &[Vec<f64>], b: &[Vec<f64>], w: &[f64], keep: &[bool]) -> f64 {
+/// Weighted inner product over both channels, on the samples `keep` marks (all without one).
+fn dot(a: &[Vec<f64>], b: &[Vec<f64>], w: &[f64], keep: Option<&[bool]>) -> f64 {
     a.iter()
         .zip(b)
         .zip(w)
@@ -91,9 +82,9 @@ fn dot_on(a: &[Vec<f64>], b: &[Vec<f64>], w: &[f64], keep: &[bool]) -> f64 {
             w * w
                 * x.iter()
                     .zip(y)
-                    .zip(keep)
-                    .filter(|(_, k)| **k)
-                    .map(|((p, q), _)| p * q)
+                    .enumerate()
+                    .filter(|(k, _)| keep.is_none_or(|m| m[*k]))
+                    .map(|(_, (p, q))| p * q)
                     .sum::<f64>()
         })
         .sum()
@@ -123,7 +114,7 @@ pub fn diagnose_load_cell(b: &LoadCellBaseline) -> WingDiagnosis {
         .iter()
         .map(|r| r.iter().map(|v| -v).collect())
         .collect();
-    let power = dot(&missing, &missing, &w).max(f64::MIN_POSITIVE);
+    let power = dot(&missing, &missing, &w, None).max(f64::MIN_POSITIVE);
     let cycle_masks: Vec<Vec<bool>> = (0..b.cycles.count())
         .map(|c| {
             let (lo, hi) = (b.cycles.starts[c], b.cycles.starts[c + 1]);
@@ -143,11 +134,13 @@ pub fn diagnose_load_cell(b: &LoadCellBaseline) -> WingDiagnosis {
         .iter()
         .zip(&b.included)
         .map(|((name, s), &in_model)| {
-            let ss = dot(s, s, &w).max(f64::MIN_POSITIVE);
-            let a = dot(&missing, s, &w) / ss;
+            let ss = dot(s, s, &w, None).max(f64::MIN_POSITIVE);
+            let a = dot(&missing, s, &w, None) / ss;
             let per_cycle: Vec<f64> = cycle_masks
                 .iter()
-                .map(|k| dot_on(&missing, s, &w, k) / dot_on(s, s, &w, k).max(f64::MIN_POSITIVE))
+                .map(|k| {
+                    dot(&missing, s, &w, Some(k)) / dot(s, s, &w, Some(k)).max(f64::MIN_POSITIVE)
+                })
                 .collect();
             let c = per_cycle.len() as f64;
             let amplitude_sd = if per_cycle.len() >= 3 {
@@ -213,8 +206,8 @@ pub fn diagnose_load_cell(b: &LoadCellBaseline) -> WingDiagnosis {
         .iter()
         .filter(|(n, _)| *n != best.name)
         .filter_map(|(n, s)| {
-            let r = dot(s, best_signature, &w)
-                / (dot(s, s, &w) * dot(best_signature, best_signature, &w))
+            let r = dot(s, best_signature, &w, None)
+                / (dot(s, s, &w, None) * dot(best_signature, best_signature, &w, None))
                     .sqrt()
                     .max(f64::MIN_POSITIVE);
             (r.abs() > INDISTINGUISHABLE).then(|| (n.clone(), r))
