@@ -346,6 +346,37 @@ fn the_far_field_opening_angle_is_read_and_checked() {
     }
 }
 
+/// The treecode's far-field expansion: singular by default, `cored` read, refused without the
+/// treecode it chooses for and refused when misspelt, each time naming the file and the field.
+#[test]
+fn the_far_field_expansion_is_read_and_checked() {
+    use flapsim::induced::tree::FarField;
+    let mut doc = common::cheap_vortex_butterfly();
+    let scene = Scene::parse(Path::new("t.toml"), &doc.to_string()).unwrap();
+    assert_eq!(scene.vortex_far_field, FarField::Singular);
+    doc["aero"]["vortex"]["far_field"] = toml_edit::value("cored");
+    let msg = Scene::parse(Path::new("t.toml"), &doc.to_string())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("t.toml")
+            && msg.contains("aero.vortex.far_field")
+            && msg.contains("far_field_theta"),
+        "{msg}"
+    );
+    doc["aero"]["vortex"]["far_field_theta"] = toml_edit::value(0.35);
+    let scene = Scene::parse(Path::new("t.toml"), &doc.to_string()).unwrap();
+    assert_eq!(scene.vortex_far_field, FarField::Cored);
+    doc["aero"]["vortex"]["far_field"] = toml_edit::value("gaussian");
+    let msg = Scene::parse(Path::new("t.toml"), &doc.to_string())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("t.toml") && msg.contains("aero.vortex.far_field") && msg.contains("cored"),
+        "{msg}"
+    );
+}
+
 /// `trailing_edge_closure`: the lattice's last ring closes a quarter element behind the trailing
 /// edge by default and a quarter of the air's travel per step with `quarter_step` (U6: 16 x 1,
 /// U = 10 m/s, dt = 0.025 s: 0.0625 m against a quarter chord, 0.25 m); `quarter_step` without a

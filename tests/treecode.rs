@@ -409,3 +409,195 @@ fn several_trees_walked_together_sum_their_fields() {
     let e = relative_error(&together, &exact);
     assert!(e < 5e-3, "{e:.2e}");
 }
+
+/// The Lamb-Oseen-cored point kernel integrated along each segment by 16-point Gauss-Legendre
+/// quadrature: `u = 1/(4 pi) sum Gamma int (b - a) x (x - s) K(|x - s|^2 / rc^2) / |x - s|^3 dt`
+/// (written here from the definition, independently of the tree's radial factors), the kernel
+/// whose multipole expansion the cored far field is.
+fn point_cored(segs: &[VortexSegment], x: DVec3) -> DVec3 {
+    // nodes and weights on [0, 1] from the 8 positive Legendre roots on [-1, 1]
+    const ROOTS: [(f64, f64); 8] = [
+        (0.095_012_509_837_637_44, 0.189_450_610_455_068_5),
+        (0.281_603_550_779_258_9, 0.182_603_415_044_923_6),
+        (0.458_016_777_657_227_4, 0.169_156_519_395_002_5),
+        (0.617_876_244_402_643_7, 0.149_595_988_816_576_7),
+        (0.755_404_408_355_003, 0.124_628_971_255_533_9),
+        (0.865_631_202_387_831_7, 0.095_158_511_682_492_78),
+        (0.944_575_023_073_232_6, 0.062_253_523_938_647_89),
+        (0.989_400_934_991_649_9, 0.027_152_459_411_754_09),
+    ];
+    let mut u = DVec3::ZERO;
+    for s in segs {
+        let l = s.end - s.start;
+        for (root, w) in ROOTS {
+            for t in [0.5 * (1.0 - root), 0.5 * (1.0 + root)] {
+                let r = x - (s.start + t * l);
+                let r2 = r.length_squared();
+                let k = kernels::core_factor(r2, s.core_radius, CoreModel::LambOseen);
+                u += 0.5 * w * s.circulation * kernels::INV_FOUR_PI * k / (r2 * r2.sqrt())
+                    * l.cross(r);
+            }
+        }
+    }
+    u
+}
+
+/// The cored expansion of a cluster against the cored point kernel it expands: its error falls
+/// with the third power of size over distance (about 8 times a doubling) far outside the core
+/// (rc = 0.01, where it is the singular expansion) and deep inside it (rc = 30), and in between
+/// it is nowhere worse than outside, so it needs no clearance from the core. Measured, cluster
+/// radius 0.17, r = 0.4, 0.8, 1.6: rc 0.01 1.1e-1, 1.0e-2, 1.2e-3; rc 1 2.2e-2, 4.8e-3,
+/// 1.1e-3; rc 30 1.8e-2, 2.7e-3, 3.8e-4. A slip in one of the radial factors would stall the
+/// fall inside the core.
+#[test]
+fn the_cored_expansion_falls_with_the_third_power_inside_the_core_as_outside() {
+    let mut rng = SplitMix64(11);
+    let cluster: Vec<VortexSegment> = (0..30)
+        .map(|_| {
+            let a = 0.1 * random_vec(&mut rng);
+            let b = a + 0.02 * random_vec(&mut rng);
+            VortexSegment {
+                start: a,
+                end: b,
+                circulation: rng.symmetric(),
+                core_radius: 1.0,
+            }
+        })
+        .collect();
+    let distances = [0.4, 0.8, 1.6];
+    let errors_at = |rc: f64| -> Vec<f64> {
+        let segs: Vec<VortexSegment> = cluster
+            .iter()
+            .map(|s| VortexSegment {
+                core_radius: rc,
+                ..*s
+            })
+            .collect();
+        let m = Moments::of(&segs, DVec3::ZERO);
+        distances
+            .iter()
+            .map(|&r| {
+                let mut rng = SplitMix64(7);
+                (0..20)
+                    .map(|_| {
+                        let x = r * random_vec(&mut rng).normalize();
+                        let exact = point_cored(&segs, x);
+                        (m.velocity_cored(DVec3::ZERO, x, 1.0 / (rc * rc)) - exact).length()
+                            / exact.length()
+                    })
+                    .fold(0.0, f64::max)
+            })
+            .collect()
+    };
+    let outside = errors_at(0.01);
+    for rc in [0.01, 0.3, 1.0, 3.0, 30.0] {
+        let e = errors_at(rc);
+        println!(
+            "rc {rc}: cored expansion error {:.2e}, {:.2e}, {:.2e} at r {distances:?}",
+            e[0], e[1], e[2]
+        );
+        if rc == 0.01 || rc == 30.0 {
+            assert!(
+                e[1] / e[0] < 0.2 && e[2] / e[1] < 0.2,
+                "rc {rc}: not third order"
+            );
+        }
+        for (k, (a, b)) in e.iter().zip(&outside).enumerate() {
+            assert!(
+                *a <= 1.05 * b,
+                "rc {rc}, r {}: {a:.2e} against {b:.2e} outside the core",
+                distances[k]
+            );
+        }
+    }
+}
+
+/// The cored far field on a sheet whose Lamb-Oseen core is four row spacings wide (as the fine
+/// butterfly's 1 mm core over rows 0.25 mm apart): the singular walk must open every cluster
+/// within three core radii down to direct sums, the cored walk takes them by the cored
+/// expansion, so it sums about half the near pairs (measured 0.092 of a direct sum against
+/// 0.179 at theta 0.4), and its error against direct summation still falls with the opening
+/// angle (measured 1.2e-2, 2.9e-3, 6.0e-4 at theta 0.5, 0.4, 0.25, against the singular walk's
+/// 2.8e-3, 7.8e-4, 3.8e-4: the cored expansion's remainder is larger at the core's edge).
+/// With Rankine cores (a kink at the core's edge, no expansion past it) the cored walk is the
+/// singular one, value for value.
+#[test]
+fn the_cored_far_field_halves_the_near_field_under_a_wide_core_within_the_opening_angles_error() {
+    use flapsim::induced::tree::{FarField, Opening};
+    let (segs, nodes) = wake_sheet(160, 16, 0.2);
+    let model = CoreModel::LambOseen;
+    let exact: Vec<DVec3> = nodes.iter().map(|&x| direct(&segs, x, model)).collect();
+    let walk = |theta: f64, far_field: FarField, model: CoreModel| {
+        tree::segment_velocities(
+            &segs,
+            &nodes,
+            model,
+            Opening { theta, far_field },
+            Precision::Reference,
+        )
+    };
+    let mut errors = Vec::new();
+    for theta in [0.5, 0.4, 0.25] {
+        let (u, stats) = walk(theta, FarField::Cored, model);
+        let (_, singular) = walk(theta, FarField::Singular, model);
+        let e = relative_error(&u, &exact);
+        println!(
+            "theta {theta}: cored error {e:.2e}; near pairs {} (singular walk {}), of {} far expansions {} cored",
+            stats.near_pairs, singular.near_pairs, stats.far_evaluations, stats.cored_evaluations
+        );
+        assert!(
+            stats.cored_evaluations > 0,
+            "theta {theta}: no cored expansion taken"
+        );
+        if theta > 0.3 {
+            assert!(
+                (stats.near_pairs as f64) < 0.6 * singular.near_pairs as f64,
+                "theta {theta}: near pairs {} against the singular walk's {}",
+                stats.near_pairs,
+                singular.near_pairs
+            );
+        }
+        errors.push(e);
+    }
+    assert!(errors[0] > errors[1] && errors[1] > errors[2], "{errors:?}");
+    assert!(errors[1] < 5e-3, "theta 0.4: {:.2e}", errors[1]);
+    assert!(errors[2] < 1e-3, "theta 0.25: {:.2e}", errors[2]);
+    let (rankine_cored, stats) = walk(0.4, FarField::Cored, CoreModel::Rankine);
+    let (rankine_singular, _) = walk(0.4, FarField::Singular, CoreModel::Rankine);
+    assert_eq!(stats.cored_evaluations, 0);
+    assert_eq!(rankine_cored, rankine_singular);
+}
+
+/// The fast path's cored kernel (f32, every SIMD level this CPU runs) equals the f64 cored walk
+/// to f32 rounding: the same interaction lists, the same radial factors.
+#[test]
+fn the_fast_cored_far_field_equals_the_f64_one_to_f32_rounding() {
+    use flapsim::induced::fast::SimdLevel;
+    use flapsim::induced::tree::{FarField, Opening};
+    let (segs, nodes) = wake_sheet(120, 12, 0.2);
+    let model = CoreModel::LambOseen;
+    let opening = Opening {
+        theta: 0.4,
+        far_field: FarField::Cored,
+    };
+    let sources = tree::SourceTree::new(&segs, tree::LEAF_SOURCES);
+    let (reference, stats) = tree::evaluate(&sources, &nodes, model, opening, Precision::Reference);
+    assert!(
+        stats.cored_evaluations > stats.far_evaluations / 10,
+        "{stats:?}"
+    );
+    for level in [SimdLevel::Portable, SimdLevel::Avx2Fma, SimdLevel::Avx512] {
+        if !level.available() {
+            continue;
+        }
+        let (u, fast_stats) =
+            tree::evaluate(&sources, &nodes, model, opening, Precision::Fast(level));
+        assert_eq!(fast_stats, stats, "{}: other lists", level.name());
+        let e = relative_error(&u, &reference);
+        println!(
+            "{} cored treecode vs f64 cored treecode: {e:.2e}",
+            level.name()
+        );
+        assert!(e < 1e-4, "{}: {e:.2e}", level.name());
+    }
+}

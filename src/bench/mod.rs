@@ -7,6 +7,7 @@
 
 use crate::induced::Backend;
 use crate::induced::fast::{PARTICLE_FLOPS_PER_PAIR, SEGMENT_FLOPS_PER_PAIR, SimdLevel};
+use crate::induced::tree::FarField;
 use crate::induced::{
     CoreModel, Engine, EngineError, ParticleSources, SegmentSources, VortexParticle, VortexSegment,
 };
@@ -493,23 +494,36 @@ fn diagnosis_table(diagnoses: &[DiagnosisTiming]) -> String {
     s
 }
 
-/// The profile's rows: per resolution the stages' share of the run and the time a step.
+/// The profile's rows: per resolution and far field the stages' share of the run, the time a
+/// step and the mean lift, with its difference from the singular far field's at that
+/// resolution (the cored expansion's effect on the figure).
 fn profile_table(runs: &[VortexRun]) -> String {
     let mut s = String::new();
     if runs.is_empty() {
         return s;
     }
     s.push_str(&format!(
-        "profile of the vortex butterfly (free wake one wingbeat long, treecode {TREECODE_THETA}, 1.1 wingbeats; s over the run):\n  {:<28} {:>6} {:>9} {:>9} {:>11} {:>8} {:>8} {:>8} {:>10}\n",
-        "case", "steps", "wall s", "engine", "convection", "solve", "loads", "wake", "ms/step"
+        "profile of the vortex butterfly (free wake one wingbeat long, treecode {TREECODE_THETA}, 1.1 wingbeats; s over the run; lift: the run's mean):\n  {:<28} {:<8} {:>6} {:>9} {:>9} {:>11} {:>8} {:>8} {:>8} {:>10} {:>12} {:>10} {:>11} {:>10}\n",
+        "case", "far", "steps", "wall s", "engine", "convection", "solve", "loads", "wake", "ms/step", "near/direct", "cored/far", "lift mN", "vs singular"
     ));
     for r in runs {
+        let far = format!("{:?}", r.far_field).to_lowercase();
         match &r.note {
-            Some(n) => s.push_str(&format!("  {:<28} {n}\n", r.case)),
+            Some(n) => s.push_str(&format!("  {:<28} {far:<8} {n}\n", r.case)),
             None => {
                 let st = &r.stages;
+                let singular = runs
+                    .iter()
+                    .find(|o| o.case == r.case && o.far_field == FarField::Singular)
+                    .and_then(|o| o.lift_mean_n);
+                let versus = match (r.lift_mean_n, singular) {
+                    (Some(l), Some(base)) if r.far_field != FarField::Singular => {
+                        format!("{:+.3} %", 100.0 * (l / base - 1.0))
+                    }
+                    _ => String::new(),
+                };
                 s.push_str(&format!(
-                    "  {:<28} {:>6} {:>9.2} {:>9.2} {:>11.2} {:>8.2} {:>8.2} {:>8.2} {:>10.2}\n",
+                    "  {:<28} {far:<8} {:>6} {:>9.2} {:>9.2} {:>11.2} {:>8.2} {:>8.2} {:>8.2} {:>10.2} {:>12.5} {:>10.3} {:>11.4} {:>10}\n",
                     r.case,
                     r.steps,
                     r.wall_s,
@@ -518,7 +532,11 @@ fn profile_table(runs: &[VortexRun]) -> String {
                     st.solve,
                     st.loads,
                     st.wake,
-                    1e3 * r.wall_s / r.steps.max(1) as f64
+                    1e3 * r.wall_s / r.steps.max(1) as f64,
+                    r.tree.map_or(f64::NAN, |t| t.near_pairs as f64 / t.direct_pairs.max(1) as f64),
+                    r.tree.map_or(f64::NAN, |t| t.cored_evaluations as f64 / t.far_evaluations.max(1) as f64),
+                    r.lift_mean_n.map_or(f64::NAN, |l| 1e3 * l),
+                    versus
                 ));
             }
         }
@@ -533,14 +551,17 @@ fn scaling_table(sc: &Scaling) -> String {
         return s;
     }
     s.push_str(&format!(
-        "treecode scaling (theta {TREECODE_THETA}, fast CPU path; a plunging plate's wake sheet, its nodes the targets; coarse: elements 1 x 5 mm, fine: 0.25 x 1.25 mm, refined: one 0.1 x 0.05 m sheet of shrinking elements; core 1 mm):\n  {:<7} {:>9} {:>9} {:>9} {:>10} {:>10} {:>12} {:>13} {:>10}\n",
-        "sheet", "segments", "targets", "build s", "evaluate s", "s/segment", "near/direct", "far/target", "B/segment"
+        "treecode scaling (fast CPU path; a plunging plate's wake sheet, its nodes the targets; coarse: elements 1 x 5 mm, fine: 0.25 x 1.25 mm, refined: one 0.1 x 0.05 m sheet of shrinking elements; Lamb-Oseen core 1 mm; far field singular, or cored where the clearance fails, at opening angle theta; error: the largest over {} sampled nodes against the f64 direct sum, over its rms speed):\n  {:<7} {:<8} {:>5} {:>9} {:>9} {:>9} {:>10} {:>10} {:>12} {:>11} {:>11} {:>10} {:>9}\n",
+        scaling::ACCURACY_TARGETS,
+        "sheet", "far", "theta", "segments", "targets", "build s", "evaluate s", "s/segment", "near/direct", "far/target", "cored/far", "B/segment", "error"
     ));
     for r in &sc.rows {
         let total = r.build_s + r.evaluate_s;
         s.push_str(&format!(
-            "  {:<7} {:>9} {:>9} {:>9.4} {:>10.4} {:>10.3e} {:>12.4} {:>13.1} {:>10}\n",
+            "  {:<7} {:<8} {:>5} {:>9} {:>9} {:>9.4} {:>10.4} {:>10.3e} {:>12.4} {:>11.1} {:>11.3} {:>10} {:>9.2e}\n",
             format!("{:?}", r.spacing).to_lowercase(),
+            format!("{:?}", r.far_field).to_lowercase(),
+            r.theta,
             r.segments,
             r.targets,
             r.build_s,
@@ -548,13 +569,16 @@ fn scaling_table(sc: &Scaling) -> String {
             total / r.segments as f64,
             r.near_pairs as f64 / r.direct_pairs.max(1) as f64,
             r.far_evaluations as f64 / r.targets.max(1) as f64,
-            format!("{:.0}", r.bytes_per_segment)
+            r.cored_evaluations as f64 / r.far_evaluations.max(1) as f64,
+            format!("{:.0}", r.bytes_per_segment),
+            r.max_error_over_rms
         ));
     }
-    for (spacing, p) in &sc.exponent_above_1e4 {
+    for (spacing, far_field, theta, p) in &sc.exponent_above_1e4 {
         s.push_str(&format!(
-            "  {}: time ~ N^{p:.3} above 10^4 segments (least squares on log-log)\n",
-            format!("{spacing:?}").to_lowercase()
+            "  {}, {} {theta}: time ~ N^{p:.3} above 10^4 segments (least squares on log-log)\n",
+            format!("{spacing:?}").to_lowercase(),
+            format!("{far_field:?}").to_lowercase()
         ));
     }
     if sc.exponent_above_1e4.is_empty() {

@@ -25,7 +25,7 @@
 
 use super::TREECODE_THETA;
 use crate::induced::fast::SimdLevel;
-use crate::induced::tree::{LEAF_SOURCES, Precision, SourceTree, evaluate};
+use crate::induced::tree::{FarField, LEAF_SOURCES, Opening, Precision, SourceTree, evaluate};
 use crate::induced::{CoreModel, VortexSegment};
 use glam::DVec3;
 use serde::Serialize;
@@ -94,6 +94,10 @@ impl Spacing {
 pub struct ScalingRow {
     /// The sheet's spacing.
     pub spacing: Spacing,
+    /// The far-field expansion the walk was allowed.
+    pub far_field: FarField,
+    /// The opening angle.
+    pub theta: f64,
     /// Wake segments (sources).
     pub segments: usize,
     /// Wake nodes (targets).
@@ -110,6 +114,42 @@ pub struct ScalingRow {
     pub direct_pairs: u64,
     /// Bytes the evaluation holds per segment (segments, targets, the tree, the velocities).
     pub bytes_per_segment: f64,
+    /// Of them, cored expansions ([`FarField::Cored`]).
+    pub cored_evaluations: u64,
+    /// The largest error over 256 targets spread evenly over the sheet against the
+    /// f64 direct sum, relative to the RMS speed of the direct sum there.
+    pub max_error_over_rms: f64,
+}
+
+/// Targets, evenly strided over the sheet's nodes, at which each row's velocities are checked
+/// against the f64 direct sum.
+pub(super) const ACCURACY_TARGETS: usize = 256;
+
+/// The largest error of `u` at every `stride`-th target against the f64 direct sum of
+/// `segments` there, over the RMS speed of the direct sum (the sample summed in parallel).
+fn sampled_error(segments: &[VortexSegment], targets: &[DVec3], u: &[DVec3]) -> f64 {
+    use rayon::prelude::*;
+    let stride = targets.len().div_ceil(ACCURACY_TARGETS).max(1);
+    let sample: Vec<(DVec3, DVec3)> = (0..targets.len())
+        .step_by(stride)
+        .collect::<Vec<_>>()
+        .par_iter()
+        .map(|&i| {
+            let exact: DVec3 = segments
+                .iter()
+                .map(|s| s.velocity_at(targets[i], CoreModel::LambOseen))
+                .sum();
+            (exact, u[i])
+        })
+        .collect();
+    let rms = (sample.iter().map(|(e, _)| e.length_squared()).sum::<f64>()
+        / sample.len().max(1) as f64)
+        .sqrt();
+    sample
+        .iter()
+        .map(|(e, t)| (*e - *t).length())
+        .fold(0.0, f64::max)
+        / rms
 }
 
 /// The scaling benchmark's result.
@@ -120,7 +160,7 @@ pub struct Scaling {
     /// Per spacing, the exponent `p` of `time = c N^p` fitted by least squares on `log t`
     /// against `log N` over the sizes from 10^4 segments (at least two), build and evaluation
     /// together.
-    pub exponent_above_1e4: Vec<(Spacing, f64)>,
+    pub exponent_above_1e4: Vec<(Spacing, FarField, f64, f64)>,
 }
 
 /// The sheet of `layout`: its segments (the net of the rings' edges) and its nodes.
@@ -189,8 +229,20 @@ fn sheet(layout: Layout) -> (Vec<VortexSegment>, Vec<DVec3>) {
     (segments, nodes)
 }
 
+/// A walk of the tree: its far-field expansion and opening angle.
+type Walk = (FarField, f64);
+
+/// The walks each sheet is evaluated with: the singular far field at the benchmark's angle, the
+/// cored one at the same angle, and the cored one at 0.3, where its error on the refined sheet
+/// falls below the singular walk's at the benchmark's angle.
+const WALKS: [Walk; 3] = [
+    (FarField::Singular, TREECODE_THETA),
+    (FarField::Cored, TREECODE_THETA),
+    (FarField::Cored, 0.3),
+];
+
 /// One evaluation of a sheet of about `n` segments.
-fn row(n: usize, spacing: Spacing, level: SimdLevel) -> ScalingRow {
+fn row(n: usize, spacing: Spacing, (far_field, theta): Walk, level: SimdLevel) -> ScalingRow {
     let (segments, targets) = sheet(spacing.layout(n));
     let t0 = Instant::now();
     let tree = SourceTree::new(&segments, LEAF_SOURCES);
@@ -200,15 +252,18 @@ fn row(n: usize, spacing: Spacing, level: SimdLevel) -> ScalingRow {
         &tree,
         &targets,
         CoreModel::LambOseen,
-        TREECODE_THETA,
+        Opening { theta, far_field },
         Precision::Fast(level),
     );
     let evaluate_s = t1.elapsed().as_secs_f64();
     let bytes = segments.capacity() * std::mem::size_of::<VortexSegment>()
         + (targets.capacity() + u.capacity()) * std::mem::size_of::<DVec3>()
         + tree.memory_bytes();
+    let max_error_over_rms = sampled_error(&segments, &targets, &u);
     ScalingRow {
         spacing,
+        far_field,
+        theta,
         segments: segments.len(),
         targets: targets.len(),
         build_s,
@@ -217,6 +272,8 @@ fn row(n: usize, spacing: Spacing, level: SimdLevel) -> ScalingRow {
         far_evaluations: stats.far_evaluations,
         direct_pairs: stats.direct_pairs,
         bytes_per_segment: bytes as f64 / segments.len() as f64,
+        cored_evaluations: stats.cored_evaluations,
+        max_error_over_rms,
     }
 }
 
@@ -246,23 +303,31 @@ pub(super) fn scaling(sizes: &[usize], log: &mut dyn FnMut(&str)) -> Scaling {
     let mut rows = Vec::new();
     let mut exponent_above_1e4 = Vec::new();
     for spacing in [Spacing::Coarse, Spacing::Fine, Spacing::Refined] {
-        for &n in sizes {
-            let r = row(n, spacing, level);
-            log(&format!(
-                "treecode scaling ({spacing:?}): {} segments, {} targets: build {:.3} s, evaluate {:.3} s ({} near pairs, {} far evaluations; a direct sum {} pairs)",
-                r.segments,
-                r.targets,
-                r.build_s,
-                r.evaluate_s,
-                r.near_pairs,
-                r.far_evaluations,
-                r.direct_pairs
-            ));
-            rows.push(r);
-        }
-        let these: Vec<&ScalingRow> = rows.iter().filter(|r| r.spacing == spacing).collect();
-        if let Some(p) = exponent(&these) {
-            exponent_above_1e4.push((spacing, p));
+        for walk in WALKS {
+            let (far_field, theta) = walk;
+            for &n in sizes {
+                let r = row(n, spacing, walk, level);
+                log(&format!(
+                    "treecode scaling ({spacing:?}, {far_field:?}, theta {theta}): {} segments, {} targets: build {:.3} s, evaluate {:.3} s ({} near pairs, {} far evaluations of which {} cored; a direct sum {} pairs); error {:.2e} of the rms speed",
+                    r.segments,
+                    r.targets,
+                    r.build_s,
+                    r.evaluate_s,
+                    r.near_pairs,
+                    r.far_evaluations,
+                    r.cored_evaluations,
+                    r.direct_pairs,
+                    r.max_error_over_rms
+                ));
+                rows.push(r);
+            }
+            let these: Vec<&ScalingRow> = rows
+                .iter()
+                .filter(|r| r.spacing == spacing && (r.far_field, r.theta) == walk)
+                .collect();
+            if let Some(p) = exponent(&these) {
+                exponent_above_1e4.push((spacing, far_field, theta, p));
+            }
         }
     }
     Scaling {

@@ -19,6 +19,12 @@ pub struct VortexRun {
     pub mirror_shortcut: bool,
     /// The treecode's opening angle, when the free wake went through it.
     pub far_field_theta: Option<f64>,
+    /// The treecode's far-field expansion.
+    pub far_field: FarField,
+    /// The mean lift over the run, N.
+    pub lift_mean_n: Option<f64>,
+    /// What the treecode did over the run (a CPU backend with the treecode on).
+    pub tree: Option<crate::induced::tree::TreeStats>,
     /// Why it did not run, if it did not.
     pub note: Option<String>,
 }
@@ -34,6 +40,9 @@ pub(super) fn run_label(run: &VortexRun) -> String {
     }
     if let Some(theta) = run.far_field_theta {
         label.push_str(&format!(" (treecode {theta})"));
+    }
+    if run.far_field == FarField::Cored {
+        label.push_str(" (cored far field)");
     }
     label
 }
@@ -55,6 +64,9 @@ pub(super) fn vortex_run(
         stages: Default::default(),
         mirror_shortcut,
         far_field_theta,
+        far_field: FarField::Singular,
+        lift_mean_n: None,
+        tree: None,
         note: None,
     };
     match crate::scene::Scene::load(std::path::Path::new(path)) {
@@ -84,6 +96,7 @@ fn run_scene(mut scene: crate::scene::Scene, mut row: VortexRun) -> VortexRun {
     scene.backend = backend;
     scene.vortex_mirror_shortcut = mirror_shortcut;
     scene.vortex_far_field_theta = far_field_theta;
+    scene.vortex_far_field = row.far_field;
     if row.case.ends_with(".toml") {
         row.case = scene.name.clone();
     }
@@ -92,9 +105,12 @@ fn run_scene(mut scene: crate::scene::Scene, mut row: VortexRun) -> VortexRun {
     let out = crate::sim::run::run(&model, &scene, &mut |_| {});
     row.wall_s = start.elapsed().as_secs_f64();
     row.steps = out.steps;
+    row.lift_mean_n = (!out.rows.is_empty())
+        .then(|| out.rows.iter().map(|r| r.lift).sum::<f64>() / out.rows.len() as f64);
     if let Some(e) = &out.engine {
         row.backend = e.description.clone();
         row.stages = e.stages;
+        row.tree = e.tree;
     }
     if let Some(e) = out.error {
         row.note = Some(format!("failed: {e}"));
@@ -104,9 +120,10 @@ fn run_scene(mut scene: crate::scene::Scene, mut row: VortexRun) -> VortexRun {
 
 /// The profile of issue 23: the vortex butterfly (`scenes/butterfly_vortex.toml`, free wake
 /// kept one wingbeat long, the treecode at [`TREECODE_THETA`], core 1 mm) at each `(strips,
-/// steps a wingbeat)` for 1.1 wingbeats, so its last steps carry a full wake; the stage timings
-/// (geometry, the engine and of it the wake's convection, the solve, the loads, the wake's
-/// shedding) over the run.
+/// steps a wingbeat)` for 1.1 wingbeats, so its last steps carry a full wake, with the singular
+/// far field and then the cored one ([`FarField`]); the stage timings (geometry, the engine and
+/// of it the wake's convection, the solve, the loads, the wake's shedding) over the run and its
+/// mean lift.
 pub(super) fn profile_runs(
     resolutions: &[(usize, usize)],
     log: &mut dyn FnMut(&str),
@@ -114,7 +131,8 @@ pub(super) fn profile_runs(
     let path = std::path::Path::new("scenes/butterfly_vortex.toml");
     resolutions
         .iter()
-        .map(|&(strips, steps)| {
+        .flat_map(|&r| [(r, FarField::Singular), (r, FarField::Cored)])
+        .map(|((strips, steps), far_field)| {
             let row = VortexRun {
                 case: format!("butterfly_vortex {strips} x {steps}"),
                 backend: Backend::Cpu.name().into(),
@@ -123,6 +141,9 @@ pub(super) fn profile_runs(
                 stages: Default::default(),
                 mirror_shortcut: true,
                 far_field_theta: Some(TREECODE_THETA),
+                far_field,
+                lift_mean_n: None,
+                tree: None,
                 note: None,
             };
             let edits = [
@@ -146,8 +167,8 @@ pub(super) fn profile_runs(
             };
             let st = &run.stages;
             log(&format!(
-                "profile {}: {} steps, {:.2} s: engine {:.2} s (convection {:.2} s), solve {:.2} s, loads {:.2} s, wake {:.2} s",
-                run.case, run.steps, run.wall_s, st.engine, st.engine_convection, st.solve, st.loads, st.wake
+                "profile {}{}: {} steps, {:.2} s: engine {:.2} s (convection {:.2} s), solve {:.2} s, loads {:.2} s, wake {:.2} s; treecode {:?}",
+                run.case, run_label(&run), run.steps, run.wall_s, st.engine, st.engine_convection, st.solve, st.loads, st.wake, run.tree
             ));
             run
         })

@@ -576,8 +576,8 @@ pub fn segment_velocities(
 }
 
 /// Floats per far-field cluster in [`multipole_velocities`]: centre (3), then the moments of
-/// [`super::tree::Moments::packed`] (45).
-pub const CLUSTER_FLOATS: usize = 48;
+/// [`super::tree::Moments::packed`] (45), then the cored kernel's `alpha / rc^2` (1).
+pub const CLUSTER_FLOATS: usize = 49;
 
 /// `R_m c[base + 3 m]`: one component of a vector-valued linear form of the cluster.
 #[inline(always)]
@@ -599,10 +599,12 @@ fn quadratic<V: Simd>(q: [V; 6], c: &[f32; CLUSTER_FLOATS], base: usize) -> V {
 
 /// Far-field velocities of clusters of vortex segments at targets `start..end`, one lane block at
 /// a time: the cluster's multipole expansion to second order (quadrupole), see
-/// [`super::tree::Moments`] for the formula and its derivation. Each cluster is 48 floats:
-/// centre, `q0`, `a`, `b3` (3 x 3), `f3` (3 x 3), `tr15`, `q2` (6 x 3).
+/// [`super::tree::Moments`] for the formula and its derivation. Each cluster is 49 floats:
+/// centre, `q0`, `a`, `b3` (3 x 3), `f3` (3 x 3), `tr15`, `q2` (6 x 3), `alpha / rc^2`. `CORED`:
+/// the Lamb-Oseen-cored kernel's radial factors (the tree's `cored_factors`) in place of the
+/// singular `1/r^3`, `1/r^5`, `1/r^7`.
 #[inline(always)]
-fn multipole_block<V: Simd>(
+fn multipole_block<V: Simd, const CORED: bool>(
     clusters: &[[f32; CLUSTER_FLOATS]],
     t: &TargetsSoa,
     start: usize,
@@ -624,9 +626,27 @@ fn multipole_block<V: Simd>(
             let r2 = rx.fma(rx, ry.fma(ry, rz.mul(rz)));
             let ir = r2.rsqrt_pos();
             let ir2 = ir.mul(ir);
-            let ir3 = ir.mul(ir2);
-            let ir5 = ir3.mul(ir2);
-            let ir7 = ir5.mul(ir2);
+            let mut ir3 = ir.mul(ir2);
+            let mut ir5 = ir3.mul(ir2);
+            let mut ir7 = ir5.mul(ir2);
+            if CORED {
+                // c3 = K / r^3, c5 = K / r^5 - 2/3 a E / r^3,
+                // c7 = K / r^7 - 4/5 a E / r^5 - 4/15 a^2 E / r^3, E = exp(-a r^2), K = 1 - E
+                let a = V::splat(c[48]);
+                let e = a.mul(r2).exp_neg();
+                let k = V::splat(1.0).sub(e);
+                let ae = a.mul(e);
+                let c7 = k.mul(ir7).sub(
+                    V::splat(0.8)
+                        .mul(ae)
+                        .mul(ir5)
+                        .add(V::splat(4.0 / 15.0).mul(a).mul(ae).mul(ir3)),
+                );
+                let c5 = k.mul(ir5).sub(V::splat(2.0 / 3.0).mul(ae).mul(ir3));
+                ir3 = k.mul(ir3);
+                ir5 = c5;
+                ir7 = c7;
+            }
             let r = [rx, ry, rz];
             let quad = [
                 rx.mul(rx),
@@ -663,28 +683,53 @@ fn multipole_block<V: Simd>(
 
 /// Far-field velocities of `clusters` at every target, on the calling thread (the treecode
 /// runs its target leaves in parallel itself), written over `out` (resized to the targets; a
-/// buffer reused from call to call).
+/// buffer reused from call to call): the singular expansion.
 pub fn multipole_velocities(
     clusters: &[[f32; CLUSTER_FLOATS]],
     t: &TargetsSoa,
     level: SimdLevel,
     out: &mut Vec<[f32; 3]>,
 ) {
+    multipoles(clusters, t, level, false, out)
+}
+
+/// As [`multipole_velocities`] with the Lamb-Oseen-cored expansion (each cluster's `alpha /
+/// rc^2` in its last float).
+pub fn multipole_velocities_cored(
+    clusters: &[[f32; CLUSTER_FLOATS]],
+    t: &TargetsSoa,
+    level: SimdLevel,
+    out: &mut Vec<[f32; 3]>,
+) {
+    multipoles(clusters, t, level, true, out)
+}
+
+fn multipoles(
+    clusters: &[[f32; CLUSTER_FLOATS]],
+    t: &TargetsSoa,
+    level: SimdLevel,
+    cored: bool,
+    out: &mut Vec<[f32; 3]>,
+) {
     out.clear();
     out.resize(t.len, [0.0; 3]);
+    if clusters.is_empty() {
+        return;
+    }
     let end = t.lane_end(level);
     match level {
         #[cfg(target_arch = "x86_64")]
         SimdLevel::Avx512 if level.available() => {
             // SAFETY: the CPU reported AVX-512F (the guard), which the kernel enables.
-            unsafe { x86::multipole_avx512(clusters, t, 0, end, out) }
+            unsafe { x86::multipole_avx512(clusters, t, cored, 0, end, out) }
         }
         #[cfg(target_arch = "x86_64")]
         SimdLevel::Avx2Fma if level.available() => {
             // SAFETY: the CPU reported AVX2 and FMA (the guard), which the kernel enables.
-            unsafe { x86::multipole_avx2(clusters, t, 0, end, out) }
+            unsafe { x86::multipole_avx2(clusters, t, cored, 0, end, out) }
         }
-        _ => multipole_block::<f32>(clusters, t, 0, end, out),
+        _ if cored => multipole_block::<f32, true>(clusters, t, 0, end, out),
+        _ => multipole_block::<f32, false>(clusters, t, 0, end, out),
     }
 }
 

@@ -26,6 +26,10 @@ use glam::{DMat3, DVec3};
 
 /// 1 / (4 pi).
 pub const INV_FOUR_PI: f64 = 0.079_577_471_545_947_67;
+/// The Lamb-Oseen core's exponent: `K = 1 - exp(-alpha d^2 / rc^2)` with `alpha = 1.25643`, so
+/// that `rc` is the radius of the largest swirl speed (Lamb 1932, *Hydrodynamics*, art. 334a;
+/// the value solves `1 + 2 alpha = exp(alpha)`).
+pub const LAMB_OSEEN_ALPHA: f64 = 1.25643;
 /// A target whose angle subtended by a segment has a sine below this is on the segment's line
 /// and gets nothing from it (WGSL `SIN_CUTOFF`).
 pub const SIN_CUTOFF: f64 = 1.0e-6;
@@ -92,7 +96,7 @@ pub fn core_factor(d2: f64, rc: f64, model: CoreModel) -> f64 {
     let e2 = d2 / (rc * rc);
     match model {
         CoreModel::Rankine => e2.min(1.0),
-        CoreModel::LambOseen => 1.0 - (-1.25643 * e2).exp(),
+        CoreModel::LambOseen => 1.0 - (-LAMB_OSEEN_ALPHA * e2).exp(),
         CoreModel::Vatistas2 => e2 / (1.0 + e2 * e2).sqrt(),
     }
 }

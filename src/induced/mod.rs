@@ -455,7 +455,7 @@ impl Engine {
     }
 
     /// Velocities induced by a source tree's segments at the targets through the treecode with
-    /// opening angle `theta` ([`tree`]): on the CPU backends (the f64 reference with f64
+    /// opening `opening` (an angle alone, or a [`tree::Opening`]; [`tree`]): on the CPU backends (the f64 reference with f64
     /// kernels, the fast path with its f32 SIMD kernels), with what it did; GPU backends sum the
     /// tree's segments directly (the device has the throughput), and give no statistics.
     pub fn segment_velocities_treecode(
@@ -463,9 +463,9 @@ impl Engine {
         sources: &tree::SourceTree,
         targets: &[DVec3],
         core: CoreModel,
-        theta: f64,
+        opening: impl Into<tree::Opening>,
     ) -> Result<(Vec<DVec3>, Option<tree::TreeStats>), EngineError> {
-        self.segment_velocities_trees(&[sources], targets, core, theta)
+        self.segment_velocities_trees(&[sources], targets, core, opening)
     }
 
     /// As [`Engine::segment_velocities_treecode`] for the segments of several trees together
@@ -475,7 +475,7 @@ impl Engine {
         sources: &[&tree::SourceTree],
         targets: &[DVec3],
         core: CoreModel,
-        theta: f64,
+        opening: impl Into<tree::Opening>,
     ) -> Result<(Vec<DVec3>, Option<tree::TreeStats>), EngineError> {
         let precision = match &self.active {
             Active::Reference => tree::Precision::Reference,
@@ -489,7 +489,7 @@ impl Engine {
                 return Ok((self.segment_velocities(&mut direct, targets, core)?, None));
             }
         };
-        let (u, stats) = tree::evaluate_trees(sources, targets, core, theta, precision);
+        let (u, stats) = tree::evaluate_trees(sources, targets, core, opening, precision);
         Ok((u, Some(stats)))
     }
 

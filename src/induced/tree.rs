@@ -15,7 +15,10 @@
 //! [`CoreModel::far_field_clearance`] of its largest core radius (the expansion is that of
 //! singular lines, and beyond that gap every segment's core factor is within 1.2e-4 of a
 //! singular line's); otherwise its children are
-//! visited, and a leaf that fails is summed directly. The approach is that of Barnes & Hut
+//! visited, and a leaf that fails is summed directly. With [`FarField::Cored`] and Lamb-Oseen
+//! cores, a cluster that meets the opening angle but not the clearance, its segments of one core
+//! radius, is taken by the expansion of the cored kernel instead ([`cored_factors`]), whose
+//! remainder is third order inside the core as outside. The approach is that of Barnes & Hut
 //! (1986, Nature 324, 446); its use for vortex filaments and particles follows Lindsay &
 //! Krasny (2001, J. Comput. Phys. 172, 879), here with Cartesian moments of line segments.
 //!
@@ -24,7 +27,7 @@
 
 use super::VortexSegment;
 use super::fast::{self, CLUSTER_FLOATS, SegmentsSoa, SimdLevel};
-use super::kernels::{CoreModel, INV_FOUR_PI};
+use super::kernels::{CoreModel, INV_FOUR_PI, LAMB_OSEEN_ALPHA};
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -72,6 +75,48 @@ fn q2_index(m: usize, n: usize) -> usize {
 }
 
 const AXES: [DVec3; 3] = [DVec3::X, DVec3::Y, DVec3::Z];
+
+/// The singular kernel's radial factors `[1/r^3, 1/r^5, 1/r^7]` at squared distance `r2`.
+pub fn singular_factors(r2: f64) -> [f64; 3] {
+    let ir2 = 1.0 / r2;
+    let ir3 = ir2 * ir2.sqrt();
+    [ir3, ir3 * ir2, ir3 * ir2 * ir2]
+}
+
+/// The radial factors of the Lamb-Oseen-cored kernel at squared distance `r2` from the
+/// cluster's centre, its cores all of radius `rc` (`inv_rc2 = 1 / rc^2`).
+///
+/// Each segment is taken as the cored point kernel `G(R) = R g(|R|^2)`, `g(s) = K(s) s^(-3/2)`,
+/// `K(s) = 1 - exp(-alpha s / rc^2)` (the Lamb-Oseen core factor of
+/// [`super::kernels::core_factor`], `alpha = 1.25643`) integrated along the segment. Its
+/// derivatives are `∂_m G_j = delta_mj g + 2 R_j R_m g'` and `∂_m ∂_n G_j = 2 (delta_mj R_n +
+/// delta_nj R_m + delta_mn R_j) g' + 4 R_j R_m R_n g''`, the singular kernel's with `1/r^3 -> g`,
+/// `-3/r^5 -> 2 g'` and `15/r^7 -> 4 g''`; so the expansion of [`Moments`] holds unchanged with
+/// `c3 = g`, `c5 = -2 g' / 3` and `c7 = 4 g'' / 15`:
+/// `c3 = K / r^3`, `c5 = K / r^5 - (2/3) a E / r^3`,
+/// `c7 = K / r^7 - (4/5) a E / r^5 - (4/15) a^2 E / r^3`, with `a = alpha / rc^2` and
+/// `E = exp(-a r^2)`. `g` is analytic but at `R = 0`, like the singular kernel, so the Taylor
+/// series converges for `|d| < r` and its remainder is again third order in `|d| / r` at every
+/// distance, inside the core as beyond it: the cluster needs the opening angle only, not the
+/// clearance [`CoreModel::far_field_clearance`] that the singular expansion needs. (The
+/// treecode of Lindsay & Krasny 2001 expands its regularised kernel the same way, there by
+/// recurrence to higher order.)
+///
+/// What it neglects: the segment kernel regularises by the distance to the whole segment
+/// ([`super::kernels::segment_pair`]), this one point by point along it; the two differ by the
+/// core factor's variation across a segment, second order in its length over `rc` where the
+/// target is abreast of it.
+pub fn cored_factors(r2: f64, inv_rc2: f64) -> [f64; 3] {
+    let a = LAMB_OSEEN_ALPHA * inv_rc2;
+    let e = (-a * r2).exp();
+    let k = -(-a * r2).exp_m1();
+    let [ir3, ir5, ir7] = singular_factors(r2);
+    [
+        k * ir3,
+        k * ir5 - 2.0 / 3.0 * a * e * ir3,
+        k * ir7 - 0.8 * a * e * ir5 - 4.0 / 15.0 * a * a * e * ir3,
+    ]
+}
 
 impl Moments {
     /// The moments of `segments` about `centre`.
@@ -141,14 +186,25 @@ impl Moments {
         self.q2[0] + self.q2[1] + self.q2[2]
     }
 
-    /// The far-field velocity at `x` of the cluster centred at `centre` (the formula above, f64).
+    /// The far-field velocity at `x` of the cluster centred at `centre` (the formula above, f64),
+    /// the singular expansion.
     pub fn velocity(&self, centre: DVec3, x: DVec3) -> DVec3 {
+        let r2 = (x - centre).length_squared();
+        self.velocity_with(centre, x, singular_factors(r2))
+    }
+
+    /// The far-field velocity at `x` of the cluster of Lamb-Oseen cores of one radius whose
+    /// `1 / rc^2` is `inv_rc2` ([`cored_factors`], f64).
+    pub fn velocity_cored(&self, centre: DVec3, x: DVec3, inv_rc2: f64) -> DVec3 {
+        let r2 = (x - centre).length_squared();
+        self.velocity_with(centre, x, cored_factors(r2, inv_rc2))
+    }
+
+    /// The expansion with the radial factors `[c3, c5, c7]` standing for `1/r^3`, `1/r^5` and
+    /// `1/r^7` of the singular kernel ([`singular_factors`], [`cored_factors`]).
+    fn velocity_with(&self, centre: DVec3, x: DVec3, [c3, c5, c7]: [f64; 3]) -> DVec3 {
         let r = x - centre;
         let ra = r.to_array();
-        let ir2 = 1.0 / r.length_squared();
-        let ir3 = ir2 * ir2.sqrt();
-        let ir5 = ir3 * ir2;
-        let ir7 = ir5 * ir2;
         let b: DVec3 = (0..3).map(|m| ra[m] * self.q1[m]).sum();
         let d: DVec3 = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)]
             .iter()
@@ -158,13 +214,15 @@ impl Moments {
             })
             .sum();
         let f: DVec3 = (0..3).map(|n| ra[n] * self.f(n)).sum();
-        let w = self.q0 * ir3 + (3.0 * b - 1.5 * self.trace()) * ir5 + 7.5 * d * ir7;
-        w.cross(r) - self.a() * ir3 - 3.0 * f * ir5
+        let w = self.q0 * c3 + (3.0 * b - 1.5 * self.trace()) * c5 + 7.5 * d * c7;
+        w.cross(r) - self.a() * c3 - 3.0 * f * c5
     }
 
-    /// The 48 floats of the fast path's far-field kernel ([`fast::multipole_velocities`]):
-    /// centre, `q0`, `A`, `3 Q1_m`, `3 F_n`, `3/2 Tr`, `15/2 Q2_mm` and `15 Q2_mn` (m < n).
-    pub fn packed(&self, centre: DVec3) -> [f32; CLUSTER_FLOATS] {
+    /// The 49 floats of the fast path's far-field kernels ([`fast::multipole_velocities`]):
+    /// centre, `q0`, `A`, `3 Q1_m`, `3 F_n`, `3/2 Tr`, `15/2 Q2_mm` and `15 Q2_mn` (m < n), then
+    /// `alpha / rc^2` of the cluster's one core radius `uniform_core` for the cored kernel
+    /// ([`cored_factors`]; 0 without one).
+    pub fn packed(&self, centre: DVec3, uniform_core: Option<f64>) -> [f32; CLUSTER_FLOATS] {
         let mut out = [0f32; CLUSTER_FLOATS];
         let mut put = |k: usize, v: DVec3| {
             out[k] = v.x as f32;
@@ -183,6 +241,7 @@ impl Moments {
             let scale = if k < 3 { 7.5 } else { 15.0 };
             put(30 + 3 * k, scale * self.q2[k]);
         }
+        out[48] = uniform_core.map_or(0.0, |rc| (LAMB_OSEEN_ALPHA / (rc * rc)) as f32);
         out
     }
 }
@@ -197,6 +256,9 @@ struct Node {
     radius: f64,
     /// Largest core radius of its segments.
     max_core: f64,
+    /// The core radius of its segments when they all have one, above zero (the condition of the
+    /// cored expansion, [`cored_factors`]).
+    uniform_core: Option<f64>,
     /// Child nodes (none for a leaf).
     children: Option<(usize, usize)>,
     moments: Moments,
@@ -344,14 +406,19 @@ impl SourceTree {
         if segs.len() <= leaf {
             let (centre, radius) = enclosing(segs.iter().flat_map(|s| [s.start, s.end]));
             let moments = Moments::of(segs, centre);
+            let first_core = segs.first().map_or(0.0, |s| s.core_radius);
+            let uniform_core = (first_core > 0.0
+                && segs.iter().all(|s| s.core_radius == first_core))
+            .then_some(first_core);
             self.nodes.push(Node {
                 range: offset..offset + segs.len(),
                 centre,
                 radius,
                 max_core: segs.iter().map(|s| s.core_radius).fold(0.0, f64::max),
+                uniform_core,
                 children: None,
                 moments,
-                packed: moments.packed(centre),
+                packed: moments.packed(centre, uniform_core),
             });
             return index;
         }
@@ -360,6 +427,7 @@ impl SourceTree {
             centre: DVec3::ZERO,
             radius: 0.0,
             max_core: 0.0,
+            uniform_core: None,
             children: None,
             moments: Moments::default(),
             packed: [0.0; CLUSTER_FLOATS],
@@ -379,31 +447,32 @@ impl SourceTree {
             .shifted(centre - a.centre)
             .add(&b.moments.shifted(centre - b.centre));
         let max_core = a.max_core.max(b.max_core);
+        let uniform_core = a.uniform_core.filter(|&c| b.uniform_core == Some(c));
         let node = &mut self.nodes[index];
         node.centre = centre;
         node.radius = radius;
         node.max_core = max_core;
+        node.uniform_core = uniform_core;
         node.children = Some((l, r));
         node.moments = moments;
-        node.packed = moments.packed(centre);
+        node.packed = moments.packed(centre, uniform_core);
         index
     }
 
-    /// The near ranges (of the sorted segments) and far nodes for targets within `radius` of
-    /// `centre` at opening angle `theta`, far nodes also at least `clearance` of their largest
-    /// core radius away, written over `near` and `far` (`stack` is the walk's, all three
-    /// reused).
+    /// The near ranges (of the sorted segments), far nodes and cored far nodes for targets
+    /// within `radius` of `centre` under the acceptance rule `rule`, written over `lists`
+    /// (`stack` is the walk's, all reused).
     fn interactions(
         &self,
         centre: DVec3,
         radius: f64,
-        theta: f64,
-        clearance: f64,
+        rule: Rule,
         stack: &mut Vec<usize>,
-        (near, far): (&mut Vec<std::ops::Range<usize>>, &mut Vec<usize>),
+        lists: &mut Interactions,
     ) {
-        near.clear();
-        far.clear();
+        lists.near.clear();
+        lists.far.clear();
+        lists.far_cored.clear();
         if self.nodes.is_empty() {
             return;
         }
@@ -413,19 +482,82 @@ impl SourceTree {
             let n = &self.nodes[k];
             let reach = (n.centre - centre).length() - radius;
             // (reach > 0: a cluster of zero radius at a target would expand about r = 0)
-            if reach > 0.0
-                && n.radius <= theta * reach
-                && reach - n.radius >= clearance * n.max_core
-            {
-                far.push(k);
+            let opened = reach > 0.0 && n.radius <= rule.theta * reach;
+            if opened && reach - n.radius >= rule.clearance * n.max_core {
+                lists.far.push(k);
+            } else if opened && rule.cored && n.uniform_core.is_some() {
+                lists.far_cored.push(k);
             } else if let Some((l, r)) = n.children {
                 stack.push(r);
                 stack.push(l);
             } else {
-                near.push(n.range.clone());
+                lists.near.push(n.range.clone());
             }
         }
     }
+}
+
+/// Which expansion may take a cluster of segments as far.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FarField {
+    /// The singular expansion only, and only beyond [`CoreModel::far_field_clearance`] of the
+    /// cluster's largest core radius: nearer clusters are opened down to direct sums.
+    #[default]
+    Singular,
+    /// As `Singular`, and with Lamb-Oseen cores a cluster within the clearance whose segments
+    /// share one core radius is taken by the cored expansion ([`cored_factors`]) under the
+    /// opening angle alone. Other core models behave as `Singular` (Rankine's core factor has a
+    /// kink at `rc`, Vatistas's a complex singularity at `|R| = rc`, so neither expands past
+    /// the core).
+    Cored,
+}
+
+/// The treecode's opening: the angle `theta` (0 < theta < 1) and the far-field expansion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Opening {
+    /// The opening angle: a cluster is far when `rho_s <= theta (d - rho_t)`.
+    pub theta: f64,
+    /// Which expansion may take it.
+    pub far_field: FarField,
+}
+
+impl From<f64> for Opening {
+    /// The opening angle with the singular expansion.
+    fn from(theta: f64) -> Self {
+        Opening {
+            theta,
+            far_field: FarField::Singular,
+        }
+    }
+}
+
+/// The walk's acceptance rule for one evaluation: the opening angle, the singular expansion's
+/// clearance and whether the cored expansion applies (an [`Opening`] for a core model).
+#[derive(Debug, Clone, Copy)]
+struct Rule {
+    theta: f64,
+    clearance: f64,
+    cored: bool,
+}
+
+impl Rule {
+    fn new(opening: Opening, core: CoreModel) -> Self {
+        Rule {
+            theta: opening.theta,
+            clearance: core.far_field_clearance(),
+            cored: opening.far_field == FarField::Cored && core == CoreModel::LambOseen,
+        }
+    }
+}
+
+/// One tree's interaction lists for one target leaf: ranges of sorted segments summed
+/// directly, nodes taken by the singular expansion and nodes taken by the cored one.
+#[derive(Debug, Default)]
+struct Interactions {
+    near: Vec<std::ops::Range<usize>>,
+    far: Vec<usize>,
+    far_cored: Vec<usize>,
 }
 
 /// What a treecode evaluation did.
@@ -433,8 +565,10 @@ impl SourceTree {
 pub struct TreeStats {
     /// Target-segment pairs summed directly.
     pub near_pairs: u64,
-    /// Target-cluster expansions evaluated.
+    /// Target-cluster expansions evaluated (singular and cored).
     pub far_evaluations: u64,
+    /// Of them, the cored expansions ([`FarField::Cored`]).
+    pub cored_evaluations: u64,
     /// Target-segment pairs of a direct sum (targets x segments), for comparison.
     pub direct_pairs: u64,
 }
@@ -443,6 +577,7 @@ impl std::ops::AddAssign for TreeStats {
     fn add_assign(&mut self, o: TreeStats) {
         self.near_pairs += o.near_pairs;
         self.far_evaluations += o.far_evaluations;
+        self.cored_evaluations += o.cored_evaluations;
         self.direct_pairs += o.direct_pairs;
     }
 }
@@ -482,20 +617,21 @@ fn target_leaves(targets: &[DVec3], leaf: usize) -> Vec<Vec<usize>> {
     out
 }
 
-/// Velocities the segments induce at the targets by the treecode with opening angle `theta`
-/// (0 < theta < 1; see the module documentation), target leaves in parallel.
+/// Velocities the segments induce at the targets by the treecode with the opening `opening`
+/// (an angle 0 < theta < 1 alone, or an [`Opening`]; see the module documentation), target
+/// leaves in parallel.
 pub fn segment_velocities(
     segments: &[VortexSegment],
     targets: &[DVec3],
     core: CoreModel,
-    theta: f64,
+    opening: impl Into<Opening>,
     precision: Precision,
 ) -> (Vec<DVec3>, TreeStats) {
     evaluate(
         &SourceTree::new(segments, LEAF_SOURCES),
         targets,
         core,
-        theta,
+        opening,
         precision,
     )
 }
@@ -506,10 +642,10 @@ pub fn evaluate(
     tree: &SourceTree,
     targets: &[DVec3],
     core: CoreModel,
-    theta: f64,
+    opening: impl Into<Opening>,
     precision: Precision,
 ) -> (Vec<DVec3>, TreeStats) {
-    evaluate_trees(&[tree], targets, core, theta, precision)
+    evaluate_trees(&[tree], targets, core, opening, precision)
 }
 
 /// The velocities that the segments of several trees together induce at the targets: each
@@ -519,11 +655,11 @@ pub fn evaluate_trees(
     trees: &[&SourceTree],
     targets: &[DVec3],
     core: CoreModel,
-    theta: f64,
+    opening: impl Into<Opening>,
     precision: Precision,
 ) -> (Vec<DVec3>, TreeStats) {
     let leaves = target_leaves(targets, LEAF_TARGETS);
-    let clearance = core.far_field_clearance();
+    let rule = Rule::new(opening.into(), core);
     let per_leaf: Vec<(Vec<DVec3>, TreeStats)> = leaves
         .par_iter()
         .map(|leaf| {
@@ -531,27 +667,23 @@ pub fn evaluate_trees(
                 scratch.points.clear();
                 scratch.points.extend(leaf.iter().map(|&i| targets[i]));
                 let (centre, radius) = enclosing(scratch.points.iter().copied());
-                scratch.near.resize_with(trees.len(), Vec::new);
-                scratch.far.resize_with(trees.len(), Vec::new);
-                for ((tree, near), far) in trees.iter().zip(&mut scratch.near).zip(&mut scratch.far)
-                {
-                    tree.interactions(
-                        centre,
-                        radius,
-                        theta,
-                        clearance,
-                        &mut scratch.stack,
-                        (near, far),
-                    );
+                scratch
+                    .lists
+                    .resize_with(trees.len(), Interactions::default);
+                for (tree, lists) in trees.iter().zip(&mut scratch.lists) {
+                    tree.interactions(centre, radius, rule, &mut scratch.stack, lists);
                 }
-                let near_count: usize = scratch.near[..trees.len()]
+                let lists = &scratch.lists[..trees.len()];
+                let near_count: usize = lists
                     .iter()
-                    .flat_map(|near| near.iter().map(|r| r.len()))
+                    .flat_map(|l| l.near.iter().map(|r| r.len()))
                     .sum();
-                let far_count: usize = scratch.far[..trees.len()].iter().map(Vec::len).sum();
+                let far_count: usize = lists.iter().map(|l| l.far.len()).sum();
+                let cored_count: usize = lists.iter().map(|l| l.far_cored.len()).sum();
                 let stats = TreeStats {
                     near_pairs: (near_count * leaf.len()) as u64,
-                    far_evaluations: (far_count * leaf.len()) as u64,
+                    far_evaluations: ((far_count + cored_count) * leaf.len()) as u64,
+                    cored_evaluations: (cored_count * leaf.len()) as u64,
                     direct_pairs: 0,
                 };
                 let u = match precision {
@@ -587,19 +719,20 @@ thread_local! {
 }
 
 /// What one thread reuses from one target leaf to the next: the leaf's points, the walk's stack,
-/// each tree's near ranges and far nodes, and the fast path's gathered sources, packed targets and
+/// each tree's interaction lists, and the fast path's gathered sources, packed targets and
 /// kernel outputs.
 #[derive(Default)]
 struct LeafScratch {
     points: Vec<DVec3>,
     stack: Vec<usize>,
-    near: Vec<Vec<std::ops::Range<usize>>>,
-    far: Vec<Vec<usize>>,
+    lists: Vec<Interactions>,
     gathered: SegmentsSoa,
     clusters: Vec<[f32; CLUSTER_FLOATS]>,
+    cored_clusters: Vec<[f32; CLUSTER_FLOATS]>,
     targets: fast::TargetsSoa,
     near_u: Vec<[f32; 3]>,
     far_u: Vec<[f32; 3]>,
+    cored_u: Vec<[f32; 3]>,
 }
 
 /// The leaf's velocities from the interaction lists in `scratch` (one per tree), f64 kernels.
@@ -610,18 +743,29 @@ fn reference_leaf(trees: &[&SourceTree], scratch: &LeafScratch, core: CoreModel)
         .map(|&p| {
             trees
                 .iter()
-                .zip(scratch.near.iter().zip(&scratch.far))
-                .map(|(tree, (near, far))| {
-                    let direct: DVec3 = near
+                .zip(&scratch.lists)
+                .map(|(tree, lists)| {
+                    let direct: DVec3 = lists
+                        .near
                         .iter()
                         .flat_map(|r| &tree.sorted[r.clone()])
                         .map(|s| s.velocity_at(p, core))
                         .sum();
-                    let expanded: DVec3 = far
+                    let expanded: DVec3 = lists
+                        .far
                         .iter()
                         .map(|&k| tree.nodes[k].moments.velocity(tree.nodes[k].centre, p))
                         .sum();
-                    direct + expanded
+                    let cored: DVec3 = lists
+                        .far_cored
+                        .iter()
+                        .map(|&k| {
+                            let n = &tree.nodes[k];
+                            let rc = n.uniform_core.expect("a cored far node has one core");
+                            n.moments.velocity_cored(n.centre, p, 1.0 / (rc * rc))
+                        })
+                        .sum();
+                    direct + expanded + cored
                 })
                 .sum()
         })
@@ -629,7 +773,7 @@ fn reference_leaf(trees: &[&SourceTree], scratch: &LeafScratch, core: CoreModel)
 }
 
 /// The same with the f32 SIMD kernels: every tree's near segments gathered into one list and its
-/// far clusters into another, each summed by one kernel call.
+/// far clusters into two (singular and cored), each summed by one kernel call.
 fn fast_leaf(
     trees: &[&SourceTree],
     scratch: &mut LeafScratch,
@@ -644,22 +788,28 @@ fn fast_leaf(
     );
     s.gathered.clear();
     s.clusters.clear();
-    for (tree, (near, far)) in trees.iter().zip(s.near.iter().zip(&s.far)) {
-        for r in near {
+    s.cored_clusters.clear();
+    for (tree, lists) in trees.iter().zip(&s.lists) {
+        for r in &lists.near {
             s.gathered.extend_from(&tree.soa, r.clone());
         }
-        s.clusters.extend(far.iter().map(|&k| tree.nodes[k].packed));
+        s.clusters
+            .extend(lists.far.iter().map(|&k| tree.nodes[k].packed));
+        s.cored_clusters
+            .extend(lists.far_cored.iter().map(|&k| tree.nodes[k].packed));
     }
     fast::segment_velocities_serial(&s.gathered, &s.targets, core, level, &mut s.near_u);
     fast::multipole_velocities(&s.clusters, &s.targets, level, &mut s.far_u);
+    fast::multipole_velocities_cored(&s.cored_clusters, &s.targets, level, &mut s.cored_u);
     s.near_u
         .iter()
         .zip(&s.far_u)
-        .map(|(a, b)| {
+        .zip(&s.cored_u)
+        .map(|((a, b), c)| {
             DVec3::new(
-                f64::from(a[0] + b[0]),
-                f64::from(a[1] + b[1]),
-                f64::from(a[2] + b[2]),
+                f64::from(a[0] + b[0] + c[0]),
+                f64::from(a[1] + b[1] + c[1]),
+                f64::from(a[2] + b[2] + c[2]),
             )
         })
         .collect()

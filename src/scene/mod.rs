@@ -108,6 +108,9 @@ pub struct Scene {
     /// `[aero.vortex] far_field_theta`: the opening angle of the treecode that convects the free
     /// wake (`VortexSolver::set_far_field_theta`); `None`: direct sums.
     pub vortex_far_field_theta: Option<f64>,
+    /// `[aero.vortex] far_field`: the treecode's far-field expansion
+    /// (`VortexSolver::set_far_field`).
+    pub vortex_far_field: crate::induced::tree::FarField,
     /// `[aero.vortex] trailing_edge_closure`: where the last element's ring closes behind the
     /// trailing edge (the lattice is built with it, from `air_velocity` and `dt_s`).
     pub vortex_trailing_edge_closure: crate::aero::vortex::TrailingEdgeClosure,

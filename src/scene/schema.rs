@@ -363,6 +363,8 @@ pub struct VortexFile {
     /// Convect the free wake with the treecode of this opening angle (0 < theta < 1); direct
     /// sums when absent.
     pub far_field_theta: Option<f64>,
+    /// The treecode's far-field expansion: `singular` (default) or `cored`.
+    pub far_field: Option<String>,
     /// Where the trailing-edge ring closes: `quarter_element` (default) or `quarter_step`.
     pub trailing_edge_closure: Option<String>,
 }

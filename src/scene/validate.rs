@@ -149,6 +149,7 @@ pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Sc
         other => other,
     };
     let vortex_trailing_edge_closure = build_trailing_edge_closure(ctx, &f, speed)?;
+    let vortex_far_field = build_far_field(ctx, &f, vortex_far_field_theta)?;
     Ok(Scene {
         path: ctx.file.to_path_buf(),
         hash,
@@ -179,6 +180,7 @@ pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Sc
             .and_then(|v| v.mirror_shortcut)
             .unwrap_or(true),
         vortex_far_field_theta,
+        vortex_far_field,
         vortex_trailing_edge_closure,
         effects,
         mode,
@@ -922,6 +924,7 @@ fn build_vortex(
         particle_after_rows: None,
         mirror_shortcut: None,
         far_field_theta: None,
+        far_field: None,
         trailing_edge_closure: None,
     });
     let free_wake = match v.wake.as_str() {
@@ -983,6 +986,30 @@ fn build_vortex(
         particle_after_rows,
         density,
     }))
+}
+
+/// `[aero.vortex] far_field`: the treecode's far-field expansion, which needs the treecode
+/// (`far_field_theta`) to act on.
+fn build_far_field(
+    ctx: &ErrorContext,
+    f: &SceneFile,
+    theta: Option<f64>,
+) -> Result<crate::induced::tree::FarField, SceneError> {
+    use crate::induced::tree::FarField;
+    let field = "aero.vortex.far_field";
+    match f.aero.vortex.as_ref().and_then(|v| v.far_field.as_deref()) {
+        None | Some("singular") => Ok(FarField::Singular),
+        Some("cored") if theta.is_some() => Ok(FarField::Cored),
+        Some("cored") => Err(ctx.field(
+            field,
+            "\"cored\" chooses the treecode's far-field expansion, and the treecode is off: \
+             set aero.vortex.far_field_theta (e.g. 0.35) as well, or leave far_field out",
+        )),
+        Some(other) => Err(ctx.field(
+            field,
+            format!("got \"{other}\", expected \"singular\" or \"cored\""),
+        )),
+    }
 }
 
 /// `[aero.vortex] trailing_edge_closure`; `quarter_step` needs a free stream to measure the

@@ -258,6 +258,7 @@ impl Model {
             vortex_options: VortexRunOptions {
                 mirror_shortcut: scene.vortex_mirror_shortcut,
                 far_field_theta: scene.vortex_far_field_theta,
+                far_field: scene.vortex_far_field,
                 relative_closure: scene.vortex_trailing_edge_closure
                     == TrailingEdgeClosure::QuarterRelativeStep,
                 leading_edge_vortex: scene.leading_edge_vortex,

@@ -307,19 +307,29 @@ pub(super) unsafe fn segments_avx2(
 pub(super) unsafe fn multipole_avx512(
     c: &[[f32; super::CLUSTER_FLOATS]],
     t: &super::TargetsSoa,
+    cored: bool,
     start: usize,
     end: usize,
     out: &mut [[f32; 3]],
 ) {
-    super::multipole_block::<V16>(c, t, start, end, out)
+    if cored {
+        super::multipole_block::<V16, true>(c, t, start, end, out)
+    } else {
+        super::multipole_block::<V16, false>(c, t, start, end, out)
+    }
 }
 #[target_feature(enable = "avx2,fma")]
 pub(super) unsafe fn multipole_avx2(
     c: &[[f32; super::CLUSTER_FLOATS]],
     t: &super::TargetsSoa,
+    cored: bool,
     start: usize,
     end: usize,
     out: &mut [[f32; 3]],
 ) {
-    super::multipole_block::<V8>(c, t, start, end, out)
+    if cored {
+        super::multipole_block::<V8, true>(c, t, start, end, out)
+    } else {
+        super::multipole_block::<V8, false>(c, t, start, end, out)
+    }
 }

@@ -7,7 +7,7 @@
 
 use super::lattice::{Deformation, Lattice, TrailingEdgeClosure, WingFrame};
 use crate::induced::kernels::{self, CoreModel};
-use crate::induced::tree::{self, SourceTree, TreeStats};
+use crate::induced::tree::{self, FarField, Opening, SourceTree, TreeStats};
 use crate::induced::{
     Engine, EngineError, ParticleSources, SegmentSources, VortexParticle, VortexSegment,
 };
@@ -92,6 +92,8 @@ pub struct VortexRunOptions {
     pub mirror_shortcut: bool,
     /// [`VortexSolver::set_far_field_theta`].
     pub far_field_theta: Option<f64>,
+    /// [`VortexSolver::set_far_field`].
+    pub far_field: FarField,
     /// [`VortexSolver::set_relative_closure`].
     pub relative_closure: bool,
     /// [`VortexSolver::set_leading_edge_vortex`].
@@ -496,6 +498,7 @@ impl VortexSolver {
             options: VortexRunOptions {
                 mirror_shortcut: true,
                 far_field_theta: None,
+                far_field: FarField::Singular,
                 relative_closure: false,
                 leading_edge_vortex: None,
             },
@@ -535,6 +538,7 @@ impl VortexSolver {
     pub fn configure(&mut self, options: VortexRunOptions) {
         self.set_mirror_shortcut(options.mirror_shortcut);
         self.set_far_field_theta(options.far_field_theta);
+        self.set_far_field(options.far_field);
         self.set_relative_closure(options.relative_closure);
         self.set_leading_edge_vortex(options.leading_edge_vortex);
     }
@@ -568,6 +572,26 @@ impl VortexSolver {
     /// in f64. Vortex particles are summed directly; GPU backends sum everything directly.
     pub fn set_far_field_theta(&mut self, theta: Option<f64>) {
         self.options.far_field_theta = theta;
+    }
+
+    /// Which far-field expansion the treecode may use ([`FarField`]; `Singular` by default):
+    /// `Cored` also takes clusters of Lamb-Oseen cores within the singular expansion's
+    /// clearance by the cored expansion, under the opening angle alone.
+    pub fn set_far_field(&mut self, far_field: FarField) {
+        self.options.far_field = far_field;
+    }
+
+    /// The treecode's opening for the wakes seen at the wake nodes, or at the wings' points
+    /// (half the angle, [`Self::induced_by_wakes`]); `None` when the wakes are summed directly.
+    fn wake_opening(&self, on_wings: bool) -> Option<Opening> {
+        let theta = self
+            .options
+            .far_field_theta
+            .filter(|_| self.engine.evaluates_trees())?;
+        Some(Opening {
+            theta: if on_wings { 0.5 * theta } else { theta },
+            far_field: self.options.far_field,
+        })
     }
 
     /// What the treecode did so far (zeros when it is off or the backend is a GPU).
@@ -823,11 +847,7 @@ impl VortexSolver {
         targets: &[DVec3],
         on_wings: bool,
     ) -> Result<Vec<DVec3>, EngineError> {
-        let Some(theta) = self
-            .options
-            .far_field_theta
-            .filter(|_| self.engine.evaluates_trees())
-        else {
+        let Some(opening) = self.wake_opening(on_wings) else {
             // direct sums (a GPU sums directly: no tree is built for it), on the list's sources
             // made once
             let start = Instant::now();
@@ -846,13 +866,15 @@ impl VortexSolver {
             self.stats.timings.engine += start.elapsed().as_secs_f64();
             return u;
         };
-        let theta = if on_wings { 0.5 * theta } else { theta };
         let start = Instant::now();
         self.build_wake_tree(segs);
         let (_, sources) = self.cache.wake_tree.as_ref().expect("built above");
-        let (u, stats) =
-            self.engine
-                .segment_velocities_treecode(sources, targets, self.settings.core, theta)?;
+        let (u, stats) = self.engine.segment_velocities_treecode(
+            sources,
+            targets,
+            self.settings.core,
+            opening,
+        )?;
         self.stats.timings.engine += start.elapsed().as_secs_f64();
         if let Some(st) = stats {
             self.stats.tree_stats += st;

@@ -97,11 +97,7 @@ impl VortexSolver {
         }
         let all = self.seen_by(None);
         let wakes = self.wake_list(&all, world, true);
-        let mut u = if let Some(theta) = self
-            .options
-            .far_field_theta
-            .filter(|_| self.engine.evaluates_trees())
-        {
+        let mut u = if let Some(opening) = self.wake_opening(false) {
             // the wakes through the tree the wings' solve and loads used this step, and the
             // bound rings through a small tree of their own, walked together (most wake nodes
             // are far from the wings, where a few expansions stand for every bound segment)
@@ -113,7 +109,7 @@ impl VortexSolver {
                 &[sources, &rings],
                 &targets,
                 self.settings.core,
-                theta,
+                opening,
             )?;
             self.stats.timings.engine += start.elapsed().as_secs_f64();
             if let Some(st) = stats {
