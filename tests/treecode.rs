@@ -1,4 +1,4 @@
-//! The treecode for the free wake's convection (src/induced/tree.rs): its multipole expansion
+//! The treecode for the free wake's convection (src/induced/tree/): its multipole expansion
 //! has the order it claims, and the whole tree agrees with direct summation on a wake-like sheet
 //! within an error that falls with the opening angle, on the f64 and the fast f32 path.
 
