@@ -10,7 +10,13 @@ then run this script with that interpreter from the repository root:
 pool.) flapsim is run as `target/release/flapsim` (build it with `cargo build --release`), twice:
 with direct sums, as the shipped scene says (the peer's method), and with the free wake through the
 treecode (`[aero.vortex] far_field_theta = 0.5`, a copy of the scene with that line added); each
-run's last-cycle mean C_L and C_D are printed next to its wall time.
+run's last-cycle mean C_L and C_D are printed next to its wall time, and for the treecode runs
+their difference from flapsim's direct sums.
+
+The peer compiles its kernels with numba on their first call, which would fall inside the first
+case's timing (U1 22.6 s against 9.6-10.6 s warm, 2026-12-17): before anything is timed the
+script runs one small warm-up case of the peer (4 x 2 panels, one cycle of 10 steps, free wake),
+says so and prints how long it took; every peer time after it is warm.
 """
 import math, os, subprocess, sys, tempfile, time
 
@@ -72,6 +78,17 @@ def peer(ns, nc, cycles, free, amp, per_cycle):
     return wall, sum(-c[2] for c in last) / len(last), sum(-c[0] for c in last) / len(last)
 
 
+# The warm-up case: (spanwise, chordwise, cycles, free wake, flap amplitude deg, steps a cycle).
+WARM_UP = (4, 2, 1, True, 15.0, 10)
+
+
+def warm_up():
+    """Runs the peer's warm-up case (its numba kernels compiled) and returns its wall time, s."""
+    start = time.perf_counter()
+    peer(*WARM_UP)
+    return time.perf_counter() - start
+
+
 def flapsim(case, theta=None):
     """flapsim's process wall time (s) and last-cycle mean C_L, C_D on the case's scene, with
     direct sums (`theta` None) or the treecode at that opening angle."""
@@ -96,7 +113,8 @@ def flapsim(case, theta=None):
 def main():
     """Arguments: the cases (default u1 u5), and `--theta T` (repeatable) for the treecode's opening
     angles (default 0.5); `--repeat N` runs each flapsim variant N times and reports the fastest
-    (the peer once: its solve takes seconds)."""
+    (the peer once: its solve takes seconds). dC_L and dC_D: the treecode run's last-cycle means
+    against flapsim's direct sums, per cent."""
     args, thetas, repeat = sys.argv[1:], [], 1
     while "--theta" in args:
         i = args.index("--theta")
@@ -108,13 +126,22 @@ def main():
         del args[i:i + 2]
     cases = args or ["u1", "u5"]
     variants = [("direct", None)] + [(f"treecode theta {t}", t) for t in (thetas or [0.5])]
-    print(f"{'case':5} {'peer solve s':>13} {'peer C_L':>9} {'peer C_D':>9} | {'flapsim':>22} {'s':>7} {'C_L':>8} {'C_D':>8} {'ratio':>7}")
+    ns, nc, cycles, _, _, per_cycle = WARM_UP
+    print(f"peer warm-up ({ns} x {nc} panels, {cycles} cycle of {per_cycle} steps, free wake; "
+          f"numba compiles its kernels here): {warm_up():.1f} s; the peer's times below are warm", flush=True)
+    print(f"{'case':5} {'peer solve s':>13} {'peer C_L':>9} {'peer C_D':>9} | {'flapsim':>22} {'s':>7} {'C_L':>8} {'C_D':>8} {'ratio':>7} {'dC_L %':>7} {'dC_D %':>7}")
     for case in cases:
         wall, cl, cd = peer(*CASES[case])
+        direct = None
         for label, theta in variants:
             runs = [flapsim(case, theta) for _ in range(repeat)]
             ours, ocl, ocd = min(runs)
-            print(f"{case:5} {wall:13.2f} {cl:9.4f} {cd:9.4f} | {label:>22} {ours:7.2f} {ocl:8.4f} {ocd:8.4f} {wall / ours:7.1f}", flush=True)
+            if theta is None:
+                direct = (ocl, ocd)
+                versus = f"{'':>7} {'':>7}"
+            else:
+                versus = f"{100 * (ocl / direct[0] - 1):7.3f} {100 * (ocd / direct[1] - 1):7.3f}"
+            print(f"{case:5} {wall:13.2f} {cl:9.4f} {cd:9.4f} | {label:>22} {ours:7.2f} {ocl:8.4f} {ocd:8.4f} {wall / ours:7.1f} {versus}", flush=True)
 
 
 if __name__ == "__main__":
