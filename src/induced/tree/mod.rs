@@ -276,10 +276,10 @@ impl SourceTree {
             let n = &self.nodes[k];
             let reach = (n.centre - centre).length() - radius;
             // (reach > 0: a cluster of zero radius at a target would expand about r = 0)
-            let opened = reach > 0.0 && n.radius <= rule.theta * reach;
-            if opened && reach - n.radius >= rule.clearance * n.max_core {
+            let within_angle = reach > 0.0 && n.radius <= rule.theta * reach;
+            if within_angle && reach - n.radius >= rule.clearance * n.max_core {
                 lists.far.push(k);
-            } else if opened && rule.cored && n.uniform_core.is_some() {
+            } else if within_angle && rule.cored && n.uniform_core.is_some() {
                 lists.far_cored.push(k);
             } else if let Some((l, r)) = n.children {
                 stack.push(r);

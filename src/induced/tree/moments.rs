@@ -72,10 +72,12 @@ pub fn singular_factors(r2: f64) -> [f64; 3] {
 /// treecode of Lindsay & Krasny 2001 expands its regularised kernel the same way, there by
 /// recurrence to higher order.)
 ///
-/// What it neglects: the segment kernel regularises by the distance to the whole segment
-/// ([`crate::induced::kernels::segment_pair`]), this one point by point along it; the two differ by the
-/// core factor's variation across a segment, second order in its length over `rc` where the
-/// target is abreast of it.
+/// What it neglects: the segment kernel takes its core factor at the segment's nearest point
+/// ([`crate::induced::kernels::segment_pair`]), this one point by point along it. Inside the core
+/// the two differ at first order in the segment's length over the distance (beyond the
+/// segment's ends the nearest point is an endpoint, not the midpoint); on a sheet the cored
+/// walk's error is therefore larger than the singular walk's at the same opening angle
+/// (`tests/treecode.rs`, docs/VORTEX.md).
 pub fn cored_factors(r2: f64, inv_rc2: f64) -> [f64; 3] {
     let a = LAMB_OSEEN_ALPHA * inv_rc2;
     let e = (-a * r2).exp();
