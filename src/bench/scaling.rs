@@ -110,12 +110,12 @@ pub struct ScalingRow {
     pub near_pairs: u64,
     /// Cluster expansions evaluated (far field).
     pub far_evaluations: u64,
+    /// Of them, cored expansions ([`FarField::Cored`]).
+    pub cored_evaluations: u64,
     /// Pairs a direct sum would take.
     pub direct_pairs: u64,
     /// Bytes the evaluation holds per segment (segments, targets, the tree, the velocities).
     pub bytes_per_segment: f64,
-    /// Of them, cored expansions ([`FarField::Cored`]).
-    pub cored_evaluations: u64,
     /// The largest error over 256 targets spread evenly over the sheet against the
     /// f64 direct sum, relative to the RMS speed of the direct sum there.
     pub max_error_over_rms: f64,
@@ -125,31 +125,55 @@ pub struct ScalingRow {
 /// against the f64 direct sum.
 pub(super) const ACCURACY_TARGETS: usize = 256;
 
-/// The largest error of `u` at every `stride`-th target against the f64 direct sum of
-/// `segments` there, over the RMS speed of the direct sum (the sample summed in parallel).
-fn sampled_error(segments: &[VortexSegment], targets: &[DVec3], u: &[DVec3]) -> f64 {
-    use rayon::prelude::*;
-    let stride = targets.len().div_ceil(ACCURACY_TARGETS).max(1);
-    let sample: Vec<(DVec3, DVec3)> = (0..targets.len())
-        .step_by(stride)
-        .collect::<Vec<_>>()
-        .par_iter()
-        .map(|&i| {
-            let exact: DVec3 = segments
-                .iter()
-                .map(|s| s.velocity_at(targets[i], CoreModel::LambOseen))
-                .sum();
-            (exact, u[i])
-        })
-        .collect();
-    let rms = (sample.iter().map(|(e, _)| e.length_squared()).sum::<f64>()
-        / sample.len().max(1) as f64)
-        .sqrt();
-    sample
-        .iter()
-        .map(|(e, t)| (*e - *t).length())
-        .fold(0.0, f64::max)
-        / rms
+/// A sheet with the f64 direct sum at [`ACCURACY_TARGETS`] of its nodes, evenly strided: made
+/// once a size and shared by every walk (the direct sum is the costly part).
+struct SampledSheet {
+    segments: Vec<VortexSegment>,
+    targets: Vec<DVec3>,
+    /// The sampled nodes' indices and the direct sum there.
+    sample: Vec<(usize, DVec3)>,
+}
+
+impl SampledSheet {
+    /// The sheet of `layout` and its direct sum at the sampled nodes (in parallel).
+    fn new(layout: Layout) -> Self {
+        use rayon::prelude::*;
+        let (segments, targets) = sheet(layout);
+        let stride = targets.len().div_ceil(ACCURACY_TARGETS).max(1);
+        let indices: Vec<usize> = (0..targets.len()).step_by(stride).collect();
+        let sample = indices
+            .par_iter()
+            .map(|&i| {
+                let exact: DVec3 = segments
+                    .iter()
+                    .map(|s| s.velocity_at(targets[i], CoreModel::LambOseen))
+                    .sum();
+                (i, exact)
+            })
+            .collect();
+        SampledSheet {
+            segments,
+            targets,
+            sample,
+        }
+    }
+
+    /// The largest error of the velocities `u` (one per node) at the sampled nodes, over the
+    /// RMS speed of the direct sum there.
+    fn max_error_over_rms(&self, u: &[DVec3]) -> f64 {
+        let rms = (self
+            .sample
+            .iter()
+            .map(|(_, e)| e.length_squared())
+            .sum::<f64>()
+            / self.sample.len().max(1) as f64)
+            .sqrt();
+        self.sample
+            .iter()
+            .map(|&(i, e)| (e - u[i]).length())
+            .fold(0.0, f64::max)
+            / rms
+    }
 }
 
 /// The scaling benchmark's result.
@@ -157,7 +181,7 @@ fn sampled_error(segments: &[VortexSegment], targets: &[DVec3], u: &[DVec3]) -> 
 pub struct Scaling {
     /// Per spacing and size, smallest first.
     pub rows: Vec<ScalingRow>,
-    /// Per spacing, the exponent `p` of `time = c N^p` fitted by least squares on `log t`
+    /// Per spacing and walk (far field, opening angle), the exponent `p` of `time = c N^p` fitted by least squares on `log t`
     /// against `log N` over the sizes from 10^4 segments (at least two), build and evaluation
     /// together.
     pub exponent_above_1e4: Vec<(Spacing, FarField, f64, f64)>,
@@ -241,16 +265,24 @@ const WALKS: [Walk; 3] = [
     (FarField::Cored, 0.3),
 ];
 
-/// One evaluation of a sheet of about `n` segments.
-fn row(n: usize, spacing: Spacing, (far_field, theta): Walk, level: SimdLevel) -> ScalingRow {
-    let (segments, targets) = sheet(spacing.layout(n));
+/// One evaluation of the sheet (of `spacing`) by the walk: the tree's build and every target
+/// leaf's walk, timed, then checked against the sheet's direct sum.
+fn row(
+    sheet: &SampledSheet,
+    spacing: Spacing,
+    (far_field, theta): Walk,
+    level: SimdLevel,
+) -> ScalingRow {
+    let SampledSheet {
+        segments, targets, ..
+    } = sheet;
     let t0 = Instant::now();
-    let tree = SourceTree::new(&segments, LEAF_SOURCES);
+    let tree = SourceTree::new(segments, LEAF_SOURCES);
     let build_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let (u, stats) = evaluate(
         &tree,
-        &targets,
+        targets,
         CoreModel::LambOseen,
         Opening { theta, far_field },
         Precision::Fast(level),
@@ -259,7 +291,7 @@ fn row(n: usize, spacing: Spacing, (far_field, theta): Walk, level: SimdLevel) -
     let bytes = segments.capacity() * std::mem::size_of::<VortexSegment>()
         + (targets.capacity() + u.capacity()) * std::mem::size_of::<DVec3>()
         + tree.memory_bytes();
-    let max_error_over_rms = sampled_error(&segments, &targets, &u);
+    let max_error_over_rms = sheet.max_error_over_rms(&u);
     ScalingRow {
         spacing,
         far_field,
@@ -270,9 +302,9 @@ fn row(n: usize, spacing: Spacing, (far_field, theta): Walk, level: SimdLevel) -
         evaluate_s,
         near_pairs: stats.near_pairs,
         far_evaluations: stats.far_evaluations,
+        cored_evaluations: stats.cored_evaluations,
         direct_pairs: stats.direct_pairs,
         bytes_per_segment: bytes as f64 / segments.len() as f64,
-        cored_evaluations: stats.cored_evaluations,
         max_error_over_rms,
     }
 }
@@ -303,10 +335,12 @@ pub(super) fn scaling(sizes: &[usize], log: &mut dyn FnMut(&str)) -> Scaling {
     let mut rows = Vec::new();
     let mut exponent_above_1e4 = Vec::new();
     for spacing in [Spacing::Coarse, Spacing::Fine, Spacing::Refined] {
-        for walk in WALKS {
-            let (far_field, theta) = walk;
-            for &n in sizes {
-                let r = row(n, spacing, walk, level);
+        let mut per_walk: Vec<Vec<ScalingRow>> = WALKS.iter().map(|_| Vec::new()).collect();
+        for &n in sizes {
+            let sheet = SampledSheet::new(spacing.layout(n));
+            for (walk, walk_rows) in WALKS.into_iter().zip(&mut per_walk) {
+                let (far_field, theta) = walk;
+                let r = row(&sheet, spacing, walk, level);
                 log(&format!(
                     "treecode scaling ({spacing:?}, {far_field:?}, theta {theta}): {} segments, {} targets: build {:.3} s, evaluate {:.3} s ({} near pairs, {} far evaluations of which {} cored; a direct sum {} pairs); error {:.2e} of the rms speed",
                     r.segments,
@@ -319,15 +353,14 @@ pub(super) fn scaling(sizes: &[usize], log: &mut dyn FnMut(&str)) -> Scaling {
                     r.direct_pairs,
                     r.max_error_over_rms
                 ));
-                rows.push(r);
+                walk_rows.push(r);
             }
-            let these: Vec<&ScalingRow> = rows
-                .iter()
-                .filter(|r| r.spacing == spacing && (r.far_field, r.theta) == walk)
-                .collect();
-            if let Some(p) = exponent(&these) {
+        }
+        for ((far_field, theta), walk_rows) in WALKS.into_iter().zip(per_walk) {
+            if let Some(p) = exponent(&walk_rows.iter().collect::<Vec<_>>()) {
                 exponent_above_1e4.push((spacing, far_field, theta, p));
             }
+            rows.extend(walk_rows);
         }
     }
     Scaling {
