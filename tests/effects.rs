@@ -351,13 +351,16 @@ fn the_far_field_opening_angle_is_read_and_checked() {
 #[test]
 fn the_far_field_expansion_is_read_and_checked() {
     use flapsim::induced::tree::FarField;
+    let error_of = |doc: &toml_edit::DocumentMut| {
+        Scene::parse(Path::new("t.toml"), &doc.to_string())
+            .unwrap_err()
+            .to_string()
+    };
     let mut doc = common::cheap_vortex_butterfly();
     let scene = Scene::parse(Path::new("t.toml"), &doc.to_string()).unwrap();
     assert_eq!(scene.vortex_far_field, FarField::Singular);
     doc["aero"]["vortex"]["far_field"] = toml_edit::value("cored");
-    let msg = Scene::parse(Path::new("t.toml"), &doc.to_string())
-        .unwrap_err()
-        .to_string();
+    let msg = error_of(&doc);
     assert!(
         msg.contains("t.toml")
             && msg.contains("aero.vortex.far_field")
@@ -368,9 +371,7 @@ fn the_far_field_expansion_is_read_and_checked() {
     let scene = Scene::parse(Path::new("t.toml"), &doc.to_string()).unwrap();
     assert_eq!(scene.vortex_far_field, FarField::Cored);
     doc["aero"]["vortex"]["far_field"] = toml_edit::value("gaussian");
-    let msg = Scene::parse(Path::new("t.toml"), &doc.to_string())
-        .unwrap_err()
-        .to_string();
+    let msg = error_of(&doc);
     assert!(
         msg.contains("t.toml") && msg.contains("aero.vortex.far_field") && msg.contains("cored"),
         "{msg}"

@@ -19,18 +19,32 @@ fn direct(segs: &[VortexSegment], x: DVec3, core: CoreModel) -> DVec3 {
         .sum()
 }
 
-/// Relative error of the expansion of `segs` (about the origin) at distance `r` in 20 seeded
-/// directions: the largest |expanded - exact| / |exact|.
-fn expansion_error(segs: &[VortexSegment], r: f64) -> f64 {
-    let m = Moments::of(segs, DVec3::ZERO);
+/// The largest `|approx - exact| / |exact|` over 20 seeded directions at distance `r` from the
+/// origin.
+fn largest_relative_error(
+    r: f64,
+    approx: impl Fn(DVec3) -> DVec3,
+    exact: impl Fn(DVec3) -> DVec3,
+) -> f64 {
     let mut rng = SplitMix64(7);
     (0..20)
         .map(|_| {
             let x = r * random_vec(&mut rng).normalize();
-            let exact = direct(segs, x, CoreModel::Rankine);
-            (m.velocity(DVec3::ZERO, x) - exact).length() / exact.length()
+            let e = exact(x);
+            (approx(x) - e).length() / e.length()
         })
         .fold(0.0, f64::max)
+}
+
+/// Relative error of the expansion of `segs` (about the origin) at distance `r`
+/// ([`largest_relative_error`] against the singular direct sum).
+fn expansion_error(segs: &[VortexSegment], r: f64) -> f64 {
+    let m = Moments::of(segs, DVec3::ZERO);
+    largest_relative_error(
+        r,
+        |x| m.velocity(DVec3::ZERO, x),
+        |x| direct(segs, x, CoreModel::Rankine),
+    )
 }
 
 /// Open segments (a net `Q0`): the first term left out is third order, so the relative error
@@ -477,15 +491,11 @@ fn the_cored_expansion_falls_with_the_third_power_inside_the_core_as_outside() {
         distances
             .iter()
             .map(|&r| {
-                let mut rng = SplitMix64(7);
-                (0..20)
-                    .map(|_| {
-                        let x = r * random_vec(&mut rng).normalize();
-                        let exact = point_cored(&segs, x);
-                        (m.velocity_cored(DVec3::ZERO, x, 1.0 / (rc * rc)) - exact).length()
-                            / exact.length()
-                    })
-                    .fold(0.0, f64::max)
+                largest_relative_error(
+                    r,
+                    |x| m.velocity_cored(DVec3::ZERO, x, 1.0 / (rc * rc)),
+                    |x| point_cored(&segs, x),
+                )
             })
             .collect()
     };
