@@ -347,7 +347,8 @@ fn the_far_field_opening_angle_is_read_and_checked() {
 }
 
 /// The treecode's far-field expansion: singular by default, `cored` read, refused without the
-/// treecode it chooses for and refused when misspelt, each time naming the file and the field.
+/// treecode it chooses for, with cores other than Lamb-Oseen (which it would leave singular
+/// without a word) and when misspelt, each time naming the file and the field.
 #[test]
 fn the_far_field_expansion_is_read_and_checked() {
     use flapsim::induced::tree::FarField;
@@ -370,6 +371,15 @@ fn the_far_field_expansion_is_read_and_checked() {
     doc["aero"]["vortex"]["far_field_theta"] = toml_edit::value(0.35);
     let scene = Scene::parse(Path::new("t.toml"), &doc.to_string()).unwrap();
     assert_eq!(scene.vortex_far_field, FarField::Cored);
+    doc["aero"]["vortex"]["core_model"] = toml_edit::value("rankine");
+    let msg = error_of(&doc);
+    assert!(
+        msg.contains("t.toml")
+            && msg.contains("aero.vortex.far_field")
+            && msg.contains("lamb_oseen"),
+        "{msg}"
+    );
+    doc["aero"]["vortex"]["core_model"] = toml_edit::value("lamb_oseen");
     doc["aero"]["vortex"]["far_field"] = toml_edit::value("gaussian");
     let msg = error_of(&doc);
     assert!(

@@ -997,14 +997,27 @@ fn build_far_field(
 ) -> Result<crate::induced::tree::FarField, SceneError> {
     use crate::induced::tree::FarField;
     let field = "aero.vortex.far_field";
-    match f.aero.vortex.as_ref().and_then(|v| v.far_field.as_deref()) {
+    let vortex = f.aero.vortex.as_ref();
+    match vortex.and_then(|v| v.far_field.as_deref()) {
         None | Some("singular") => Ok(FarField::Singular),
-        Some("cored") if theta.is_some() => Ok(FarField::Cored),
-        Some("cored") => Err(ctx.field(
+        Some("cored") if theta.is_none() => Err(ctx.field(
             field,
             "\"cored\" chooses the treecode's far-field expansion, and the treecode is off: \
              set aero.vortex.far_field_theta (e.g. 0.35) as well, or leave far_field out",
         )),
+        Some("cored") => match vortex.map(|v| v.core_model.as_str()) {
+            Some("lamb_oseen") => Ok(FarField::Cored),
+            other => Err(ctx.field(
+                field,
+                format!(
+                    "\"cored\" expands the Lamb-Oseen core, and aero.vortex.core_model is \
+                     \"{}\" (a Rankine core has a kink at its radius, a Vatistas core a \
+                     complex singularity there, so neither expands inside the core): set \
+                     core_model = \"lamb_oseen\" or leave far_field out",
+                    other.unwrap_or("rankine")
+                ),
+            )),
+        },
         Some(other) => Err(ctx.field(
             field,
             format!("got \"{other}\", expected \"singular\" or \"cored\""),
