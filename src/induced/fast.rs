@@ -7,7 +7,7 @@
 //! `y <- y (3/2 - x y^2 / 2)`, which brings it to about 1e-7 relative (f32 rounding); the test
 //! `tests/induced_engine.rs` measures it against f64 and derives the tolerance from it.
 
-use super::kernels::{CoreModel, ENDPOINT_CUTOFF, INV_FOUR_PI, SIN_CUTOFF};
+use super::kernels::{CoreModel, ENDPOINT_CUTOFF, INV_FOUR_PI, LAMB_OSEEN_ALPHA, SIN_CUTOFF};
 use rayon::prelude::*;
 
 /// Targets per rayon task.
@@ -497,7 +497,9 @@ fn segment_block<V: Simd>(
                 let e2 = d2.mul(V::splat(s.inv_rc2[j]));
                 match model {
                     CoreModel::Rankine => e2.min(one),
-                    CoreModel::LambOseen => one.sub(e2.mul(V::splat(1.25643)).exp_neg()),
+                    CoreModel::LambOseen => {
+                        one.sub(e2.mul(V::splat(LAMB_OSEEN_ALPHA as f32)).exp_neg())
+                    }
                     CoreModel::Vatistas2 => e2.mul(e2.fma(e2, one).rsqrt_pos()),
                 }
             };

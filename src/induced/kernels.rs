@@ -53,7 +53,7 @@ impl CoreModel {
         let ln2 = std::f64::consts::LN_2;
         match self {
             CoreModel::Rankine => ln2 - 0.5,
-            CoreModel::LambOseen => ln2 - 0.5 * (0.577_215_664_901_532_9 + 1.25643f64.ln()),
+            CoreModel::LambOseen => ln2 - 0.5 * (0.577_215_664_901_532_9 + LAMB_OSEEN_ALPHA.ln()),
             CoreModel::Vatistas2 => 0.5 * ln2,
         }
     }

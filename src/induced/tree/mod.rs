@@ -292,7 +292,7 @@ impl SourceTree {
 }
 
 /// Which expansion may take a cluster of segments as far.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FarField {
     /// The singular expansion only, and only beyond [`CoreModel::far_field_clearance`] of the
