@@ -1104,3 +1104,80 @@ fn a_wake_core_as_large_as_the_elements_leaves_the_steady_lift_as_it_is() {
         "C_L {cored} with a 0.1-chord wake core against {singular} without"
     );
 }
+
+/// Harmonic plunge (as [`plunge`], `nc` elements, a step per element's travel): the complex
+/// amplitude over the last of `cycles` cycles of the pitching moment about the quarter chord
+/// (nose up) of the element loads at their points, over Theodorsen's: its modulus and its phase
+/// lead, deg.
+fn plunge_quarter_chord_moment(k: f64, nc: usize, cycles: usize) -> (f64, f64) {
+    let (u, b, h_amp) = (1.0, 0.5, 0.05);
+    let w = k * u / b;
+    let period = 2.0 * std::f64::consts::PI / w;
+    let steps_per_cycle = (period / (1.0 / (nc as f64 * u))).round() as usize;
+    let dt = period / steps_per_cycle as f64;
+    let mut solver = solver_closed(nc, TrailingEdgeClosure::QuarterElement, u * dt);
+    let air = DVec3::new(-u, 0.0, 0.0);
+    let (mut got, mut theory) = (
+        num_complex_lite::C::default(),
+        num_complex_lite::C::default(),
+    );
+    let total = cycles * steps_per_cycle;
+    for step in 0..total {
+        let t = step as f64 * dt;
+        let h = h_amp * (w * t).sin();
+        let frame = WingFrame {
+            rotation: DMat3::IDENTITY,
+            origin: DVec3::new(0.0, -0.5 * SPAN, -h),
+            omega: DVec3::ZERO,
+            velocity: DVec3::new(0.0, 0.0, -h_amp * w * (w * t).cos()),
+        };
+        let loads = solver.solve(&StepMotion::rigid(&[frame], air, dt)).unwrap();
+        if step >= total - steps_per_cycle {
+            // the quarter chord (the leading edge at the frame's origin, the chord along -x)
+            let reference = frame.origin + DVec3::new(-0.25, 0.0, 0.0);
+            let moment: DVec3 = loads.element_forces[0]
+                .iter()
+                .zip(&loads.element_points[0])
+                .map(|(f, p)| (*p - reference).cross(*f))
+                .sum();
+            // nose up is about -Y; Theodorsen (1935, a = -1/2, pure plunge, h positive down):
+            // M = -(pi / 2) rho b^3 h'' per unit span, the added mass's lift at mid-chord
+            let h_ddot = -w * w * h;
+            let e = num_complex_lite::C::expi(-w * t);
+            got = got + e.scale(-moment.y);
+            theory = theory + e.scale(-0.5 * std::f64::consts::PI * b.powi(3) * h_ddot * SPAN);
+        }
+        solver.shed(&StepMotion::rigid(&[frame], air, dt)).unwrap();
+    }
+    (
+        got.abs() / theory.abs(),
+        (got.arg() - theory.arg()).to_degrees(),
+    )
+}
+
+/// The moment's anchor: a plate plunging harmonically has, about its quarter chord, only the
+/// moment of the added mass's lift at mid-chord (Theodorsen 1935, NACA Report 496; the
+/// circulatory lift acts at the quarter chord). With every element's load at its quarter-chord
+/// line the lattice's moment converges to it at first order from below (k = 1: -12, -7.4, -4.2,
+/// -2.1 % at 4, 8, 16, 32 elements); with one element it is zero (docs/VORTEX.md, "Where the
+/// loads act").
+#[test]
+fn a_plunging_plates_quarter_chord_moment_converges_to_theodorsens() {
+    let errors: Vec<(f64, f64)> = [4, 8, 16, 32]
+        .iter()
+        .map(|&nc| plunge_quarter_chord_moment(1.0, nc, 6))
+        .map(|(ratio, phase)| (ratio - 1.0, phase))
+        .collect();
+    eprintln!("k = 1, 4 to 32 elements: (modulus error, phase lead deg) {errors:?}");
+    for pair in errors.windows(2) {
+        let ratio = pair[1].0 / pair[0].0;
+        assert!(
+            (0.4..0.7).contains(&ratio),
+            "the error should halve with the element: {errors:?}"
+        );
+    }
+    let (last, phase) = errors[3];
+    assert!(last.abs() < 0.03 && phase.abs() < 3.0, "{errors:?}");
+    let (one, _) = plunge_quarter_chord_moment(1.0, 1, 6);
+    assert!(one.abs() < 1e-9, "one element: {one}");
+}

@@ -40,6 +40,15 @@ lacks: [--added-mass A] [--damming A] [--skin-friction C_f] [--rotational A] (se
 Rig.normal_force; not in flapsim's library); a clock offset
 [--time-offset-s T]; a feathering marker offset [--feathering-marker-offset-deg D]; a wrong scene
 [--scene-c-n C].
+
+`--aero lattice` replaces the simple method with a vortex-ring lattice (tools/rig_lattice.py,
+its own module: both wings, prescribed wakes, [--strips 10] [--chordwise 1]
+[--steps-per-wingbeat 40] [--core-radius-m 1e-3] [--max-wake-rows 40]); the scene it writes is
+then flapsim's vortex method with the same settings, it also writes lattice_loads.csv (the air's
+loads at its steps), and it can hide [--camber h] [--incidence-deg a] [--twist-amp-deg A
+--twist-phase p --twist-mean-deg m] [--lev k]. The strip hidden forces (added mass, damming, skin
+friction, rotational) add to the lattice's; the inflow, the delayed normal force and a wrong C_n
+are the simple method's and are refused with it.
 """
 
 import argparse
@@ -231,6 +240,17 @@ class Rig:
                 w[k + 1] = w[k] + 0.5 * dt * (k1 + k2)
         self.inflow_t, self.inflow_w = t, w
 
+    def prepare_lattice(self, duration):
+        """The vortex lattice's loads (`--aero lattice`, tools/rig_lattice.py) at its own steps,
+        a few steps beyond the record so that the interpolation has neighbours at its end."""
+        if self.a.aero != "lattice":
+            return
+        from rig_lattice import LatticeAero
+
+        dt = 1.0 / (self.f * self.a.steps_per_wingbeat)
+        t, fx, fz, m = LatticeAero(self, self.a).run(duration + 3 * dt, dt)
+        self.lattice_t, self.lattice_f = t, np.stack([fx, fz, m])
+
     def induced(self, t):
         """The induced inflow at times t (times x 3), linear between the 4 kHz grid's points."""
         if not self.a.inflow:
@@ -259,10 +279,17 @@ class Rig:
         v = (self.positions(t + h_v, self.strip_point) - self.positions(t - h_v, self.strip_point)) / (2 * h_v)
         r, _ = self.rotation(t)
         air = np.array([-self.a.speed_m_s, 0.0, 0.0])
-        f = self.normal_force(t, air) + self.hidden_force(t, p, v, r, air)
+        f = self.hidden_force(t, p, v, r, air)
+        if self.a.aero == "simple":
+            f = f + self.normal_force(t, air)
         # both wings: the mirror image doubles X and Z forces and the pitching moment
         fx, fz = 2 * f[:, :, 0].sum(1), 2 * f[:, :, 2].sum(1)
         m_aero = 2 * (p[:, :, 0] * f[:, :, 2] - p[:, :, 2] * f[:, :, 0]).sum(1)
+        if self.a.aero == "lattice":
+            # both wings' lattice loads, already summed, between its steps
+            fx = fx + cubic(t, self.lattice_t, self.lattice_f[0])
+            fz = fz + cubic(t, self.lattice_t, self.lattice_f[1])
+            m_aero = m_aero + cubic(t, self.lattice_t, self.lattice_f[2])
         q = self.positions(t, self.mass_point)
         acc = (self.positions(t + h_a, self.mass_point) - 2 * q + self.positions(t - h_a, self.mass_point)) / h_a ** 2
         ix = 2 * (self.mass[None, :] * acc[:, :, 0]).sum(1)
@@ -303,6 +330,45 @@ class Rig:
         return t[::2][: len(reading)][::2], reading[::2]
 
 
+def cubic(t, ts, ys):
+    """Catmull-Rom cubic through the uniformly spaced samples (ts, ys) at times t."""
+    dt = ts[1] - ts[0]
+    u = np.clip(t / dt, 0, len(ts) - 1 - 1e-9)
+    k = np.floor(u).astype(int)
+    s = u - k
+    y0 = ys[np.maximum(k - 1, 0)]
+    y1, y2 = ys[k], ys[np.minimum(k + 1, len(ys) - 1)]
+    y3 = ys[np.minimum(k + 2, len(ys) - 1)]
+    return y1 + 0.5 * s * (y2 - y0 + s * (2 * y0 - 5 * y1 + 4 * y2 - y3 + s * (3 * (y1 - y2) + y3 - y0)))
+
+
+def aero_text(a):
+    """The scene's aerodynamics: the simple method's, or the vortex lattice's settings."""
+    if a.aero == "simple":
+        return f"""[aero]
+model = "simple"
+c_n = {a.c_n if a.scene_c_n is None else a.scene_c_n!r}
+k = 0.0
+
+[aero.effects]
+added_mass = false
+"""
+    return f"""[aero]
+model = "vortex"
+
+[aero.vortex]
+wake = "prescribed"
+core_model = "lamb_oseen"
+wake_core_radius_m = {a.core_radius_m!r}
+max_wake_rows = {a.max_wake_rows}
+
+[aero.effects]
+added_mass = false
+wing_interaction = true
+tip_vortex_downwash = true
+"""
+
+
 def scene_text(a):
     """The rig as a flapsim scene: the true model, no effect but the simple method's."""
     return f"""# The rig of tools/tethered_rig.py as a flapsim scene (written by that script).
@@ -324,8 +390,8 @@ hinge_m = [-7.5e-3, 0.0, -4e-3]
 [wing]
 mass_kg = {a.wing_mass_kg!r}
 root_m = [0.0, 4e-3, 0.0]
-strips = 40
-chordwise = 1
+strips = {40 if a.aero == "simple" else a.strips}
+chordwise = {1 if a.aero == "simple" else a.chordwise}
 
 [wing.planform]
 shape = "outline"
@@ -352,18 +418,11 @@ direction = [-1.0, 0.0, 0.0]
 density_kg_m3 = {RHO!r}
 gravity_m_s2 = [0.0, 0.0, {-G!r}]
 
-[aero]
-model = "simple"
-c_n = {a.c_n if a.scene_c_n is None else a.scene_c_n!r}
-k = 0.0
-
-[aero.effects]
-added_mass = false
-
+{aero_text(a)}
 [run]
 mode = "tethered"
 duration_s = {a.wingbeats / a.frequency_hz!r}
-dt_s = 1.0e-3
+dt_s = {1.0e-3 if a.aero == "simple" else 1.0 / (a.frequency_hz * a.steps_per_wingbeat)!r}
 integrator = "rk4"
 backend = "cpu-reference"
 tare = true
@@ -400,11 +459,36 @@ def main():
     p.add_argument("--time-offset-s", type=float, default=0.0, help="the force file's clock runs this far ahead of the kinematics'")
     p.add_argument("--feathering-marker-offset-deg", type=float, default=0.0, help="the markers read the feathering angle this much high")
     p.add_argument("--scene-c-n", type=float, default=None, help="C_n written into scene.toml (default: the rig's)")
+    p.add_argument("--aero", choices=["simple", "lattice"], default="simple",
+                   help="the wings' aerodynamics: Senda's simple method or a vortex lattice (tools/rig_lattice.py)")
+    p.add_argument("--strips", type=int, default=10, help="lattice: spanwise strips a wing")
+    p.add_argument("--chordwise", type=int, default=1, help="lattice: chordwise elements")
+    p.add_argument("--steps-per-wingbeat", type=int, default=40, help="lattice: time steps a wingbeat")
+    p.add_argument("--core-radius-m", type=float, default=1e-3, help="lattice: the wake's Lamb-Oseen core radius")
+    p.add_argument("--max-wake-rows", type=int, default=40, help="lattice: wake rows kept a wing")
+    p.add_argument("--camber", type=float, default=0.0, help="lattice: hidden camber, height over chord")
+    p.add_argument("--incidence-deg", type=float, default=0.0, help="lattice: hidden mount incidence")
+    p.add_argument("--twist-amp-deg", type=float, default=0.0, help="lattice: hidden twist's amplitude at the tip")
+    p.add_argument("--twist-phase", type=float, default=0.0, help="lattice: hidden twist's phase, wingbeats")
+    p.add_argument("--twist-mean-deg", type=float, default=0.0, help="lattice: hidden steady twist at the tip")
+    p.add_argument("--lev", type=float, default=0.0, help="lattice: hidden leading-edge vortex lift, Polhamus's share")
     a = p.parse_args()
+    for name, value, low in [("--strips", a.strips, 1), ("--chordwise", a.chordwise, 1),
+                             ("--steps-per-wingbeat", a.steps_per_wingbeat, 4), ("--max-wake-rows", a.max_wake_rows, 1)]:
+        if value < low:
+            p.error(f"{name} is {value}: at least {low} expected")
+    if not (a.core_radius_m >= 0 and abs(a.camber) < 0.5 and a.lev >= 0):
+        p.error("--core-radius-m and --lev must be 0 or more, --camber between -0.5 and 0.5 (height over chord)")
+    lattice_only = [a.camber, a.incidence_deg, a.twist_amp_deg, a.twist_mean_deg, a.lev]
+    if a.aero == "simple" and any(lattice_only):
+        p.error("--camber, --incidence-deg, --twist-*, --lev act on the lattice: add --aero lattice")
+    if a.aero == "lattice" and (a.inflow or a.delayed_normal_force or a.scene_c_n is not None):
+        p.error("--inflow, --delayed-normal-force and --scene-c-n act on the simple method, not --aero lattice")
     rig = Rig(a)
     os.makedirs(a.out, exist_ok=True)
     duration = a.wingbeats / a.frequency_hz
     rig.prepare_inflow(duration)
+    rig.prepare_lattice(duration)
     # kinematics: every frame's angles with marker noise
     tk = np.arange(int(np.floor(duration * a.video_hz)) + 1) / a.video_hz
     angles = np.degrees(np.stack(rig.angles(tk), -1))
@@ -433,6 +517,13 @@ def main():
         )
     with open(os.path.join(a.out, "scene.toml"), "w") as f:
         f.write(scene_text(a))
+    if a.aero == "lattice":
+        # the lattice's own loads at its steps, before the balance: the air's force on both
+        # wings along the balance's axes and its pitching moment about the tether point
+        with open(os.path.join(a.out, "lattice_loads.csv"), "w") as f:
+            f.write("t [s],force_x [N],force_z [N],moment [N m]\n")
+            for ti, fx, fz, m in zip(rig.lattice_t, *rig.lattice_f):
+                f.write(f"{ti:.9f},{fx:.9e},{fz:.9e},{m:.9e}\n")
     truth = {k: v for k, v in vars(a).items() if k != "out"}
     truth["channel_rms"] = {"lift": rms[0], "drag": rms[1], "moment": rms[2]}
     truth["force_noise_sd"] = {"lift": a.force_noise * rms[0], "drag": a.force_noise * rms[1], "moment": a.force_noise * rms[2]}
