@@ -7,8 +7,13 @@
 //! is a row with status `failed` and its error; the sweep goes on.
 
 pub mod figures;
+mod merge;
 pub mod plots;
+mod record;
 pub mod spec;
+
+pub use merge::{MergeSummary, TableRow, merge, read_table};
+pub use record::{Columns, Record, number_text, value_text};
 
 use crate::flight::trim::TrimError;
 use crate::scene::Scene;
@@ -81,126 +86,6 @@ impl Shard {
     /// The file stem of this shard's outputs.
     pub fn stem(&self) -> String {
         format!("runs-shard-{}-of-{}", self.index, self.count)
-    }
-}
-
-/// One finished run.
-#[derive(Debug, Clone)]
-pub struct Record {
-    /// Run id (index into [`SweepSpec::runs`]).
-    pub run: usize,
-    /// The error, when it failed.
-    pub error: Option<String>,
-    /// The parameter values, as written in the CSV.
-    pub values: Vec<String>,
-    /// Figures in column order (`NaN`: undefined or failed).
-    pub figures: Vec<f64>,
-    /// Steps taken.
-    pub steps: usize,
-    /// Simulated time reached, s.
-    pub t_end: f64,
-    /// Wall time of the run, s (not a result: left out when runs are compared).
-    pub wall_s: f64,
-}
-
-/// The columns of a sweep's table.
-#[derive(Debug, Clone)]
-pub struct Columns {
-    /// Parameter paths.
-    pub parameters: Vec<String>,
-    /// Figure names (`nrmse_<channel>` included).
-    pub figures: Vec<String>,
-    /// Their units.
-    pub units: Vec<String>,
-}
-
-impl Columns {
-    /// The CSV header.
-    pub fn header(&self) -> Vec<String> {
-        let mut h = vec!["run".to_string(), "status".into(), "error".into()];
-        h.extend(self.parameters.iter().cloned());
-        h.extend(
-            self.figures
-                .iter()
-                .zip(&self.units)
-                .map(|(f, u)| format!("{f} [{u}]")),
-        );
-        h.extend(["steps".into(), "t_end [s]".into(), "wall_s [s]".into()]);
-        h
-    }
-}
-
-/// A value as the CSV shows it (numbers in Rust's shortest round-trip form).
-pub fn value_text(v: &toml::Value) -> String {
-    match v {
-        toml::Value::Float(f) => number_text(*f),
-        toml::Value::String(s) => s.clone(),
-        other => other.to_string(),
-    }
-}
-
-/// A number as the tables show it: shortest round-trip form, scientific outside [1e-3, 1e6);
-/// empty when undefined.
-pub fn number_text(x: f64) -> String {
-    if !x.is_finite() {
-        String::new()
-    } else if x == 0.0 || (1e-3..1e6).contains(&x.abs()) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
-}
-
-impl Record {
-    fn status(&self) -> &'static str {
-        if self.error.is_some() { "failed" } else { "ok" }
-    }
-
-    /// The CSV fields.
-    pub fn csv_fields(&self) -> Vec<String> {
-        let mut f = vec![
-            self.run.to_string(),
-            self.status().to_string(),
-            self.error.clone().unwrap_or_default(),
-        ];
-        f.extend(self.values.iter().cloned());
-        f.extend(self.figures.iter().map(|x| number_text(*x)));
-        f.extend([
-            self.steps.to_string(),
-            number_text(self.t_end),
-            format!("{:.6}", self.wall_s),
-        ]);
-        f
-    }
-
-    /// The JSON object (one line of `runs.jsonl`).
-    pub fn json(&self, columns: &Columns, planned: &[toml::Value]) -> serde_json::Value {
-        let params: serde_json::Map<String, serde_json::Value> = columns
-            .parameters
-            .iter()
-            .zip(planned)
-            .map(|(p, v)| (p.clone(), serde_json::to_value(v).unwrap_or_default()))
-            .collect();
-        let figs: serde_json::Map<String, serde_json::Value> = columns
-            .figures
-            .iter()
-            .zip(&self.figures)
-            .map(|(n, x)| {
-                let v =
-                    serde_json::Number::from_f64(*x).map_or(serde_json::Value::Null, Into::into);
-                (n.clone(), v)
-            })
-            .collect();
-        serde_json::json!({
-            "run": self.run,
-            "status": self.status(),
-            "error": self.error,
-            "parameters": params,
-            "figures": figs,
-            "steps": self.steps,
-            "t_end_s": self.t_end,
-            "wall_s": self.wall_s,
-        })
     }
 }
 
@@ -748,107 +633,4 @@ fn worker_pool(
         message: format!("cannot start the worker threads: {e}"),
     })?;
     Ok((pool, batch_group))
-}
-
-/// What a merge found.
-#[derive(Debug, Clone, Default)]
-pub struct MergeSummary {
-    /// Shard files read.
-    pub shards: usize,
-    /// Runs in the merged table.
-    pub runs: usize,
-    /// Planned runs missing from every shard.
-    pub missing: Vec<usize>,
-    /// Failed runs.
-    pub failed: usize,
-}
-
-/// Joins the shard outputs `runs-shard-K-of-N.{csv,jsonl}` in `dir` into `runs.csv` and
-/// `runs.jsonl`, ordered by run id. Runs missing from every shard are listed (the merged
-/// table keeps what exists).
-pub fn merge(sweep: &Sweep, dir: &Path) -> Result<MergeSummary, SweepError> {
-    let header = sweep.columns.header();
-    let entries = std::fs::read_dir(dir).map_err(|e| io_error(dir, "list", e))?;
-    let mut shard_files: Vec<PathBuf> = entries
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.file_name()
-                .and_then(|n| n.to_str())
-                .is_some_and(|n| n.starts_with("runs-shard-") && n.ends_with(".csv"))
-        })
-        .collect();
-    shard_files.sort();
-    if shard_files.is_empty() {
-        return Err(SweepError::Output {
-            path: dir.to_path_buf(),
-            message: "no shard outputs (runs-shard-K-of-N.csv) to merge".into(),
-        });
-    }
-    let mut rows: BTreeMap<usize, Vec<String>> = BTreeMap::new();
-    let mut json: BTreeMap<usize, String> = BTreeMap::new();
-    for f in &shard_files {
-        for (id, fields) in read_finished(f, &header, sweep)? {
-            if rows.insert(id, fields).is_some() {
-                return Err(SweepError::Output {
-                    path: f.clone(),
-                    message: format!("run {id} is in more than one shard file"),
-                });
-            }
-        }
-        let jf = f.with_extension("jsonl");
-        for line in std::fs::read_to_string(&jf).unwrap_or_default().lines() {
-            if let Some(id) = serde_json::from_str::<serde_json::Value>(line)
-                .ok()
-                .and_then(|v| v.get("run").and_then(serde_json::Value::as_u64))
-            {
-                json.insert(id as usize, line.to_string());
-            }
-        }
-    }
-    let mut csv_text = csv_line(&header);
-    let mut json_text = String::new();
-    for (id, fields) in &rows {
-        csv_text.push_str(&csv_line(fields));
-        if let Some(j) = json.get(id) {
-            json_text.push_str(j);
-            json_text.push('\n');
-        }
-    }
-    let csv_path = dir.join("runs.csv");
-    std::fs::write(&csv_path, csv_text).map_err(|e| io_error(&csv_path, "write", e))?;
-    let jsonl_path = dir.join("runs.jsonl");
-    std::fs::write(&jsonl_path, json_text).map_err(|e| io_error(&jsonl_path, "write", e))?;
-    Ok(MergeSummary {
-        shards: shard_files.len(),
-        runs: rows.len(),
-        missing: (0..sweep.spec.runs.len())
-            .filter(|id| !rows.contains_key(id))
-            .collect(),
-        failed: rows.values().filter(|f| f[1] == "failed").count(),
-    })
-}
-
-/// One row of a finished table as numbers.
-#[derive(Debug, Clone)]
-pub struct TableRow {
-    /// Parameter values (`NaN` where not a number).
-    pub parameters: Vec<f64>,
-    /// Figures (`NaN` where empty).
-    pub figures: Vec<f64>,
-}
-
-/// Reads a finished sweep table back: per run, the parameter values and figures as numbers
-/// (`NaN` for empty or non-numeric cells).
-pub fn read_table(sweep: &Sweep, path: &Path) -> Result<Vec<TableRow>, SweepError> {
-    let rows = read_finished(path, &sweep.columns.header(), sweep)?;
-    let np = sweep.columns.parameters.len();
-    let nf = sweep.columns.figures.len();
-    let num = |s: &String| s.parse::<f64>().unwrap_or(f64::NAN);
-    Ok(rows
-        .values()
-        .map(|f| TableRow {
-            parameters: f[3..3 + np].iter().map(num).collect(),
-            figures: f[3 + np..3 + np + nf].iter().map(num).collect(),
-        })
-        .collect())
 }
