@@ -5,7 +5,7 @@ one machine, and prints both wall times and their ratio (issue 4; ../shared/docs
 The peer is not part of flapsim: install it into a virtual environment first, e.g.
     python3 -m venv /tmp/ptera && /tmp/ptera/bin/pip install pterasoftware==5.1.0
 then run this script with that interpreter from the repository root:
-    NUMBA_NUM_THREADS=3 /tmp/ptera/bin/python tools/peer_side_by_side.py u1 u5 [--theta 0.5 --theta 0.9] [--repeat 3]
+    NUMBA_NUM_THREADS=3 /tmp/ptera/bin/python tools/peer_side_by_side.py u1 u5 [--theta 0.5 --theta 0.9] [--repeat 3] [--cycles 6]
 (NUMBA_NUM_THREADS=3 gives the peer both cores here: it caps itself at three quarters of the
 pool.) flapsim is run as `target/release/flapsim` (build it with `cargo build --release`), twice:
 with direct sums, as the shipped scene says (the peer's method), and with the free wake through the
@@ -89,15 +89,21 @@ def warm_up():
     return time.perf_counter() - start
 
 
-def flapsim(case, theta=None):
+def flapsim(case, theta=None, cycles=None):
     """flapsim's process wall time (s) and last-cycle mean C_L, C_D on the case's scene, with
-    direct sums (`theta` None) or the treecode at that opening angle."""
+    direct sums (`theta` None) or the treecode at that opening angle, over `cycles` cycles (None:
+    the scene's)."""
     scene = f"scenes/peer_flap_{case}.toml"
     text = open(scene).read()
     with tempfile.TemporaryDirectory() as out:
-        if theta is not None:
+        if cycles is not None:
+            assert "\ncycles = " in text
+            head, tail = text.split("\ncycles = ", 1)
+            text = head + f"\ncycles = {cycles}" + tail[tail.index("\n"):]
+        if theta is not None or cycles is not None:
             assert "[aero.vortex]\n" in text
-            text = text.replace("[aero.vortex]\n", f"[aero.vortex]\nfar_field_theta = {theta}\n", 1)
+            if theta is not None:
+                text = text.replace("[aero.vortex]\n", f"[aero.vortex]\nfar_field_theta = {theta}\n", 1)
             scene = os.path.join(out, f"peer_flap_{case}_tree.toml")
             open(scene, "w").write(text)
         start = time.perf_counter()
@@ -114,8 +120,9 @@ def main():
     """Arguments: the cases (default u1 u5), and `--theta T` (repeatable) for the treecode's opening
     angles (default 0.5); `--repeat N` runs each flapsim variant N times and reports the fastest
     (the peer once: its solve takes seconds). dC_L and dC_D: the treecode run's last-cycle means
-    against flapsim's direct sums, per cent."""
-    args, thetas, repeat = sys.argv[1:], [], 1
+    against flapsim's direct sums, per cent. `--cycles N` runs every case for N cycles instead of
+    its own (the wake, kept whole, grows with them: how both codes' costs grow)."""
+    args, thetas, repeat, cycles = sys.argv[1:], [], 1, None
     while "--theta" in args:
         i = args.index("--theta")
         thetas.append(float(args[i + 1]))
@@ -124,17 +131,22 @@ def main():
         i = args.index("--repeat")
         repeat = int(args[i + 1])
         del args[i:i + 2]
+    if "--cycles" in args:
+        i = args.index("--cycles")
+        cycles = int(args[i + 1])
+        del args[i:i + 2]
     cases = args or ["u1", "u5"]
     variants = [("direct", None)] + [(f"treecode theta {t}", t) for t in (thetas or [0.5])]
-    ns, nc, cycles, _, _, per_cycle = WARM_UP
-    print(f"peer warm-up ({ns} x {nc} panels, {cycles} cycle of {per_cycle} steps, free wake; "
+    ns, nc, warm_cycles, _, _, per_cycle = WARM_UP
+    print(f"peer warm-up ({ns} x {nc} panels, {warm_cycles} cycle of {per_cycle} steps, free wake; "
           f"numba compiles its kernels here): {warm_up():.1f} s; the peer's times below are warm", flush=True)
     print(f"{'case':5} {'peer solve s':>13} {'peer C_L':>9} {'peer C_D':>9} | {'flapsim':>22} {'s':>7} {'C_L':>8} {'C_D':>8} {'ratio':>7} {'dC_L %':>7} {'dC_D %':>7}")
     for case in cases:
-        wall, cl, cd = peer(*CASES[case])
+        ns, nc, own, free, amp, per_cycle = CASES[case]
+        wall, cl, cd = peer(ns, nc, cycles or own, free, amp, per_cycle)
         direct = None
         for label, theta in variants:
-            runs = [flapsim(case, theta) for _ in range(repeat)]
+            runs = [flapsim(case, theta, cycles) for _ in range(repeat)]
             ours, ocl, ocd = min(runs)
             if theta is None:
                 direct = (ocl, ocd)
