@@ -84,8 +84,8 @@ def ring_segments(nodes):
 class LatticeAero:
     """Time-steps both wings' lattices and wakes over the rig's prescribed motion."""
 
-    def __init__(self, rig, args):
-        self.rig, self.a = rig, args
+    def __init__(self, rig, args, density):
+        self.rig, self.a, self.density = rig, args, density
         ns, nc = args.strips, args.chordwise
         self.ns, self.nc = ns, nc
         span = rig.span
@@ -159,7 +159,7 @@ class LatticeAero:
         """Balance-frame force (Fx, Fz) and pitching moment of the air on both wings at every
         step t_n = n dt up to `duration`; returns (t, Fx, Fz, M)."""
         a, ns, nc = self.a, self.ns, self.nc
-        rho, core = 1.225, a.core_radius_m
+        rho, core = self.density, a.core_radius_m
         air = np.array([-a.speed_m_s, 0.0, 0.0])
         steps = int(round(duration / dt)) + 1
         wake_nodes = [[], []]  # per wing: node rows behind the closing line
@@ -182,11 +182,9 @@ class LatticeAero:
                 nrm = np.cross(d1, d2).reshape(-1, 3)
                 normals.append(nrm / np.linalg.norm(nrm, axis=-1)[:, None])
             bs, be = np.concatenate(starts), np.concatenate(ends)  # (2 rings) x 4 x 3
+            # the closing line (the back side of the last row's rings) carries the wake's core
             bound_core = np.zeros((2 * n_rings, 4))
-            last = np.zeros((nc, ns), bool)
-            last[-1] = True
-            for w in range(2):
-                bound_core[w * n_rings:(w + 1) * n_rings][last.reshape(-1), 2] = core
+            bound_core[np.tile(np.repeat(np.arange(nc), ns), 2) == nc - 1, 2] = core
             normal = np.concatenate(normals)
             cpts = col.reshape(-1, 3)
             # wake segments
@@ -220,9 +218,8 @@ class LatticeAero:
                 infl[:, r] = (v * normal).sum(-1)
             rel = air[None, :] - col_v.reshape(-1, 3) + wake_at(cpts)
             gamma = np.linalg.solve(infl, -(rel * normal).sum(-1))
-            history.append(gamma)
+            history = (history + [gamma])[-3:]
             # loads: force-carrying bound segments with their net strengths
-            fx = fz = mom = 0.0
             seg_a, seg_b, seg_g, seg_va, seg_vb = [], [], [], [], []
             for w in range(2):
                 g = gamma[w * n_rings:(w + 1) * n_rings].reshape(nc, ns)
@@ -250,7 +247,6 @@ class LatticeAero:
             induced = segment_velocity(mids, bs.reshape(-1, 3), be.reshape(-1, 3), bound_g, bound_core.reshape(-1))
             velocity = air[None, :] - v_mid + induced + wake_at(mids)
             f_seg = rho * sg[:, None] * np.cross(velocity, sb - sa)
-            # each strip's force (for the leading-edge vortex): front segments and legs by halves
             per_wing = len(sg) // 2
             if len(history) >= 3:
                 dgdt = (3 * history[-1] - 4 * history[-2] + history[-3]) / (2 * dt)

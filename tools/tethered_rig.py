@@ -248,7 +248,7 @@ class Rig:
         from rig_lattice import LatticeAero
 
         dt = 1.0 / (self.f * self.a.steps_per_wingbeat)
-        t, fx, fz, m = LatticeAero(self, self.a).run(duration + 3 * dt, dt)
+        t, fx, fz, m = LatticeAero(self, self.a, RHO).run(duration + 3 * dt, dt)
         self.lattice_t, self.lattice_f = t, np.stack([fx, fz, m])
 
     def induced(self, t):
