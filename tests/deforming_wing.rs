@@ -14,10 +14,9 @@
 
 mod common;
 
-use flapsim::aero::vortex::{Lattice, StepMotion, VortexSettings, VortexSolver, WingFrame};
+use flapsim::deform::wing::LatticeSettings;
 use flapsim::deform::{DeformingWing, aero, inertia, map::apply, shape};
 use flapsim::dynamics::tree::{Body, Joint, JointKind, RigidBodyTree};
-use flapsim::geometry::Planform;
 use glam::{DMat3, DQuat, DVec3};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -736,99 +735,46 @@ fn the_dove_scene_and_wing_loads_on_a_rigid_wing_agree() {
     assert!(error < 0.03, "{error}");
 }
 
-/// The film's outline in the map's reference plane as a planform: `y` along `u` from the root
-/// leading-edge marker, `x` along `v` signed so the leading edge is ahead.
-fn film_planform(wing: &DeformingWing) -> (Planform, f64, f64) {
-    let reference: Vec<DVec3> = wing.markers_at(0.0).iter().map(|s| s[0]).collect();
-    let uv: Vec<[f64; 2]> = reference.iter().map(|p| wing.map.uv(*p)).collect();
-    use flapsim::deform::wing::MarkerRole;
-    let le = wing.build.with_role(MarkerRole::LeadingEdge);
-    let te = wing.build.with_role(MarkerRole::TrailingEdge);
-    let sign = if uv[le[0]][1] > uv[te[0]][1] {
-        1.0
-    } else {
-        -1.0
-    };
-    let u_root = uv[le[0]][0];
-    let outline: Vec<[f64; 2]> = wing
-        .build
-        .film
-        .outline
-        .iter()
-        .map(|&i| [sign * uv[i][1], uv[i][0] - u_root])
-        .collect();
-    (Planform { outline }, sign, u_root)
+/// Prints the quasi-steady model's lift (mean, RMS) and mean thrust on `wing`, both wings.
+fn print_quasi_steady(wing: &DeformingWing) {
+    let series = aero::aero(wing, 340).unwrap();
+    let both = series.both_wings();
+    let n = both.len() as f64;
+    let gf = 1.0 / 9.81e-3;
+    let mean_lift = both.iter().map(|f| f.z).sum::<f64>() / n;
+    let lift_rms = (both.iter().map(|f| (f.z - mean_lift).powi(2)).sum::<f64>() / n).sqrt();
+    let thrust = both.iter().map(|f| f.x).sum::<f64>() / n;
+    println!(
+        "quasi-steady: lift mean {:.2} gf, RMS {:.2} gf, mean thrust {:.2} gf",
+        mean_lift * gf,
+        lift_rms * gf,
+        thrust * gf
+    );
 }
 
-/// Runs the lattice for 3 cycles and prints the third's figures.
+/// Runs the lattice (`deform::lattice`, 12 x 4 rings a wing) for 3 cycles and prints the
+/// third's figures; `growth` `None` keeps the core fixed.
 fn run_case(
     wing: &DeformingWing,
     label: &str,
     core: f64,
     steps_per_cycle: usize,
     lev: Option<f64>,
+    growth: Option<f64>,
 ) {
-    let (planform, sign, u_root) = film_planform(wing);
-    let (ns, nc) = (12, 4);
-    let lattices = vec![
-        Lattice::new(&planform, ns, nc, 1.0),
-        Lattice::new(&planform, ns, nc, -1.0),
-    ];
-    let settings = VortexSettings {
-        free_wake: true,
-        wake_core_radius: core,
-        core: flapsim::induced::CoreModel::LambOseen,
-        interaction: true,
-        trailing_legs: true,
-        max_wake_rows: None,
-        particle_after_rows: None,
-        density: 1.225,
+    let settings = LatticeSettings {
+        strips: 12,
+        elements: 4,
+        steps_per_cycle,
+        cycles: 3,
+        leading_edge_vortex: lev.unwrap_or(0.0),
+        wake_core_m: Some(core),
+        wake_core_growth_m2_s: Some(growth.unwrap_or(0.0)),
     };
-    let mut solver = VortexSolver::new(lattices, settings, flapsim::induced::Engine::fast_cpu());
-    solver.set_leading_edge_vortex(lev);
-    let frame = WingFrame {
-        rotation: DMat3::IDENTITY,
-        origin: DVec3::ZERO,
-        omega: DVec3::ZERO,
-        velocity: DVec3::ZERO,
-    };
-    let frames = [frame, frame];
-    let period = wing.stroke.period_s;
-    let dt = period / steps_per_cycle as f64;
-    let cycles = 3;
-    let mut lift = Vec::new();
-    let mut thrust = Vec::new();
-    for k in 0..cycles * steps_per_cycle {
-        let t = wing.stroke.time_at(0.0) + k as f64 * dt;
-        let states: Vec<[DVec3; 3]> = wing.motions.iter().map(|m| m.at(t)).collect();
-        let pos: Vec<DVec3> = states.iter().map(|s| s[0]).collect();
-        let vel: Vec<DVec3> = states.iter().map(|s| s[1]).collect();
-        // the closure must own what it reads; the map is small (the markers' factored system)
-        let map = wing.map.clone();
-        let deformation: flapsim::aero::vortex::Deformation =
-            Box::new(move |p: DVec3, _le: f64, _te: f64| {
-                let mirror = p.y < 0.0;
-                let uv = [p.y.abs() + u_root, p.x / sign];
-                let w = map.weights(uv);
-                let (mut x, mut v) = (apply(&w, &pos), apply(&w, &vel));
-                if mirror {
-                    x.y = -x.y;
-                    v.y = -v.y;
-                }
-                Some((x, v))
-            });
-        let motion = StepMotion {
-            frames: &frames,
-            air_velocity: DVec3::ZERO,
-            dt,
-            deformation: Some(&deformation),
-        };
-        let loads = solver.solve(&motion).unwrap();
-        let f = loads.wing_force[0] + loads.wing_force[1];
-        lift.push(f.z);
-        thrust.push(f.x);
-        solver.shed(&motion).unwrap();
-    }
+    let run = flapsim::deform::lattice::lattice_cycle(wing, &settings, 1.225).unwrap();
+    let lift: Vec<f64> = run.force.iter().map(|f| 2.0 * f.z).collect();
+    let thrust: Vec<f64> = run.force.iter().map(|f| 2.0 * f.x).collect();
+    let (cycles, steps_per_cycle) = (1, steps_per_cycle);
     // the last cycle: smooth part (Fourier order 4 of the last cycle) and the rest
     let last = &lift[(cycles - 1) * steps_per_cycle..];
     let n = last.len();
@@ -861,6 +807,18 @@ fn run_case(
     let step =
         (last.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
     let mean_thrust = thrust[(cycles - 1) * steps_per_cycle..].iter().sum::<f64>() / n as f64;
+    if let Ok(dump) = std::env::var("FLAPSIM_STUDY_DUMP") {
+        let mut text = String::from("step,lift_gf,smooth_gf,thrust_gf\n");
+        for (k, (l, s)) in last.iter().zip(&smooth).enumerate() {
+            let t = thrust[(cycles - 1) * steps_per_cycle + k];
+            writeln!(text, "{k},{},{},{}", l * gf, s * gf, t * gf).unwrap();
+        }
+        std::fs::write(
+            format!("{dump}/{}.csv", label.replace([' ', ','], "_")),
+            text,
+        )
+        .unwrap();
+    }
     println!(
         "{label}: lift mean {:.2} gf, smooth RMS {:.2} gf, rough RMS {:.2} gf, step-to-step RMS {:.2} gf, mean thrust {:.2} gf",
         mean * gf,
@@ -883,6 +841,7 @@ fn vortex_lattice_study() {
     let dir = common::temp_dir("lattice-study");
     let (w, m) = rigid_files_of(&dir, FLAT_WING, &flat_plate());
     let wing = DeformingWing::load(&w, &m).unwrap();
+    print_quasi_steady(&wing);
     let cases: Vec<(&str, f64, usize, Option<f64>)> = vec![
         ("wake core 20 mm, 30 steps a cycle", 0.02, 30, None),
         ("wake core 20 mm, 60 steps a cycle", 0.02, 60, None),
@@ -897,6 +856,117 @@ fn vortex_lattice_study() {
         ),
     ];
     for (label, core, steps, lev) in cases {
-        run_case(&wing, label, core, steps, lev);
+        run_case(&wing, label, core, steps, lev, None);
     }
+}
+
+/// A study's case: its label, the initial core (m), steps a cycle, the leading-edge vortex's
+/// strength and the core's growth (m^2/s).
+type LatticeCase = (String, f64, usize, Option<f64>, Option<f64>);
+
+/// The same study on `tools/dove_markers.py`'s synthetic Dove wing (twisted, +-30 deg, noise-free),
+/// beside the quasi-steady model's figures on the same wing. `cargo test --release --test
+/// deforming_wing -- --ignored --nocapture vortex_lattice_dove_study`.
+#[test]
+#[ignore = "a study: prints the lattice's lift and thrust on the synthetic Dove wing"]
+fn vortex_lattice_dove_study() {
+    let Some(py) = common::rig_python() else {
+        return;
+    };
+    let dir = common::temp_dir("lattice-dove-study");
+    let extra = std::env::var("FLAPSIM_DOVE_ARGS").unwrap_or_default();
+    let mut args = vec!["--noise-mm", "0", "--flap-noise-deg", "0"];
+    args.extend(extra.split_whitespace());
+    generate(&py, &dir, &args);
+    let wing = DeformingWing::load(&dir.join("wing.toml"), &dir.join("markers.csv")).unwrap();
+    print_quasi_steady(&wing);
+    let cases: Vec<LatticeCase> = match std::env::var("FLAPSIM_LATTICE_CASES") {
+        // "core_m,steps,lev(0|k),nu_eff(0|m^2/s);..."
+        Ok(spec) => spec
+            .split(';')
+            .map(|c| {
+                let v: Vec<f64> = c.split(',').map(|x| x.trim().parse().unwrap()).collect();
+                let some = |x: f64| (x > 0.0).then_some(x);
+                (c.to_string(), v[0], v[1] as usize, some(v[2]), some(v[3]))
+            })
+            .collect(),
+        Err(_) => vec![
+            (
+                "wake core 20 mm, 34 steps a cycle".into(),
+                0.02,
+                34,
+                None,
+                None,
+            ),
+            (
+                "wake core 20 mm, 68 steps a cycle".into(),
+                0.02,
+                68,
+                None,
+                None,
+            ),
+            (
+                "wake core 10 mm, 68 steps a cycle".into(),
+                0.01,
+                68,
+                None,
+                None,
+            ),
+            (
+                "wake core 20 mm, 68 steps, leading-edge vortex".into(),
+                0.02,
+                68,
+                Some(1.0),
+                None,
+            ),
+            (
+                "wake core 10 mm, 68 steps, leading-edge vortex".into(),
+                0.01,
+                68,
+                Some(1.0),
+                None,
+            ),
+        ],
+    };
+    for (label, core, steps, lev, growth) in cases {
+        run_case(&wing, &label, core, steps, lev, growth);
+    }
+}
+
+/// `[aero] model = "vortex"`: the lattice with its free wake on the rigid flat plate flapping at
+/// zero wind (coarse: 6 x 2 rings, 24 steps a cycle, 2 cycles). With Polhamus's analogy (the
+/// default) the mean thrust is below 1 % of the peak lift, as the acceptance asks of a
+/// rigid untwisted wing; attached (`leading_edge_vortex = 0`) the lattice's leading-edge
+/// suction along the chord is a mean thrust of more than a tenth of the peak lift, which a
+/// separated flow does not make. A model the description does not know is refused by name.
+#[test]
+fn the_vortex_lattice_on_the_flapping_plate_makes_no_thrust_with_the_leading_edge_vortex() {
+    let dir = common::temp_dir("lattice-plate");
+    let lattice = "[aero.vortex]\nstrips = 6\nelements = 2\nsteps_per_cycle = 24\ncycles = 2\n";
+    let mut thrust_over_lift = Vec::new();
+    for lev in ["1.0", "0.0"] {
+        let text = format!(
+            "{}{lattice}leading_edge_vortex = {lev}\n",
+            FLAT_WING.replace("[aero]\n", "[aero]\nmodel = \"vortex\"\n")
+        );
+        let (w, m) = rigid_files_of(&dir, &text, &flat_plate());
+        let wing = DeformingWing::load(&w, &m).unwrap();
+        let series = aero::aero(&wing, 48).unwrap();
+        assert_eq!(series.parts, vec!["lattice"]);
+        let both = series.both_wings();
+        let thrust = both.iter().map(|f| f.x).sum::<f64>() / both.len() as f64;
+        let peak = both.iter().map(|f| f.z.abs()).fold(0.0, f64::max);
+        eprintln!("leading-edge vortex {lev}: mean thrust {thrust:.5} N, peak lift {peak:.4} N");
+        assert!(peak > 0.1, "{peak}");
+        thrust_over_lift.push(thrust / peak);
+    }
+    assert!(thrust_over_lift[0].abs() < 0.01, "{thrust_over_lift:?}");
+    assert!(thrust_over_lift[1] > 0.1, "{thrust_over_lift:?}");
+    let text = FLAT_WING.replace("[aero]\n", "[aero]\nmodel = \"panel\"\n");
+    let (w, m) = rigid_files_of(&dir, &text, &flat_plate());
+    let error = DeformingWing::load(&w, &m).unwrap_err().to_string();
+    assert!(
+        error.contains("aero.model") && error.contains("\"vortex\""),
+        "{error}"
+    );
 }

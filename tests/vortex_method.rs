@@ -492,3 +492,65 @@ fn a_collocation_point_inside_the_wake_core_of_its_trailing_edge_is_warned_about
     }
     assert!(warnings(1.0).is_empty(), "{:?}", warnings(1.0));
 }
+
+/// The wake's cores grow with age (`set_wake_core_growth`): each node row's age is the time
+/// since it left the trailing edge, its core `sqrt(r_0^2 + 4 alpha nu_eff tau)` (Lamb-Oseen's
+/// diffusion, `alpha` = 1.25643), and a row turned into particles keeps the core it had.
+#[test]
+fn the_wake_core_grows_with_the_rows_age_as_a_diffusing_lamb_oseen_core() {
+    let planform = Planform {
+        outline: vec![[0.0, 0.0], [0.0, 2.0], [-1.0, 2.0], [-1.0, 0.0]],
+    };
+    // a growth fast enough that the particles' cores exceed their segments' lengths (0.5 m),
+    // which would otherwise set their smoothing radius
+    let (r0, nu, dt) = (0.05, 2.0, 0.01);
+    let settings = VortexSettings {
+        free_wake: true,
+        wake_core_radius: r0,
+        core: CoreModel::LambOseen,
+        interaction: true,
+        trailing_legs: true,
+        max_wake_rows: None,
+        particle_after_rows: Some(4),
+        density: 1.225,
+    };
+    let mut solver = VortexSolver::new(
+        vec![Lattice::new(&planform, 4, 2, 1.0)],
+        settings,
+        Engine::fast_cpu(),
+    );
+    assert_eq!(solver.wake_core_at_age(1.0), r0, "no growth by default");
+    solver.set_wake_core_growth(Some(nu));
+    let expected = |tau: f64| (r0 * r0 + 4.0 * 1.25643 * nu * tau).sqrt();
+    assert!((solver.wake_core_at_age(0.3) - expected(0.3)).abs() < 1e-15);
+    let frame = WingFrame {
+        rotation: DMat3::from_rotation_y(-0.1),
+        origin: DVec3::ZERO,
+        omega: DVec3::ZERO,
+        velocity: DVec3::ZERO,
+    };
+    let frames = [frame];
+    let motion = StepMotion::rigid(&frames, DVec3::new(-10.0, 0.0, 0.0), dt);
+    for _ in 0..7 {
+        solver.solve(&motion).unwrap();
+        solver.shed(&motion).unwrap();
+    }
+    let wake = &solver.wakes()[0];
+    assert_eq!(wake.node_age.len(), 4);
+    for (r, age) in wake.node_age.iter().enumerate() {
+        assert!((age - (r + 1) as f64 * dt).abs() < 1e-12, "row {r}: {age}");
+    }
+    // 7 rows shed, 4 kept as rings: the particle rows are rows 5, 6, 7, newest first, each
+    // with the core of its rear node row when it turned (ages 5, 5 and 5 steps: a row turns
+    // when it is the fifth)
+    assert_eq!(wake.particle_rows.len(), 3);
+    for row in &wake.particle_rows {
+        for p in row {
+            assert!(
+                (p.smoothing_radius - expected(5.0 * dt)).abs() < 1e-12,
+                "{}",
+                p.smoothing_radius
+            );
+        }
+    }
+}

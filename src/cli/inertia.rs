@@ -341,9 +341,17 @@ fn print_table(s: &report::Summary) {
 fn print_aero(a: &report::AeroSummary) {
     let gf = 1.0 / flapsim::measure::units::GRAM_FORCE_N;
     println!(
-        "aerodynamic force of the measured wing, gram-force: {}, {} strips",
-        a.model, a.strips
+        "aerodynamic force of the measured wing, gram-force: {}{}",
+        a.model,
+        if a.strips > 0 {
+            format!(", {} strips", a.strips)
+        } else {
+            String::new()
+        }
     );
+    for w in &a.warnings {
+        eprintln!("warning: {w}");
+    }
     println!(
         "{:<14} {:>9} {:>16} {:>16} {:>16} {:>16}",
         "part", "thrust", "thrust max", "thrust min", "lift max", "lift min"

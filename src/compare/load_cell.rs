@@ -24,7 +24,7 @@
 use super::noise;
 use super::{BINS, ChannelSeries, Comparison, channel_report, rms, window_names};
 use crate::deform::DeformingWing;
-use crate::deform::aero::{AERO_PARTS, StripError, aero_with};
+use crate::deform::aero::{StripError, aero_with};
 use crate::deform::inertia::{inertia_at, mirrored_pair};
 use crate::deform::wing::AeroSettings;
 use crate::measure::process::Cycles;
@@ -109,6 +109,7 @@ pub struct LoadCellBaseline {
 /// every one computed, the inertia, and the inertia's standard deviation from the markers'
 /// scatter.
 struct PartForces {
+    aero_parts: Vec<&'static str>,
     aero: Vec<Vec<glam::DVec3>>,
     inertia: Vec<glam::DVec3>,
     inertia_sd: Vec<glam::DVec3>,
@@ -128,6 +129,7 @@ fn part_forces(wing: &DeformingWing, t: &[f64]) -> Result<PartForces, StripError
     let aero = aero_with(wing, &every, phase.clone())?;
     let inertia = inertia_at(wing, phase);
     Ok(PartForces {
+        aero_parts: aero.parts.clone(),
         aero: aero.force.iter().map(|f| mirrored_pair(f)).collect(),
         inertia: inertia.both_wings(),
         inertia_sd: inertia.total_noise_sd.iter().map(|sd| 2.0 * *sd).collect(),
@@ -231,13 +233,19 @@ pub fn load_cell_baseline(
         .collect();
     let forces = part_forces(wing, &times)?;
     let instrument = rig_instrument(wing);
-    let included = [
-        true,
-        wing.build.aero.rotational,
-        wing.build.aero.added_mass,
-        true,
-    ];
-    let mut signatures: Vec<(String, Vec<Vec<f64>>)> = AERO_PARTS
+    // the model's sum: every part it includes, and the inertia
+    let included: Vec<bool> = forces
+        .aero_parts
+        .iter()
+        .map(|p| match *p {
+            "rotational" => wing.build.aero.rotational,
+            "added_mass" => wing.build.aero.added_mass,
+            _ => true,
+        })
+        .chain([true])
+        .collect();
+    let mut signatures: Vec<(String, Vec<Vec<f64>>)> = forces
+        .aero_parts
         .iter()
         .map(|p| p.to_string())
         .chain(["inertia".to_string(), "time_offset".to_string()])
@@ -258,8 +266,8 @@ pub fn load_cell_baseline(
             .map(|j| {
                 parts
                     .iter()
-                    .zip(included)
-                    .filter(|(_, on)| *on)
+                    .zip(&included)
+                    .filter(|(_, on)| **on)
                     .map(|(p, _)| p[j])
                     .sum()
             })

@@ -32,15 +32,19 @@
 //! right wing is the left one's mirror image across the rig's `x`-`z` plane.
 
 use super::DeformingWing;
-use super::wing::{AeroSettings, MarkerRole};
+use super::wing::{AeroModelKind, AeroSettings, MarkerRole};
 use crate::aero::effects::rotational_circulation::{rotational_force, theoretical_c_rot};
 use crate::aero::quasi_steady::QuasiSteady;
 use crate::aero::{Flow, StripKinematics};
 use crate::geometry::planform::{Planform, polygon_moments};
 use glam::DVec3;
 
-/// The names of the aerodynamic parts, in the order of [`AeroSeries::force`].
+/// The names of the quasi-steady model's parts, in the order of [`AeroSeries::force`].
 pub const AERO_PARTS: [&str; 3] = ["translational", "rotational", "added_mass"];
+
+/// The vortex lattice's one part: its whole force (circulatory, unsteady and the leading-edge
+/// vortex's together).
+pub const LATTICE_PARTS: [&str; 1] = ["lattice"];
 
 /// One chordwise strip of the film, as material points of the map.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,9 +63,10 @@ pub struct BladeStrip {
     weights: [Vec<f64>; 5],
 }
 
-/// Why the film cannot be cut into strips.
+/// Why the aerodynamic model cannot be evaluated: the film cannot be cut into strips, or the
+/// vortex lattice failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{wing}: the film cannot be cut into chordwise strips: {why}")]
+#[error("{wing}: {why}")]
 pub struct StripError {
     /// The wing description.
     pub wing: String,
@@ -124,7 +129,7 @@ impl StripFrame {
 pub fn blade_strips(wing: &DeformingWing, n: usize) -> Result<Vec<BladeStrip>, StripError> {
     let fail = |why: String| StripError {
         wing: wing.build.path.display().to_string(),
-        why,
+        why: format!("the film cannot be cut into chordwise strips: {why}"),
     };
     let frame = StripFrame::of(wing).map_err(fail)?;
     let outline = Planform {
@@ -180,9 +185,13 @@ pub fn blade_strips(wing: &DeformingWing, n: usize) -> Result<Vec<BladeStrip>, S
 pub struct AeroSeries {
     /// Phase t/T of each instant, from the flap angle's maximum.
     pub phase: Vec<f64>,
-    /// The strips.
+    /// The strips (the quasi-steady model's; none for the lattice).
     pub strips: Vec<BladeStrip>,
-    /// Force per part ([`AERO_PARTS`]) and instant, N, rig frame.
+    /// The parts' names ([`AERO_PARTS`] or [`LATTICE_PARTS`]).
+    pub parts: Vec<&'static str>,
+    /// The vortex lattice's run, with [`AeroModelKind::Vortex`].
+    pub lattice: Option<super::lattice::LatticeCycle>,
+    /// Force per part and instant, N, rig frame.
     pub force: Vec<Vec<DVec3>>,
     /// Sum over the parts, N.
     pub total: Vec<DVec3>,
@@ -279,6 +288,23 @@ pub fn aero_with(
     phase: Vec<f64>,
 ) -> Result<AeroSeries, StripError> {
     let settings = *settings;
+    if settings.model == AeroModelKind::Vortex {
+        let run =
+            super::lattice::lattice_cycle(wing, &settings.lattice, settings.air_density_kg_m3)
+                .map_err(|e| StripError {
+                    wing: wing.build.path.display().to_string(),
+                    why: format!("the vortex lattice failed: {e}"),
+                })?;
+        let total: Vec<DVec3> = phase.iter().map(|&p| run.at(p)).collect();
+        return Ok(AeroSeries {
+            phase,
+            strips: Vec::new(),
+            parts: LATTICE_PARTS.to_vec(),
+            lattice: Some(run),
+            force: vec![total.clone()],
+            total,
+        });
+    }
     let strips = blade_strips(wing, settings.strips)?;
     let samples = phase.len();
     let mut force = vec![Vec::with_capacity(samples); AERO_PARTS.len()];
@@ -302,6 +328,8 @@ pub fn aero_with(
     Ok(AeroSeries {
         phase,
         strips,
+        parts: AERO_PARTS.to_vec(),
+        lattice: None,
         force,
         total,
     })

@@ -17,6 +17,7 @@
 pub mod aero;
 pub mod fit;
 pub mod inertia;
+pub mod lattice;
 pub mod map;
 pub mod markers;
 pub mod mass;

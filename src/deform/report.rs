@@ -4,7 +4,7 @@
 //! units are given), the masses and the glue factor, the fits' residuals and the expansion.
 
 use super::DeformingWing;
-use super::aero::{AERO_PARTS, AeroSeries};
+use super::aero::AeroSeries;
 use super::inertia::InertiaSeries;
 use super::mass::PartKind;
 use super::shape::{Expansion, RibTwist};
@@ -164,8 +164,10 @@ pub struct AeroPartSummary {
 pub struct AeroSummary {
     /// The model: `quasi-steady blade elements` with its fit and options.
     pub model: String,
-    /// Chordwise strips.
+    /// Chordwise strips of the quasi-steady model (0 for the lattice, whose size `model` names).
     pub strips: usize,
+    /// The vortex lattice's warnings (strips the wake's core reaches), none for blade elements.
+    pub warnings: Vec<String>,
     /// Per part on the measured wing, then their sum.
     pub parts: Vec<AeroPartSummary>,
     /// Both wings' aerodynamic thrust.
@@ -193,7 +195,8 @@ pub fn summarise_aero(
         lift: ChannelStats::of(ph, &axis(f, 2)),
         side: ChannelStats::of(ph, &axis(f, 1)),
     };
-    let mut parts: Vec<AeroPartSummary> = AERO_PARTS
+    let mut parts: Vec<AeroPartSummary> = aero
+        .parts
         .iter()
         .zip(&aero.force)
         .map(|(n, f)| part(n, f))
@@ -209,24 +212,40 @@ pub fn summarise_aero(
     let aero_lift = ChannelStats::of(ph, &axis(&both, 2));
     let inertia_lift = ChannelStats::of(ph, &axis(&inertia.both_wings(), 2));
     AeroSummary {
-        model: format!(
-            "quasi-steady blade elements ({} translational fit{}{})",
-            match settings.fit {
-                TranslationalFit::Dickinson1999 => "dickinson1999",
-                TranslationalFit::Wang2004 => "wang2004",
-            },
-            if settings.rotational {
-                ", rotational force"
-            } else {
-                ""
-            },
-            if settings.added_mass {
-                ", added mass"
-            } else {
-                ""
-            }
-        ),
+        model: match &aero.lattice {
+            Some(run) => format!(
+                "vortex lattice ({} x {} rings a wing, free wake at zero wind, {} steps a cycle, cycle {} from rest, leading-edge vortex {}, wake core {:.1} mm growing with nu_eff {:.2e} m^2/s)",
+                settings.lattice.strips,
+                settings.lattice.elements,
+                settings.lattice.steps_per_cycle,
+                settings.lattice.cycles,
+                settings.lattice.leading_edge_vortex,
+                run.wake_core_m * 1e3,
+                run.wake_core_growth_m2_s
+            ),
+            None => format!(
+                "quasi-steady blade elements ({} translational fit{}{})",
+                match settings.fit {
+                    TranslationalFit::Dickinson1999 => "dickinson1999",
+                    TranslationalFit::Wang2004 => "wang2004",
+                },
+                if settings.rotational {
+                    ", rotational force"
+                } else {
+                    ""
+                },
+                if settings.added_mass {
+                    ", added mass"
+                } else {
+                    ""
+                }
+            ),
+        },
         strips: aero.strips.len(),
+        warnings: aero
+            .lattice
+            .as_ref()
+            .map_or_else(Vec::new, |l| l.warnings.clone()),
         parts,
         both_wings_thrust: ChannelStats::of(ph, &axis(&both, 0)),
         both_wings_lift: aero_lift,
@@ -246,7 +265,7 @@ pub fn aero_table(
     period_s: f64,
 ) -> (Vec<String>, Vec<Vec<f64>>) {
     let mut header = vec!["phase [1]".to_string(), "t [s]".to_string()];
-    for name in AERO_PARTS.iter().copied().chain(["aero"]) {
+    for name in aero.parts.iter().copied().chain(["aero"]) {
         for a in ["x", "y", "z"] {
             header.push(format!("{name}_{a} [N]"));
         }

@@ -28,6 +28,16 @@
 //! rotational = true                  # Sane & Dickinson's rotational force about the leading edge
 //! added_mass = true
 //! air_density_kg_m3 = 1.225
+//! model = "quasi_steady"             # (default) the blade elements above; or "vortex"
+//!
+//! [aero.vortex]                      # optional: the vortex lattice (`model = "vortex"`)
+//! strips = 12                        # spanwise strips of the lattice
+//! elements = 4                       # chordwise elements
+//! steps_per_cycle = 68
+//! cycles = 3                         # from rest; the last is reported
+//! leading_edge_vortex = 1.0          # Polhamus's analogy (0: attached flow)
+//! # wake_core_m = 0.008              # default: a tenth of the mean chord
+//! # wake_core_growth_m2_s = 2.4e-3   # default: the core three tenths of it a quarter cycle on
 //!
 //! [rig]                              # optional: the load cell's low-pass
 //! lowpass_hz = 30.0
@@ -113,6 +123,20 @@ struct AeroFile {
     rotational: Option<bool>,
     added_mass: Option<bool>,
     air_density_kg_m3: Option<f64>,
+    model: Option<String>,
+    vortex: Option<LatticeFile>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LatticeFile {
+    strips: Option<i64>,
+    elements: Option<i64>,
+    steps_per_cycle: Option<i64>,
+    cycles: Option<i64>,
+    leading_edge_vortex: Option<f64>,
+    wake_core_m: Option<f64>,
+    wake_core_growth_m2_s: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -138,6 +162,39 @@ pub struct AeroSettings {
     pub added_mass: bool,
     /// Air density, kg/m^3 (default 1.225, sea level).
     pub air_density_kg_m3: f64,
+    /// Which model `flapsim wing-loads` uses (default the quasi-steady blade elements).
+    pub model: AeroModelKind,
+    /// The vortex lattice's settings (`[aero.vortex]`, used with [`AeroModelKind::Vortex`]).
+    pub lattice: LatticeSettings,
+}
+
+/// The aerodynamic model of the measured wing (`[aero] model`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AeroModelKind {
+    /// Quasi-steady blade elements ([`super::aero`]).
+    QuasiSteady,
+    /// The vortex lattice with its free wake ([`super::lattice`]).
+    Vortex,
+}
+
+/// The vortex lattice on the measured wing (`[aero.vortex]`, [`super::lattice`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LatticeSettings {
+    /// Spanwise strips (default 12).
+    pub strips: usize,
+    /// Chordwise elements (default 4).
+    pub elements: usize,
+    /// Steps a cycle (default 68, twice the seed's 34 frames).
+    pub steps_per_cycle: usize,
+    /// Cycles from rest, the last reported (default 3).
+    pub cycles: usize,
+    /// Polhamus's leading-edge suction analogy's strength (default 1; 0 attached flow).
+    pub leading_edge_vortex: f64,
+    /// The wake's initial core radius, m (default a tenth of the mean chord).
+    pub wake_core_m: Option<f64>,
+    /// The core's growth `nu_eff`, m^2/s (0: a fixed core; default: the core three tenths of the
+    /// mean chord a quarter cycle after it was shed).
+    pub wake_core_growth_m2_s: Option<f64>,
 }
 
 /// The rig the wing was measured on (`[rig]`): the load cell's low-pass (seed 001: a
@@ -388,6 +445,66 @@ impl Checker<'_> {
             air_density_kg_m3: match aero.and_then(|a| a.air_density_kg_m3) {
                 None => 1.225,
                 Some(v) => self.positive(v, "aero.air_density_kg_m3", "density in kg/m^3")?,
+            },
+            model: match aero.and_then(|a| a.model.as_deref()) {
+                None | Some("quasi_steady") => AeroModelKind::QuasiSteady,
+                Some("vortex") => AeroModelKind::Vortex,
+                Some(other) => {
+                    return Err(self.at(
+                        "aero.model",
+                        format!("\"{other}\"; expected \"quasi_steady\" or \"vortex\""),
+                    ));
+                }
+            },
+            lattice: self.lattice(aero.and_then(|a| a.vortex.as_ref()))?,
+        })
+    }
+
+    fn lattice(&self, v: Option<&LatticeFile>) -> Result<LatticeSettings, WingError> {
+        let optional_positive = |x: Option<f64>, field: &str, what: &str| {
+            x.map(|x| self.positive(x, field, what)).transpose()
+        };
+        let leading_edge_vortex = match v.and_then(|v| v.leading_edge_vortex) {
+            None => 1.0,
+            Some(k) if k.is_finite() && (0.0..=1.0).contains(&k) => k,
+            Some(k) => {
+                return Err(self.at(
+                    "aero.vortex.leading_edge_vortex",
+                    format!("{k} is out of range; expected 0 to 1"),
+                ));
+            }
+        };
+        Ok(LatticeSettings {
+            strips: self.count(v.and_then(|v| v.strips), 12, "aero.vortex.strips", (1, 200))?,
+            elements: self.count(
+                v.and_then(|v| v.elements),
+                4,
+                "aero.vortex.elements",
+                (1, 50),
+            )?,
+            steps_per_cycle: self.count(
+                v.and_then(|v| v.steps_per_cycle),
+                68,
+                "aero.vortex.steps_per_cycle",
+                (8, 2000),
+            )?,
+            cycles: self.count(v.and_then(|v| v.cycles), 3, "aero.vortex.cycles", (1, 20))?,
+            leading_edge_vortex,
+            wake_core_m: optional_positive(
+                v.and_then(|v| v.wake_core_m),
+                "aero.vortex.wake_core_m",
+                "radius in m",
+            )?,
+            wake_core_growth_m2_s: match v.and_then(|v| v.wake_core_growth_m2_s) {
+                Some(nu) if !(nu.is_finite() && nu >= 0.0) => {
+                    return Err(self.at(
+                        "aero.vortex.wake_core_growth_m2_s",
+                        format!(
+                            "{nu} is not a non-negative eddy viscosity in m^2/s (0: a fixed core)"
+                        ),
+                    ));
+                }
+                nu => nu,
             },
         })
     }

@@ -6,7 +6,7 @@
 //! from Kutta-Joukowski on every bound segment plus the unsteady term of Bernoulli's equation.
 
 use super::lattice::{Lattice, TrailingEdgeClosure, WingFrame};
-use crate::induced::kernels::{self, CoreModel};
+use crate::induced::kernels::{self, CoreModel, LAMB_OSEEN_ALPHA};
 use crate::induced::tree::{self, FarField, Opening, SourceTree, TreeStats};
 use crate::induced::{
     Engine, EngineError, ParticleSources, SegmentSources, VortexParticle, VortexSegment,
@@ -38,6 +38,8 @@ pub struct WakeSheet {
     pub gamma: Vec<Vec<f64>>,
     /// Older rows turned into vortex particles, one group per former row, newest first.
     pub particle_rows: Vec<Vec<VortexParticle>>,
+    /// The age of each of `free_nodes`' rows, s: the time since it left the trailing edge.
+    pub node_age: Vec<f64>,
 }
 
 /// Loads of one step.
@@ -224,6 +226,7 @@ impl VortexSolver {
                 far_field: FarField::Singular,
                 relative_closure: false,
                 leading_edge_vortex: None,
+                wake_core_growth: None,
             },
             state: WakeState {
                 wakes: vec![WakeSheet::default(); n],
@@ -264,6 +267,28 @@ impl VortexSolver {
         self.set_far_field(options.far_field);
         self.set_relative_closure(options.relative_closure);
         self.set_leading_edge_vortex(options.leading_edge_vortex);
+        self.set_wake_core_growth(options.wake_core_growth);
+    }
+
+    /// The wake's cores grow with age as a viscous line vortex's does by diffusion,
+    /// `r_c(tau)^2 = r_0^2 + 4 alpha nu_eff tau`: the Lamb-Oseen vortex's radius of peak swirl
+    /// grows as `sqrt(4 alpha nu t)`, `alpha` = 1.25643 ([`LAMB_OSEEN_ALPHA`], Lamb 1932, art.
+    /// 334a), and free-vortex wake methods replace `nu` by Squire's eddy viscosity `delta nu`
+    /// and start from a core `r_0` (Leishman, Bhagwat & Bagai 2002, J. Aircraft 39:759, the
+    /// core's growth with wake age). Here `r_0` is the settings' `wake_core_radius` (the
+    /// trailing-edge line keeps it), `tau` the time since a node row left the trailing edge, and
+    /// `nu_eff` in m^2/s (`None`, the default: every wake segment keeps `r_0`).
+    pub fn set_wake_core_growth(&mut self, nu_eff: Option<f64>) {
+        self.options.wake_core_growth = nu_eff.filter(|v| *v > 0.0);
+    }
+
+    /// The core radius of a wake node row of age `tau`, s ([`Self::set_wake_core_growth`]).
+    pub fn wake_core_at_age(&self, tau: f64) -> f64 {
+        let r0 = self.settings.wake_core_radius;
+        match self.options.wake_core_growth {
+            Some(nu) => (r0 * r0 + 4.0 * LAMB_OSEEN_ALPHA * nu * tau).sqrt(),
+            None => r0,
+        }
     }
 
     /// The leading-edge vortex lift of Polhamus's suction analogy at strength `k` (`None`, the

@@ -84,4 +84,6 @@ pub struct VortexRunOptions {
     pub relative_closure: bool,
     /// [`VortexSolver::set_leading_edge_vortex`](super::VortexSolver::set_leading_edge_vortex).
     pub leading_edge_vortex: Option<f64>,
+    /// [`VortexSolver::set_wake_core_growth`](super::VortexSolver::set_wake_core_growth).
+    pub wake_core_growth: Option<f64>,
 }

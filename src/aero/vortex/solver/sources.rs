@@ -22,7 +22,7 @@ fn grid_segments(
     gamma: &impl Fn(usize, usize) -> f64,
     legs: bool,
     strips: std::ops::Range<usize>,
-    core_radius: f64,
+    row_core: &impl Fn(usize) -> f64,
     last_row_core: Option<f64>,
     out: &mut Vec<VortexSegment>,
 ) {
@@ -43,7 +43,7 @@ fn grid_segments(
                     circulation: net,
                     core_radius: last_row_core
                         .filter(|_| r == rows - 1)
-                        .unwrap_or(core_radius),
+                        .unwrap_or_else(|| row_core(r)),
                 });
             }
         }
@@ -57,7 +57,7 @@ fn grid_segments(
                         start: node(r, j),
                         end: node(r + 1, j),
                         circulation: net,
-                        core_radius,
+                        core_radius: 0.5 * (row_core(r) + row_core(r + 1)),
                     });
                 }
             }
@@ -209,7 +209,7 @@ impl VortexSolver {
             &|r, j| gam[r * l.ns + j],
             legs,
             strips,
-            0.0,
+            &|_| 0.0,
             Some(self.trailing_edge_core()),
             out,
         );
@@ -303,7 +303,13 @@ impl VortexSolver {
             &|r, j| wake.gamma[r][j],
             legs,
             strips,
-            self.settings.wake_core_radius,
+            &|r| {
+                if r == 0 {
+                    self.settings.wake_core_radius
+                } else {
+                    self.wake_core_at_age(wake.node_age.get(r - 1).copied().unwrap_or(0.0))
+                }
+            },
             None,
             out,
         );

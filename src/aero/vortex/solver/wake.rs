@@ -211,6 +211,12 @@ impl VortexSolver {
                 .collect()
         };
         for w in 0..nw {
+            // the ages of the rows after this step: the trailing edge's row leaves now
+            let ages: Vec<f64> = std::iter::once(dt)
+                .chain(self.state.wakes[w].node_age.iter().map(|a| a + dt))
+                .collect();
+            // the core each ring row turned into particles gets: its rear node row's
+            let cores: Vec<f64> = ages.iter().map(|a| self.wake_core_at_age(*a)).collect();
             let l = &self.lattices[w];
             let mut v = velocities[w].iter();
             let moved: Vec<Vec<DVec3>> = rows[w]
@@ -223,6 +229,7 @@ impl VortexSolver {
                 .collect();
             let wake = &mut self.state.wakes[w];
             wake.free_nodes = moved;
+            wake.node_age = ages.clone();
             let te_gamma: Vec<f64> = (0..l.ns)
                 .map(|j| self.state.gamma[w][(l.nc - 1) * l.ns + j])
                 .collect();
@@ -234,17 +241,19 @@ impl VortexSolver {
                 while wake.gamma.len() > n.max(1) {
                     let r = wake.gamma.len() - 1;
                     let back = wake.free_nodes.pop().expect("a node row per ring row");
+                    wake.node_age.pop();
                     let front = wake.free_nodes[r - 1].clone();
                     let g = wake.gamma.pop().expect("checked");
                     wake.particle_rows.insert(
                         0,
-                        row_to_particles(&front, &back, &g, s.trailing_legs, s.wake_core_radius),
+                        row_to_particles(&front, &back, &g, s.trailing_legs, cores[r]),
                     );
                 }
             }
             if let Some(max) = s.max_wake_rows {
                 wake.gamma.truncate(max);
                 wake.free_nodes.truncate(max);
+                wake.node_age.truncate(max);
                 wake.particle_rows
                     .truncate(max.saturating_sub(wake.gamma.len()));
             }
