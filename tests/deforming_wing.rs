@@ -970,3 +970,109 @@ fn the_vortex_lattice_on_the_flapping_plate_makes_no_thrust_with_the_leading_edg
         "{error}"
     );
 }
+
+/// `flapsim bench --wing-loads DIR`: the measured wing's pipeline timed by stage on a folder of
+/// `wing.toml` and `markers.csv` (here the rigid plate with a coarse lattice), a table and its
+/// JSON; the lattice is run once for the summary and the load cell (its second request is the
+/// cached cycle). A folder without the files exits 2 and names the file.
+#[test]
+fn flapsim_bench_times_the_measured_wings_pipeline_by_stage() {
+    let dir = common::temp_dir("bench-wing-loads");
+    let text = format!(
+        "{}[aero.vortex]\nstrips = 4\nelements = 2\nsteps_per_cycle = 16\ncycles = 2\n",
+        FLAT_WING.replace("[aero]\n", "[aero]\nmodel = \"vortex\"\n")
+    );
+    let (w, m) = rigid_files_of(&dir, &text, &flat_plate());
+    let wing = DeformingWing::load(&w, &m).unwrap();
+    let first = aero::aero(&wing, 16).unwrap();
+    let again = aero::aero(&wing, 16).unwrap();
+    assert_eq!(first, again, "the cached cycle is the same cycle");
+    let exe = env!("CARGO_BIN_EXE_flapsim");
+    let json = dir.join("bench.json");
+    let o = common::flapsim(
+        exe,
+        &[
+            "bench",
+            "--wing-loads",
+            dir.to_str().unwrap(),
+            "--out",
+            json.to_str().unwrap(),
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.contains("the measured wing's pipeline"), "{table}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let row = &report["wing_loads"][0];
+    assert!(row["note"].is_null(), "{row}");
+    assert!(row["aero_s"].as_f64().unwrap() > 0.0, "{row}");
+    assert!(
+        row["model"]
+            .as_str()
+            .unwrap()
+            .starts_with("vortex lattice (4 x 2"),
+        "{row}"
+    );
+    let empty = common::temp_dir("bench-wing-loads-empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = common::flapsim(
+        exe,
+        &[
+            "bench",
+            "--wing-loads",
+            empty.to_str().unwrap(),
+            "--out",
+            empty.join("b.json").to_str().unwrap(),
+        ],
+        &empty,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("wing.toml"), "{err}");
+}
+
+/// The acceptance with the vortex lattice (coarse: 8 x 3 rings, 34 steps a cycle, 2
+/// cycles) on `tools/dove_markers.py`'s wing, noise-free: the rigid wing's mean thrust below 1 %
+/// of its peak lift, the twisted wing's positive and growing with the twist (measured at the
+/// default 12 x 4 and 68 steps: -0.02, 3.95 and 8.44 gf at no twist, 6 and 12 deg; docs/DOVE.md).
+#[test]
+fn the_vortex_lattice_on_the_generators_wing_makes_thrust_that_grows_with_twist() {
+    let Some(py) = common::rig_python() else {
+        return;
+    };
+    let lattice = "\n[aero]\nmodel = \"vortex\"\n[aero.vortex]\nstrips = 8\nelements = 3\nsteps_per_cycle = 34\ncycles = 2\n";
+    let mut mean_thrust = Vec::new();
+    for (name, extra) in [
+        ("rigid", &["--rigid"][..]),
+        ("twist6", &["--twist-deg", "6"][..]),
+        ("twist12", &[][..]),
+    ] {
+        let dir = common::temp_dir(&format!("dove-lattice-{name}"));
+        let args: Vec<&str> = ["--noise-mm", "0", "--flap-noise-deg", "0"]
+            .iter()
+            .chain(extra)
+            .copied()
+            .collect();
+        generate(&py, &dir, &args);
+        let path = dir.join("wing.toml");
+        let text = std::fs::read_to_string(&path).unwrap() + lattice;
+        std::fs::write(&path, text).unwrap();
+        let wing = DeformingWing::load(&path, &dir.join("markers.csv")).unwrap();
+        let both = aero::aero(&wing, 68).unwrap().both_wings();
+        let thrust = both.iter().map(|f| f.x).sum::<f64>() / both.len() as f64;
+        let peak_lift = both.iter().map(|f| f.z.abs()).fold(0.0, f64::max);
+        eprintln!("{name}: mean thrust {thrust:.5} N, peak lift {peak_lift:.4} N");
+        if name == "rigid" {
+            assert!(thrust.abs() < 0.01 * peak_lift, "{name}: thrust {thrust}");
+        } else {
+            assert!(thrust > 0.0, "{name}: thrust {thrust}");
+        }
+        mean_thrust.push(thrust);
+    }
+    assert!(
+        mean_thrust[2] > 1.5 * mean_thrust[1],
+        "thrust with twist {mean_thrust:?}"
+    );
+}

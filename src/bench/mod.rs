@@ -23,6 +23,7 @@ mod scaling;
 mod sources;
 mod sweep;
 mod vortex;
+mod wing_loads;
 
 pub use batch::BatchedCalls;
 pub use diagnosis::{DiagnosisCase, DiagnosisTiming};
@@ -32,6 +33,7 @@ use sources::{cloud, particles, segments, time_per_call};
 pub use sweep::{SweepCase, SweepThroughput};
 pub use vortex::{TREECODE_THETA, VortexRun};
 use vortex::{cpu_model, run_label};
+pub use wing_loads::{WingLoadsCase, WingLoadsTiming};
 
 /// One throughput measurement.
 #[derive(Debug, Clone, Serialize)]
@@ -96,6 +98,8 @@ pub struct Report {
     pub scaling: Scaling,
     /// The vortex butterfly's stages at rising resolution.
     pub profile: Vec<VortexRun>,
+    /// The measured wing's pipeline by stage.
+    pub wing_loads: Vec<WingLoadsTiming>,
     /// Adapters that could not be opened.
     pub unavailable: Vec<String>,
 }
@@ -135,6 +139,8 @@ pub struct Settings {
     pub profile_resolutions: Vec<(usize, usize)>,
     /// Only the profile (`flapsim bench --profile`).
     pub profile_only: bool,
+    /// The measured wing's pipeline on these folders (`flapsim bench --wing-loads DIR`, alone).
+    pub wing_loads_cases: Vec<WingLoadsCase>,
 }
 
 /// The diagnosis cases of the full benchmark: 8 wingbeats of the simple method's butterfly,
@@ -216,6 +222,7 @@ impl Settings {
             scaling_only: false,
             profile_resolutions: vec![(20, 80), (40, 160), (80, 320)],
             profile_only: false,
+            wing_loads_cases: Vec::new(),
         }
     }
 
@@ -234,6 +241,16 @@ impl Settings {
             scaling_only: true,
             profile_resolutions: Vec::new(),
             ..Self::full()
+        }
+    }
+
+    /// The measured wing's pipeline alone on the folder `dir` (`flapsim bench --wing-loads DIR`).
+    pub fn wing_loads(dir: std::path::PathBuf) -> Self {
+        Self {
+            diagnosis_only: true,
+            diagnosis_cases: Vec::new(),
+            wing_loads_cases: vec![WingLoadsCase { dir }],
+            ..Self::diagnosis()
         }
     }
 
@@ -279,6 +296,7 @@ impl Settings {
             scaling_only: false,
             profile_resolutions: vec![(10, 40)],
             profile_only: false,
+            wing_loads_cases: Vec::new(),
         }
     }
 }
@@ -339,7 +357,20 @@ pub fn run(settings: &Settings, log: &mut dyn FnMut(&str)) -> Report {
             t
         })
         .collect();
+    let wing_loads = settings
+        .wing_loads_cases
+        .iter()
+        .map(|c| {
+            let t = wing_loads::wing_loads_timing(c);
+            log(&format!(
+                "the measured wing's pipeline on {}: {:.2} s",
+                t.dir, t.total_s
+            ));
+            t
+        })
+        .collect();
     Report {
+        wing_loads,
         cpu: cpu_model(),
         cores: peak.threads,
         peak,
@@ -454,6 +485,7 @@ pub fn table(r: &Report) -> String {
     s.push_str(&diagnosis_table(&r.diagnoses));
     s.push_str(&scaling_table(&r.scaling));
     s.push_str(&profile_table(&r.profile));
+    s.push_str(&wing_loads::wing_loads_table(&r.wing_loads));
     for u in &r.unavailable {
         s.push_str(&format!("unavailable: {u}\n"));
     }

@@ -26,6 +26,10 @@ pub(crate) struct BenchArgs {
     /// x steps a wingbeat), 1.1 wingbeats each so the last steps carry a full wake.
     #[arg(long, conflicts_with_all = ["quick", "diagnosis", "scaling"])]
     profile: bool,
+    /// Only the measured wing's pipeline by stage, on a folder as `tools/dove_markers.py`
+    /// writes it (`wing.toml`, `markers.csv`, and `load_cell.csv` when there is one).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["quick", "diagnosis", "scaling", "profile"])]
+    wing_loads: Option<PathBuf>,
 }
 
 impl BenchArgs {
@@ -38,8 +42,11 @@ impl BenchArgs {
             diagnosis,
             scaling,
             profile,
+            wing_loads,
         } = self;
-        let mut settings = if quick {
+        let mut settings = if let Some(dir) = wing_loads {
+            flapsim::bench::Settings::wing_loads(dir)
+        } else if quick {
             flapsim::bench::Settings::quick()
         } else if diagnosis {
             flapsim::bench::Settings::diagnosis()
@@ -60,6 +67,13 @@ impl BenchArgs {
             .with_context(|| format!("cannot write {}", out.display()))
             .map_err(io_failure)?;
         let _ = writeln!(std::io::stdout(), "wrote {}", out.display());
+        // a pipeline that could not run is bad input (its row, with the reason, is written)
+        if let Some(why) = report.wing_loads.iter().find_map(|r| r.note.clone()) {
+            return Err(Failure {
+                code: EXIT_BAD_INPUT,
+                error: anyhow::anyhow!("--wing-loads: {why}"),
+            });
+        }
         Ok(())
     }
 }

@@ -289,12 +289,11 @@ pub fn aero_with(
 ) -> Result<AeroSeries, StripError> {
     let settings = *settings;
     if settings.model == AeroModelKind::Vortex {
-        let run =
-            super::lattice::lattice_cycle(wing, &settings.lattice, settings.air_density_kg_m3)
-                .map_err(|e| StripError {
-                    wing: wing.build.path.display().to_string(),
-                    why: format!("the vortex lattice failed: {e}"),
-                })?;
+        let run = super::lattice::cached_cycle(wing, &settings.lattice, settings.air_density_kg_m3)
+            .map_err(|e| StripError {
+                wing: wing.build.path.display().to_string(),
+                why: format!("the vortex lattice failed: {e}"),
+            })?;
         let total: Vec<DVec3> = phase.iter().map(|&p| run.at(p)).collect();
         return Ok(AeroSeries {
             phase,

@@ -194,6 +194,24 @@ pub fn lattice_cycle(
     })
 }
 
+/// [`lattice_cycle`], run once per wing: the first run is kept on the wing and handed out again
+/// while the settings and density are the same (a different request runs afresh, uncached).
+pub fn cached_cycle(
+    wing: &DeformingWing,
+    settings: &LatticeSettings,
+    rho: f64,
+) -> Result<LatticeCycle, EngineError> {
+    if let Some((s, r, run)) = wing.lattice_run.get()
+        && s == settings
+        && *r == rho
+    {
+        return Ok(run.clone());
+    }
+    let run = lattice_cycle(wing, settings, rho)?;
+    let _ = wing.lattice_run.set((*settings, rho, run.clone()));
+    Ok(run)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

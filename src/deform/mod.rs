@@ -79,6 +79,9 @@ pub struct DeformingWing {
     pub map: map::SurfaceMap,
     /// The particles.
     pub masses: mass::WingMasses,
+    /// The vortex lattice's last run and what it was run with ([`lattice::cached_cycle`]): a
+    /// summary and a load cell's comparison ask for the same cycle at different instants.
+    lattice_run: std::sync::OnceLock<(wing::LatticeSettings, f64, lattice::LatticeCycle)>,
 }
 
 impl DeformingWing {
@@ -128,6 +131,7 @@ impl DeformingWing {
             motions,
             map,
             masses,
+            lattice_run: std::sync::OnceLock::new(),
         })
     }
 
