@@ -554,3 +554,24 @@ fn the_wake_core_grows_with_the_rows_age_as_a_diffusing_lamb_oseen_core() {
         }
     }
 }
+
+/// `[aero.vortex] wake_core_growth_m2_s` reaches the solver's options; a negative value is
+/// refused with the field named.
+#[test]
+fn a_scene_sets_the_wake_cores_growth_and_a_negative_one_is_refused() {
+    let path = common::repo().join("scenes/butterfly_vortex.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let with =
+        |v: &str| common::edit_text(&text, &[("aero.vortex.wake_core_growth_m2_s", Some(v))]);
+    let scene = flapsim::scene::Scene::parse(&path, &with("2.4e-4")).unwrap();
+    assert_eq!(scene.vortex_wake_core_growth, Some(2.4e-4));
+    let shipped = flapsim::scene::Scene::parse(&path, &text).unwrap();
+    assert_eq!(shipped.vortex_wake_core_growth, None);
+    let error = flapsim::scene::Scene::parse(&path, &with("-1.0"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("aero.vortex.wake_core_growth_m2_s"),
+        "{error}"
+    );
+}

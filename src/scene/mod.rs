@@ -108,6 +108,9 @@ pub struct Scene {
     /// `[aero.vortex] far_field_theta`: the opening angle of the treecode that convects the free
     /// wake (`VortexSolver::set_far_field_theta`); `None`: direct sums.
     pub vortex_far_field_theta: Option<f64>,
+    /// `[aero.vortex] wake_core_growth_m2_s`: the wake's cores grow with age at this eddy
+    /// viscosity (`VortexSolver::set_wake_core_growth`); `None`: a fixed core.
+    pub vortex_wake_core_growth: Option<f64>,
     /// `[aero.vortex] far_field`: the treecode's far-field expansion
     /// (`VortexSolver::set_far_field`).
     pub vortex_far_field: crate::induced::tree::FarField,

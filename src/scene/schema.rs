@@ -367,6 +367,8 @@ pub struct VortexFile {
     pub far_field: Option<String>,
     /// Where the trailing-edge ring closes: `quarter_element` (default) or `quarter_step`.
     pub trailing_edge_closure: Option<String>,
+    /// The wake's cores grow with age at this eddy viscosity, m^2/s (none when absent).
+    pub wake_core_growth_m2_s: Option<f64>,
 }
 
 fn free() -> String {

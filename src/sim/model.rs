@@ -262,7 +262,7 @@ impl Model {
                 relative_closure: scene.vortex_trailing_edge_closure
                     == TrailingEdgeClosure::QuarterRelativeStep,
                 leading_edge_vortex: scene.leading_edge_vortex,
-                wake_core_growth: None,
+                wake_core_growth: scene.vortex_wake_core_growth,
             },
             effects: scene.effects.iter().filter(|e| e.on).copied().collect(),
             period: 1.0 / scene.frequency_hz,

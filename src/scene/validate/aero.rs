@@ -73,6 +73,7 @@ pub(super) fn build_vortex(
         far_field_theta: None,
         far_field: None,
         trailing_edge_closure: None,
+        wake_core_growth_m2_s: None,
     });
     let free_wake = match v.wake.as_str() {
         "free" => true,

@@ -158,6 +158,16 @@ pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Sc
         }
         other => other,
     };
+    let vortex_wake_core_growth = match f.aero.vortex.as_ref().and_then(|v| v.wake_core_growth_m2_s)
+    {
+        Some(nu) if !(nu.is_finite() && nu >= 0.0) => {
+            return Err(ctx.field(
+                "aero.vortex.wake_core_growth_m2_s",
+                format!("got {nu}, expected a non-negative eddy viscosity in m^2/s"),
+            ));
+        }
+        other => other.filter(|nu| *nu > 0.0),
+    };
     let vortex_trailing_edge_closure = build_trailing_edge_closure(ctx, &f, speed)?;
     let vortex_far_field = build_far_field(ctx, &f, vortex_far_field_theta)?;
     Ok(Scene {
@@ -190,6 +200,7 @@ pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Sc
             .and_then(|v| v.mirror_shortcut)
             .unwrap_or(true),
         vortex_far_field_theta,
+        vortex_wake_core_growth,
         vortex_far_field,
         vortex_trailing_edge_closure,
         effects,
