@@ -463,3 +463,24 @@ def test_wing_loads_are_the_command_lines_with_the_load_cell(tmp_path):
     with pytest.raises(flapsim.MeasurementError) as e:
         flapsim.wing_loads(data / "wing.toml", data / "markers.csv", load_cell=bad)
     assert e.value.file.endswith("bad_cell.csv") and e.value.row == 6
+
+
+def test_wing_loads_take_the_vortex_lattice_when_the_description_names_it(tmp_path):
+    data = tmp_path / "dove"
+    subprocess.run(
+        [sys.executable, str(REPO / "tools" / "dove_markers.py"), "--out", str(data), "--cycles", "3"],
+        check=True,
+    )
+    wing = data / "wing.toml"
+    wing.write_text(
+        wing.read_text()
+        + '\n[aero]\nmodel = "vortex"\n[aero.vortex]\nstrips = 6\nelements = 2\nsteps_per_cycle = 24\ncycles = 2\n'
+    )
+    result = flapsim.wing_loads(wing, data / "markers.csv", load_cell=data / "load_cell.csv", samples=48)
+    # one aerodynamic part, the lattice's, and the diagnosis's one aerodynamic candidate
+    assert "lattice_z" in result.aero and "translational_z" not in result.aero
+    assert result.summary["aero"]["model"].startswith("vortex lattice (6 x 2")
+    candidates = {c["name"] for c in result.load_cell["diagnosis"]["candidates"]}
+    assert "lattice" in candidates and "translational" not in candidates
+    # the twisted wing makes thrust with the lattice too
+    assert result.summary["aero"]["both_wings_thrust"]["mean_gf"] > 1.0
