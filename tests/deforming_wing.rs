@@ -865,8 +865,11 @@ fn vortex_lattice_study() {
 type LatticeCase = (String, f64, usize, Option<f64>, Option<f64>);
 
 /// The same study on `tools/dove_markers.py`'s synthetic Dove wing (twisted, +-30 deg, noise-free),
-/// beside the quasi-steady model's figures on the same wing. `cargo test --release --test
-/// deforming_wing -- --ignored --nocapture vortex_lattice_dove_study`.
+/// beside the quasi-steady model's figures on the same wing (docs/DOVE.md's table). `cargo test
+/// --release --test deforming_wing -- --ignored --nocapture vortex_lattice_dove_study`; the
+/// cases from `FLAPSIM_LATTICE_CASES="core_m,steps,lev,nu_eff;..."` (0 for no leading-edge
+/// vortex or no growth), extra generator arguments from `FLAPSIM_DOVE_ARGS`, each case's last
+/// cycle written as CSV into the folder `FLAPSIM_STUDY_DUMP`.
 #[test]
 #[ignore = "a study: prints the lattice's lift and thrust on the synthetic Dove wing"]
 fn vortex_lattice_dove_study() {
