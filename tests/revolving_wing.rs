@@ -1,6 +1,6 @@
 //! A wing revolving at zero wind (hover), the lattice with the leading-edge vortex against the
-//! revolving-wing force coefficients Dickinson, Lehmann & Sane measured (1999, Science 284:1954,
-//! their Fig. 3; the fit in `aero::quasi_steady`).
+//! revolving-wing force coefficients Dickinson, Lehmann & Sane measured (1999, Science 284:1954:
+//! the fits of their translational coefficients, as `aero::quasi_steady` has them).
 
 use flapsim::aero::vortex::{Lattice, StepMotion, VortexSettings, VortexSolver, WingFrame};
 use flapsim::geometry::Planform;
@@ -104,7 +104,7 @@ fn dove_outline() -> Planform {
 }
 
 /// Mean `(C_L, C_D)` over the sweep's middle (45 to 135 deg, about 1.8 to 5.4 chords of travel
-/// at the radius of gyration on the rectangle), as Dickinson et al. took theirs mid-stroke.
+/// at the radius of gyration on the rectangle): a mid-stroke mean, past the start's transient.
 fn mid_stroke(run: &[(f64, f64, f64)]) -> (f64, f64) {
     let mid: Vec<&(f64, f64, f64)> = run
         .iter()

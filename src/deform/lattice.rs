@@ -20,8 +20,8 @@
 //!   back through the sheet it shed half a stroke before, and a core small enough to leave the
 //!   trailing edge's collocation points alone (`r_0` below half an element) would meet that
 //!   sheet nearly singular. By default `r_0` is a tenth of the mean chord and `nu_eff` makes the
-//!   core three tenths of it a quarter cycle later (the Dove: 8 mm and 2.4e-3 m^2/s, within the
-//!   band where the synthetic Dove's lift is smooth and moves by under 2 % with the step,
+//!   core three tenths of it a quarter cycle later (the synthetic Dove: 7.1 mm and 2e-3 m^2/s,
+//!   within the band where its lift is smooth and moves by 2 % across cores and steps,
 //!   docs/DOVE.md; a physical eddy viscosity would be about ten times smaller: the growth is a
 //!   regularisation).
 //!

@@ -36,8 +36,8 @@
 //! steps_per_cycle = 68
 //! cycles = 3                         # from rest; the last is reported
 //! leading_edge_vortex = 1.0          # Polhamus's analogy (0: attached flow)
-//! # wake_core_m = 0.008              # default: a tenth of the mean chord
-//! # wake_core_growth_m2_s = 2.4e-3   # default: the core three tenths of it a quarter cycle on
+//! # wake_core_m = 0.007              # default: a tenth of the mean chord
+//! # wake_core_growth_m2_s = 2e-3     # default: the core three tenths of it a quarter cycle on
 //!
 //! [rig]                              # optional: the load cell's low-pass
 //! lowpass_hz = 30.0
