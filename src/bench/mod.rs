@@ -394,10 +394,14 @@ pub fn table(r: &Report) -> String {
         "machine: {} ({} threads); peak {:.1} GFLOP/s f32 ({})\n",
         r.cpu, r.cores, r.peak.gflops, r.peak.simd
     );
-    s.push_str(&format!(
-        "{:<10} {:<44} {:>8} {:>12} {:>12} {:>9} {:>7}\n",
-        "kernel", "backend", "N", "s/eval", "pairs/s", "GFLOP/s", "% peak"
-    ));
+    // the single-section modes (--diagnosis, --scaling, --profile, --wing-loads) have no
+    // throughput or time-step rows: their headers are left out with them
+    if !r.throughput.is_empty() {
+        s.push_str(&format!(
+            "{:<10} {:<44} {:>8} {:>12} {:>12} {:>9} {:>7}\n",
+            "kernel", "backend", "N", "s/eval", "pairs/s", "GFLOP/s", "% peak"
+        ));
+    }
     for t in &r.throughput {
         match t.seconds {
             Some(sec) => s.push_str(&format!(
@@ -419,7 +423,11 @@ pub fn table(r: &Report) -> String {
             )),
         }
     }
-    s.push_str("engine call in a time step (append one wake row, upload, dispatch, read back):\n");
+    if !r.step_calls.is_empty() {
+        s.push_str(
+            "engine call in a time step (append one wake row, upload, dispatch, read back):\n",
+        );
+    }
     for c in &r.step_calls {
         s.push_str(&format!(
             "  {:<44} wake {:>6} targets {:>6}: {:.3e} s\n",
