@@ -458,6 +458,45 @@ fn a_rigid_flat_plate_gets_the_quasi_steady_force_by_hand_and_no_thrust() {
     assert!(worst < 1e-5 * peak, "{worst} of {peak}");
 }
 
+/// The generator's wing untwisted, with 6 deg of twist at the tip and with its default 12 deg.
+const TWIST_CASES: [(&str, &[&str]); 3] = [
+    ("rigid", &["--rigid"]),
+    ("twist6", &["--twist-deg", "6"]),
+    ("twist12", &[]),
+];
+
+/// The generator's noise-free wing with the arguments `extra` (a 200 Hz load cell) in the
+/// temporary folder `name`, `appended` added to its description; the wing and the folder.
+fn generated_wing(
+    py: &Path,
+    name: &str,
+    extra: &[&str],
+    appended: &str,
+) -> (DeformingWing, PathBuf) {
+    let dir = common::temp_dir(name);
+    let clean = [
+        "--noise-mm",
+        "0",
+        "--flap-noise-deg",
+        "0",
+        "--load-cell-hz",
+        "200",
+    ];
+    let args: Vec<&str> = clean.iter().chain(extra).copied().collect();
+    generate(py, &dir, &args);
+    let path = dir.join("wing.toml");
+    let text = std::fs::read_to_string(&path).unwrap() + appended;
+    std::fs::write(&path, text).unwrap();
+    let wing = DeformingWing::load(&path, &dir.join("markers.csv")).unwrap();
+    (wing, dir)
+}
+
+/// Both wings' mean thrust and their largest lift's magnitude, N.
+fn thrust_and_peak_lift(both: &[DVec3]) -> (f64, f64) {
+    let thrust = both.iter().map(|f| f.x).sum::<f64>() / both.len() as f64;
+    (thrust, both.iter().map(|f| f.z.abs()).fold(0.0, f64::max))
+}
+
 /// The aerodynamic force on `tools/dove_markers.py`'s wing (its own quasi-steady sum on the
 /// true surface, from its analytic deformation), noise-free: within 1.5 % in lift and 8 % in
 /// thrust (measured: lift 0.3 to 0.7 %, thrust 4.1 % at 12 deg of twist and 7.3 % at 6 deg, where
@@ -470,29 +509,12 @@ fn the_independent_generators_aerodynamic_force_is_recovered_and_thrust_grows_wi
     let Some(py) = common::rig_python() else {
         return;
     };
-    let clean = [
-        "--noise-mm",
-        "0",
-        "--flap-noise-deg",
-        "0",
-        "--load-cell-hz",
-        "200",
-    ];
     let mut mean_thrust = Vec::new();
-    for (name, extra) in [
-        ("rigid", &["--rigid"][..]),
-        ("twist6", &["--twist-deg", "6"][..]),
-        ("twist12", &[][..]),
-    ] {
-        let dir = common::temp_dir(&format!("dove-aero-{name}"));
-        let args: Vec<&str> = clean.iter().chain(extra).copied().collect();
-        generate(&py, &dir, &args);
-        let wing = DeformingWing::load(&dir.join("wing.toml"), &dir.join("markers.csv")).unwrap();
+    for (name, extra) in TWIST_CASES {
+        let (wing, dir) = generated_wing(&py, &format!("dove-aero-{name}"), extra, "");
         let series = aero::aero(&wing, 500).unwrap();
         let truth = truth(&dir, "aero");
-        let both = series.both_wings();
-        let thrust = both.iter().map(|f| f.x).sum::<f64>() / both.len() as f64;
-        let peak_lift = both.iter().map(|f| f.z.abs()).fold(0.0, f64::max);
+        let (thrust, peak_lift) = thrust_and_peak_lift(&series.both_wings());
         let (_, lift_error) = errors(&series.total, &truth);
         let n = truth.len() as f64;
         let rms = |f: &dyn Fn(usize) -> f64| ((0..truth.len()).map(f).sum::<f64>() / n).sqrt();
@@ -695,25 +717,12 @@ fn the_dove_scene_and_wing_loads_on_a_rigid_wing_agree() {
     let Some(py) = common::rig_python() else {
         return;
     };
-    let dir = common::temp_dir("dove-scene-rigid");
-    generate(
+    let (wing, _) = generated_wing(
         &py,
-        &dir,
-        &[
-            "--rigid",
-            "--amplitude-deg",
-            "40",
-            "--mean-deg",
-            "0",
-            "--noise-mm",
-            "0",
-            "--flap-noise-deg",
-            "0",
-            "--load-cell-hz",
-            "200",
-        ],
+        "dove-scene-rigid",
+        &["--rigid", "--amplitude-deg", "40", "--mean-deg", "0"],
+        "",
     );
-    let wing = DeformingWing::load(&dir.join("wing.toml"), &dir.join("markers.csv")).unwrap();
     let scene = flapsim::scene::Scene::load(&common::repo().join("scenes/dove.toml")).unwrap();
     let model = flapsim::sim::Model::from_scene(&scene);
     let out = flapsim::sim::run::run(&model, &scene, &mut |_| {});
@@ -774,26 +783,13 @@ fn run_case(
     let run = flapsim::deform::lattice::lattice_cycle(wing, &settings, 1.225).unwrap();
     let lift: Vec<f64> = run.force.iter().map(|f| 2.0 * f.z).collect();
     let thrust: Vec<f64> = run.force.iter().map(|f| 2.0 * f.x).collect();
-    let (cycles, steps_per_cycle) = (1, steps_per_cycle);
-    // the last cycle: smooth part (Fourier order 4 of the last cycle) and the rest
-    let last = &lift[(cycles - 1) * steps_per_cycle..];
+    // the cycle's smooth part: its Fourier series to order 4 (a least-squares fit on equally
+    // spaced samples of one period, so the discrete series truncated)
+    let last = &lift;
     let n = last.len();
-    let smooth: Vec<f64> = (0..n)
-        .map(|i| {
-            let mut s = last.iter().sum::<f64>() / n as f64;
-            for h in 1..=4 {
-                let (mut a, mut b) = (0.0, 0.0);
-                for (j, v) in last.iter().enumerate() {
-                    let ph = 2.0 * std::f64::consts::PI * (h * j) as f64 / n as f64;
-                    a += v * ph.cos();
-                    b += v * ph.sin();
-                }
-                let ph = 2.0 * std::f64::consts::PI * (h * i) as f64 / n as f64;
-                s += 2.0 / n as f64 * (a * ph.cos() + b * ph.sin());
-            }
-            s
-        })
-        .collect();
+    let phase: Vec<f64> = (0..n).map(|k| k as f64 / n as f64).collect();
+    let fit = flapsim::measure::process::fourier_fit(&phase, last, 1.0, 4);
+    let smooth: Vec<f64> = phase.iter().map(|p| fit.sample(*p).value).collect();
     let gf = 1.0 / 9.81e-3;
     let rough = (last
         .iter()
@@ -806,11 +802,11 @@ fn run_case(
     let smooth_rms = (smooth.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
     let step =
         (last.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
-    let mean_thrust = thrust[(cycles - 1) * steps_per_cycle..].iter().sum::<f64>() / n as f64;
+    let mean_thrust = thrust.iter().sum::<f64>() / n as f64;
     if let Ok(dump) = std::env::var("FLAPSIM_STUDY_DUMP") {
         let mut text = String::from("step,lift_gf,smooth_gf,thrust_gf\n");
         for (k, (l, s)) in last.iter().zip(&smooth).enumerate() {
-            let t = thrust[(cycles - 1) * steps_per_cycle + k];
+            let t = thrust[k];
             writeln!(text, "{k},{},{},{}", l * gf, s * gf, t * gf).unwrap();
         }
         std::fs::write(
@@ -956,9 +952,7 @@ fn the_vortex_lattice_on_the_flapping_plate_makes_no_thrust_with_the_leading_edg
         let wing = DeformingWing::load(&w, &m).unwrap();
         let series = aero::aero(&wing, 48).unwrap();
         assert_eq!(series.parts, vec!["lattice"]);
-        let both = series.both_wings();
-        let thrust = both.iter().map(|f| f.x).sum::<f64>() / both.len() as f64;
-        let peak = both.iter().map(|f| f.z.abs()).fold(0.0, f64::max);
+        let (thrust, peak) = thrust_and_peak_lift(&series.both_wings());
         eprintln!("leading-edge vortex {lev}: mean thrust {thrust:.5} N, peak lift {peak:.4} N");
         assert!(peak > 0.1, "{peak}");
         thrust_over_lift.push(thrust / peak);
@@ -1047,25 +1041,10 @@ fn the_vortex_lattice_on_the_generators_wing_makes_thrust_that_grows_with_twist(
     };
     let lattice = "\n[aero]\nmodel = \"vortex\"\n[aero.vortex]\nstrips = 8\nelements = 3\nsteps_per_cycle = 34\ncycles = 2\n";
     let mut mean_thrust = Vec::new();
-    for (name, extra) in [
-        ("rigid", &["--rigid"][..]),
-        ("twist6", &["--twist-deg", "6"][..]),
-        ("twist12", &[][..]),
-    ] {
-        let dir = common::temp_dir(&format!("dove-lattice-{name}"));
-        let args: Vec<&str> = ["--noise-mm", "0", "--flap-noise-deg", "0"]
-            .iter()
-            .chain(extra)
-            .copied()
-            .collect();
-        generate(&py, &dir, &args);
-        let path = dir.join("wing.toml");
-        let text = std::fs::read_to_string(&path).unwrap() + lattice;
-        std::fs::write(&path, text).unwrap();
-        let wing = DeformingWing::load(&path, &dir.join("markers.csv")).unwrap();
-        let both = aero::aero(&wing, 68).unwrap().both_wings();
-        let thrust = both.iter().map(|f| f.x).sum::<f64>() / both.len() as f64;
-        let peak_lift = both.iter().map(|f| f.z.abs()).fold(0.0, f64::max);
+    for (name, extra) in TWIST_CASES {
+        let (wing, _) = generated_wing(&py, &format!("dove-lattice-{name}"), extra, lattice);
+        let (thrust, peak_lift) =
+            thrust_and_peak_lift(&aero::aero(&wing, 68).unwrap().both_wings());
         eprintln!("{name}: mean thrust {thrust:.5} N, peak lift {peak_lift:.4} N");
         if name == "rigid" {
             assert!(thrust.abs() < 0.01 * peak_lift, "{name}: thrust {thrust}");

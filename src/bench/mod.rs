@@ -139,7 +139,8 @@ pub struct Settings {
     pub profile_resolutions: Vec<(usize, usize)>,
     /// Only the profile (`flapsim bench --profile`).
     pub profile_only: bool,
-    /// The measured wing's pipeline on these folders (`flapsim bench --wing-loads DIR`, alone).
+    /// The measured wing's pipeline on these folders (`flapsim bench --wing-loads DIR`); when
+    /// there are any, the engine's throughput, the runs, the batches and the sweeps are left out.
     pub wing_loads_cases: Vec<WingLoadsCase>,
 }
 
@@ -247,10 +248,11 @@ impl Settings {
     /// The measured wing's pipeline alone on the folder `dir` (`flapsim bench --wing-loads DIR`).
     pub fn wing_loads(dir: std::path::PathBuf) -> Self {
         Self {
-            diagnosis_only: true,
-            diagnosis_cases: Vec::new(),
             wing_loads_cases: vec![WingLoadsCase { dir }],
-            ..Self::diagnosis()
+            diagnosis_cases: Vec::new(),
+            scaling_sizes: Vec::new(),
+            profile_resolutions: Vec::new(),
+            ..Self::full()
         }
     }
 
@@ -322,7 +324,10 @@ pub fn run(settings: &Settings, log: &mut dyn FnMut(&str)) -> Report {
             Err(e) => unavailable.push(format!("{name}: {e}")),
         }
     }
-    let only = settings.diagnosis_only || settings.scaling_only || settings.profile_only;
+    let only = settings.diagnosis_only
+        || settings.scaling_only
+        || settings.profile_only
+        || !settings.wing_loads_cases.is_empty();
     let (throughput, step_calls, vortex_runs, batched_calls, sweeps) = if only {
         Default::default()
     } else {

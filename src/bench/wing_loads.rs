@@ -6,7 +6,7 @@
 
 use crate::deform::{DeformingWing, aero, inertia};
 use serde::Serialize;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// The files of one pipeline run: a folder as `tools/dove_markers.py` writes it (`wing.toml`,
@@ -69,7 +69,7 @@ pub(super) fn wing_loads_timing(case: &WingLoadsCase) -> WingLoadsTiming {
         row.model = summary.model;
         row.mean_thrust_gf = summary.both_wings_thrust.mean_gf;
         let cell = file("load_cell.csv");
-        if Path::new(&cell).exists() {
+        if cell.exists() {
             let start = Instant::now();
             let baseline = crate::compare::load_cell::load_cell_baseline(&wing, &cell)?;
             let _ = baseline.comparison();

@@ -237,11 +237,7 @@ pub fn load_cell_baseline(
     let included: Vec<bool> = forces
         .aero_parts
         .iter()
-        .map(|p| match *p {
-            "rotational" => wing.build.aero.rotational,
-            "added_mass" => wing.build.aero.added_mass,
-            _ => true,
-        })
+        .map(|p| wing.build.aero.includes(p))
         .chain([true])
         .collect();
     let mut signatures: Vec<(String, Vec<Vec<f64>>)> = forces

@@ -38,6 +38,7 @@ use crate::aero::vortex::{
 use crate::geometry::Planform;
 use crate::induced::{CoreModel, Engine, EngineError};
 use glam::{DMat3, DVec3};
+use std::sync::Arc;
 
 /// The lattice's force on the measured (left) wing over its last cycle.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,34 +52,49 @@ pub struct LatticeCycle {
     pub wake_core_growth_m2_s: f64,
     /// The solver's warnings about the lattice (strips the wake's core reaches).
     pub warnings: Vec<String>,
+    /// `force`'s trigonometric series ([`harmonics`]), computed once for [`Self::at`].
+    series: Vec<(DVec3, DVec3)>,
 }
 
 impl LatticeCycle {
     /// The force at phase `p` (t/T, any real): the trigonometric interpolation of the steps.
     pub fn at(&self, p: f64) -> DVec3 {
-        trigonometric_interpolation(&self.force, p)
+        evaluate(&self.series, p)
     }
 }
 
-/// The periodic band-limited interpolation of `n` equally spaced samples of one period at phase
-/// `p` (Press et al., *Numerical Recipes*, 3rd ed., 12.1: the discrete Fourier series through
-/// the samples; for even `n` the Nyquist term is taken as a cosine, so the series is real).
-fn trigonometric_interpolation(samples: &[DVec3], p: f64) -> DVec3 {
+/// The coefficients `(a_h, b_h)`, `h = 0 ..= n / 2`, of the trigonometric series through `n`
+/// equally spaced samples of one period, `f(p) = sum_h a_h cos(2 pi h p) + b_h sin(2 pi h p)`
+/// (Press et al., *Numerical Recipes*, 3rd ed., 12.1: the discrete Fourier series through the
+/// samples; for even `n` the Nyquist term is taken as a cosine, so the series is real).
+fn harmonics(samples: &[DVec3]) -> Vec<(DVec3, DVec3)> {
     let n = samples.len();
     let tau = std::f64::consts::TAU;
-    let mut out = samples.iter().sum::<DVec3>() / n as f64;
-    for h in 1..=n / 2 {
-        let (mut a, mut b) = (DVec3::ZERO, DVec3::ZERO);
-        for (k, s) in samples.iter().enumerate() {
-            let ph = tau * (h * k) as f64 / n as f64;
-            a += *s * ph.cos();
-            b += *s * ph.sin();
-        }
-        let weight = if 2 * h == n { 1.0 } else { 2.0 } / n as f64;
-        let ph = tau * h as f64 * p;
-        out += weight * (a * ph.cos() + b * ph.sin());
-    }
-    out
+    (0..=n / 2)
+        .map(|h| {
+            let (mut a, mut b) = (DVec3::ZERO, DVec3::ZERO);
+            for (k, s) in samples.iter().enumerate() {
+                let ph = tau * (h * k) as f64 / n as f64;
+                a += *s * ph.cos();
+                b += *s * ph.sin();
+            }
+            let weight = if h == 0 || 2 * h == n { 1.0 } else { 2.0 } / n as f64;
+            (weight * a, weight * b)
+        })
+        .collect()
+}
+
+/// The series of [`harmonics`] at phase `p`.
+fn evaluate(series: &[(DVec3, DVec3)], p: f64) -> DVec3 {
+    let tau = std::f64::consts::TAU;
+    series
+        .iter()
+        .enumerate()
+        .map(|(h, (a, b))| {
+            let ph = tau * h as f64 * p;
+            *a * ph.cos() + *b * ph.sin()
+        })
+        .sum()
 }
 
 /// The film's outline in the map's reference plane as a planform, with the sign that puts the
@@ -158,13 +174,16 @@ pub fn lattice_cycle(
     let n = settings.steps_per_cycle;
     let dt = period / n as f64;
     let mut force = Vec::with_capacity(n);
+    // the map's weights are a small dense solve per point, recomputed at each step: caching
+    // them across steps was measured and made no difference beside the solver's cost
+    let map = Arc::new(wing.map.clone());
     for k in 0..settings.cycles * n {
         let t = wing.stroke.time_at(0.0) + k as f64 * dt;
         let states: Vec<[DVec3; 3]> = wing.motions.iter().map(|m| m.at(t)).collect();
         let pos: Vec<DVec3> = states.iter().map(|s| s[0]).collect();
         let vel: Vec<DVec3> = states.iter().map(|s| s[1]).collect();
-        // the hook must own what it reads; the map is the markers' factored system (small)
-        let map = wing.map.clone();
+        // the hook must own what it reads
+        let map = map.clone();
         let deformation: Deformation = Box::new(move |p: DVec3, _le: f64, _te: f64| {
             let w = map.weights([p.y.abs() + u_root, p.x / sign]);
             let (mut x, mut v) = (apply(&w, &pos), apply(&w, &vel));
@@ -187,6 +206,7 @@ pub fn lattice_cycle(
         solver.shed(&motion)?;
     }
     Ok(LatticeCycle {
+        series: harmonics(&force),
         force,
         wake_core_m: r0,
         wake_core_growth_m2_s: growth,
@@ -226,7 +246,7 @@ mod tests {
         let samples: Vec<DVec3> = (0..n).map(|k| f(k as f64 / n as f64)).collect();
         for k in 0..n {
             let p = k as f64 / n as f64;
-            assert!((trigonometric_interpolation(&samples, p) - samples[k]).length() < 1e-12);
+            assert!((evaluate(&harmonics(&samples), p) - samples[k]).length() < 1e-12);
         }
         // harmonics below the Nyquist one are reproduced between the samples too
         let g = |p: f64| {
@@ -235,7 +255,7 @@ mod tests {
         };
         let samples: Vec<DVec3> = (0..n).map(|k| g(k as f64 / n as f64)).collect();
         for p in [0.013, 0.4, 0.77] {
-            assert!((trigonometric_interpolation(&samples, p) - g(p)).length() < 1e-12);
+            assert!((evaluate(&harmonics(&samples), p) - g(p)).length() < 1e-12);
         }
     }
 

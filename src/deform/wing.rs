@@ -168,6 +168,19 @@ pub struct AeroSettings {
     pub lattice: LatticeSettings,
 }
 
+impl AeroSettings {
+    /// Whether the model the description asks for includes the part named `part` (one of
+    /// `deform::aero`'s `AERO_PARTS` or `LATTICE_PARTS`): the quasi-steady rotational force and
+    /// added mass can be switched off, every other part is always in.
+    pub fn includes(&self, part: &str) -> bool {
+        match part {
+            "rotational" => self.rotational,
+            "added_mass" => self.added_mass,
+            _ => true,
+        }
+    }
+}
+
 /// The aerodynamic model of the measured wing (`[aero] model`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum AeroModelKind {
