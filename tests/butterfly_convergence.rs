@@ -13,16 +13,32 @@ use flapsim::sim::{Model, run::run};
 /// the treecode at that opening angle; `FLAPSIM_CONVERGENCE_WAKE=prescribed` convects the wake
 /// with the free stream; `FLAPSIM_CONVERGENCE_EFFECTS_OFF=added_mass,wing_interaction` turns
 /// those effects off; `FLAPSIM_CONVERGENCE_PLANFORM=rectangle` flaps a rectangle of the
-/// outline's span and area instead.
+/// outline's span and area instead; `FLAPSIM_CONVERGENCE_REMESH=4e-3` (with a `THETA`) keeps an
+/// eighth of a wingbeat of wake as filaments and remeshes the older wake on a grid of that
+/// spacing, with the cored far field ([`REMESHED`]).
 fn mean_lift(strips: usize, steps: usize, cycles: usize) -> f64 {
     let theta = std::env::var("FLAPSIM_CONVERGENCE_THETA")
         .ok()
         .and_then(|v| v.parse::<f64>().ok());
-    mean_lift_at(strips, steps, cycles, theta)
+    let remesh = std::env::var("FLAPSIM_CONVERGENCE_REMESH")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok());
+    mean_lift_at(strips, steps, cycles, theta, remesh)
 }
 
-/// [`mean_lift`] with the treecode's opening angle given (`None`: direct sums).
-fn mean_lift_at(strips: usize, steps: usize, cycles: usize, theta: Option<f64>) -> f64 {
+/// The fraction of a wingbeat's rows kept as filaments when the old wake is remeshed (about a
+/// mean chord of wake), as `flapsim bench --profile`'s remeshed rows.
+const REMESHED: f64 = 0.125;
+
+/// [`mean_lift`] with the treecode's opening angle given (`None`: direct sums) and the old
+/// wake's remeshing grid (`None`: filaments throughout).
+fn mean_lift_at(
+    strips: usize,
+    steps: usize,
+    cycles: usize,
+    theta: Option<f64>,
+    remesh: Option<f64>,
+) -> f64 {
     let path = std::env::var("FLAPSIM_CONVERGENCE_SCENE")
         .map(std::path::PathBuf::from)
         .unwrap_or_else(|_| common::repo().join("scenes/butterfly_vortex.toml"));
@@ -37,6 +53,12 @@ fn mean_lift_at(strips: usize, steps: usize, cycles: usize, theta: Option<f64>) 
     }
     if let Some(theta) = theta {
         doc["aero"]["vortex"]["far_field_theta"] = toml_edit::value(theta);
+    }
+    if let Some(h) = remesh {
+        let rows = (REMESHED * steps as f64).round() as i64;
+        doc["aero"]["vortex"]["particle_after_rows"] = toml_edit::value(rows);
+        doc["aero"]["vortex"]["particle_remesh_m"] = toml_edit::value(h);
+        doc["aero"]["vortex"]["far_field"] = toml_edit::value("cored");
     }
     if let Ok(wake) = std::env::var("FLAPSIM_CONVERGENCE_WAKE") {
         doc["aero"]["vortex"]["wake"] = toml_edit::value(wake);
@@ -111,8 +133,8 @@ fn butterfly_convergence_study() {
 #[ignore]
 fn butterfly_lift_moves_under_two_percent_from_40_strips_and_160_steps() {
     let (coarse, fine) = (
-        mean_lift_at(40, 160, 3, Some(0.5)),
-        mean_lift_at(80, 320, 3, Some(0.5)),
+        mean_lift_at(40, 160, 3, Some(0.5), None),
+        mean_lift_at(80, 320, 3, Some(0.5), None),
     );
     let change = fine / coarse - 1.0;
     eprintln!(

@@ -147,6 +147,9 @@ guarded! {
     butterfly_vortex_treecode_particles: "scenes/butterfly_vortex.toml", 48,
         "aero.vortex.far_field_theta" = "0.5", "aero.vortex.particle_after_rows" = "8",
         "aero.vortex.trailing_edge_closure" = "\"quarter_relative_step\"";
+    butterfly_vortex_remeshed: "scenes/butterfly_vortex.toml", 48,
+        "aero.vortex.far_field_theta" = "0.5", "aero.vortex.far_field" = "\"cored\"",
+        "aero.vortex.particle_after_rows" = "8", "aero.vortex.particle_remesh_m" = "4.0e-3";
     butterfly_vortex_treecode_cored: "scenes/butterfly_vortex.toml", 48,
         "aero.vortex.far_field_theta" = "0.5", "aero.vortex.far_field" = "\"cored\"",
         "aero.vortex.wake_core_radius_m" = "4.0e-3";

@@ -5,7 +5,8 @@
 mod common;
 
 use flapsim::aero::vortex::{
-    Deformation, Lattice, StepMotion, TrailingEdgeClosure, VortexSettings, VortexSolver, WingFrame,
+    Deformation, Lattice, ParticleRemesh, StepMotion, TrailingEdgeClosure, VortexSettings,
+    VortexSolver, WingFrame,
 };
 use flapsim::geometry::Planform;
 use flapsim::induced::{CoreModel, Engine};
@@ -27,6 +28,8 @@ struct Flap {
     pair_gap: Option<f64>,
     /// Rows kept as rings before they become particles.
     particles: Option<usize>,
+    /// Those particles remeshed (`set_particle_remesh`).
+    remesh: Option<ParticleRemesh>,
     /// Convect a mirror pair's wakes from one wing's velocities (`set_mirror_shortcut`).
     mirror_shortcut: bool,
     /// The treecode's opening angle for the free wake (`set_far_field_theta`).
@@ -56,6 +59,7 @@ impl Flap {
             amplitude_deg: 15.0,
             pair_gap: None,
             particles: None,
+            remesh: None,
             mirror_shortcut: true,
             far_field_theta: None,
             reuse_factors: true,
@@ -76,6 +80,7 @@ fn flap_case_on(engine: Engine, case: Flap) -> (Vec<(f64, f64)>, VortexSolver, V
         amplitude_deg,
         pair_gap,
         particles,
+        remesh,
         mirror_shortcut,
         far_field_theta,
         reuse_factors,
@@ -111,6 +116,7 @@ fn flap_case_on(engine: Engine, case: Flap) -> (Vec<(f64, f64)>, VortexSolver, V
     let mut solver = VortexSolver::new(lattices, settings, engine);
     solver.set_mirror_shortcut(mirror_shortcut);
     solver.set_far_field_theta(far_field_theta);
+    solver.set_particle_remesh(remesh);
     solver.set_reuse_factors(reuse_factors);
     let identity: Deformation = Box::new(|_, _, _| None);
     let deformation = identity_deformation.then_some(&identity);
@@ -342,18 +348,65 @@ fn old_wake_rows_as_particles_keep_the_loads() {
     assert!(solver.wakes()[0].particle_rows.len() > 50);
     let (sum, scale) = solver.circulation_balance(&StepMotion::rigid(&frames, DVec3::ZERO, 0.0), 0);
     assert!(sum.abs() < 1e-12 * scale);
-    let mean = |c: &[(f64, f64)]| {
-        let last = &c[c.len() - 40..];
-        (
-            last.iter().map(|x| x.0).sum::<f64>() / 40.0,
-            last.iter().map(|x| x.1).sum::<f64>() / 40.0,
-        )
-    };
-    let ((cl_r, cd_r), (cl_m, cd_m)) = (mean(&rings), mean(&mixed));
+    let ((cl_r, cd_r), (cl_m, cd_m)) = (last_40_mean(&rings), last_40_mean(&mixed));
     eprintln!(
         "rings: C_L {cl_r:.5} C_D {cd_r:.5}; particles after 20 rows: C_L {cl_m:.5} C_D {cd_m:.5}"
     );
     assert!((cl_m / cl_r - 1.0).abs() < 0.01 && (cd_m / cd_r - 1.0).abs() < 0.01);
+}
+
+/// Mean C_L and C_D over the last 40 steps.
+fn last_40_mean(c: &[(f64, f64)]) -> (f64, f64) {
+    let last = &c[c.len() - 40..];
+    (
+        last.iter().map(|x| x.0).sum::<f64>() / 40.0,
+        last.iter().map(|x| x.1).sum::<f64>() / 40.0,
+    )
+}
+
+/// The old wake as remeshed particles (issue 23): U1's rows past 20 as sticks, remeshed every
+/// 4 steps onto a grid of a quarter chord (the rows' spacing), keep the loads within 1 % of the
+/// all-ring wake, as the particles summed directly do; the sticks' count stays below the
+/// segments they replace, their ages below the rows shed, and the treecode (theta 0.3) gives the
+/// direct sums' loads over them.
+#[test]
+fn remeshed_old_wake_keeps_the_loads() {
+    let case = |particles, remesh, far_field_theta| Flap {
+        cycles: 2,
+        particles,
+        remesh,
+        far_field_theta,
+        ..Flap::one_cycle()
+    };
+    let grid = Some(ParticleRemesh {
+        spacing: 0.25,
+        every_steps: 4,
+    });
+    let (rings, _, _) = flap_case_on(Engine::fast_cpu(), case(None, None, None));
+    let (remeshed, solver, _) = flap_case_on(Engine::fast_cpu(), case(Some(20), grid, None));
+    let (treecode, _, _) = flap_case_on(Engine::fast_cpu(), case(Some(20), grid, Some(0.3)));
+    let wake = &solver.wakes()[0];
+    assert_eq!(wake.gamma.len(), 20);
+    assert!(wake.particle_rows.is_empty());
+    let rows_shed = remeshed.len() as f64;
+    assert!(!wake.sticks.is_empty());
+    assert!(
+        wake.sticks
+            .iter()
+            .all(|s| s.age_steps >= 20.0 && s.age_steps < rows_shed)
+    );
+    let ((cl_r, cd_r), (cl_m, cd_m), (cl_t, cd_t)) = (
+        last_40_mean(&rings),
+        last_40_mean(&remeshed),
+        last_40_mean(&treecode),
+    );
+    eprintln!(
+        "rings: C_L {cl_r:.5} C_D {cd_r:.5}; remeshed after 20 rows: C_L {cl_m:.5} C_D {cd_m:.5} \
+         ({} sticks); treecode 0.3: C_L {cl_t:.5} C_D {cd_t:.5}",
+        wake.sticks.len()
+    );
+    assert!((cl_m / cl_r - 1.0).abs() < 0.01 && (cd_m / cd_r - 1.0).abs() < 0.01);
+    assert!((cl_t / cl_m - 1.0).abs() < 0.002 && (cd_t / cd_m - 1.0).abs() < 0.002);
 }
 
 /// A mirror-image pair's wakes convected from one wing's velocities (the other's mirrored,
@@ -373,6 +426,19 @@ fn the_mirror_shortcut_gives_the_full_evaluation() {
     let (short, ss, _) = flap_case_on(Engine::reference(), case(true));
     assert_steps_agree(&full, &short, 1e-10);
     assert!(!ss.wakes()[1].particle_rows.is_empty());
+    // and with the particles remeshed (the second wing's remeshed as its twin's image)
+    let remeshed = |mirror_shortcut| Flap {
+        remesh: Some(ParticleRemesh {
+            spacing: 0.4,
+            every_steps: 3,
+        }),
+        ..case(mirror_shortcut)
+    };
+    let (full_r, _, _) = flap_case_on(Engine::reference(), remeshed(false));
+    let (short_r, sr, _) = flap_case_on(Engine::reference(), remeshed(true));
+    assert_steps_agree(&full_r, &short_r, 1e-10);
+    assert!(!sr.wakes()[1].sticks.is_empty());
+    assert_eq!(sr.mirrored_sheds(), full_r.len() - 1);
     // the shortcut was taken at every shed (the pair stayed a mirror image), and never when off
     assert_eq!(
         (sf.mirrored_sheds(), ss.mirrored_sheds()),
@@ -573,5 +639,64 @@ fn a_scene_sets_the_wake_cores_growth_and_a_negative_one_is_refused() {
     assert!(
         error.contains("aero.vortex.wake_core_growth_m2_s"),
         "{error}"
+    );
+}
+
+/// `[aero.vortex] particle_remesh_m` and `particle_remesh_every` reach the solver's options
+/// (every 4 steps by default); a spacing that is not positive, a step count of 0, an interval
+/// without a spacing and a spacing without `particle_after_rows` are refused, each with its
+/// field named and what was expected.
+#[test]
+fn a_scene_sets_the_old_wakes_remeshing_and_bad_settings_are_refused() {
+    let path = common::repo().join("scenes/butterfly_vortex.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let with = |edits: &[(&str, &str)]| {
+        let edits: Vec<(&str, Option<&str>)> = edits.iter().map(|(p, v)| (*p, Some(*v))).collect();
+        flapsim::scene::Scene::parse(&path, &common::edit_text(&text, &edits))
+    };
+    let rows = ("aero.vortex.particle_after_rows", "10");
+    let scene = with(&[rows, ("aero.vortex.particle_remesh_m", "4.0e-3")]).unwrap();
+    assert_eq!(
+        scene.vortex_particle_remesh,
+        Some(ParticleRemesh {
+            spacing: 4e-3,
+            every_steps: 4
+        })
+    );
+    let every = with(&[
+        rows,
+        ("aero.vortex.particle_remesh_m", "4.0e-3"),
+        ("aero.vortex.particle_remesh_every", "2"),
+    ])
+    .unwrap();
+    assert_eq!(every.vortex_particle_remesh.unwrap().every_steps, 2);
+    assert_eq!(with(&[]).unwrap().vortex_particle_remesh, None);
+    let refused = |edits: &[(&str, &str)], field: &str, expected: &str| {
+        let error = with(edits).unwrap_err().to_string();
+        assert!(error.contains(field) && error.contains(expected), "{error}");
+    };
+    refused(
+        &[rows, ("aero.vortex.particle_remesh_m", "-1.0e-3")],
+        "aero.vortex.particle_remesh_m",
+        "above 0",
+    );
+    refused(
+        &[
+            rows,
+            ("aero.vortex.particle_remesh_m", "4.0e-3"),
+            ("aero.vortex.particle_remesh_every", "0"),
+        ],
+        "aero.vortex.particle_remesh_every",
+        "from 1",
+    );
+    refused(
+        &[rows, ("aero.vortex.particle_remesh_every", "3")],
+        "aero.vortex.particle_remesh_every",
+        "particle_remesh_m",
+    );
+    refused(
+        &[("aero.vortex.particle_remesh_m", "4.0e-3")],
+        "aero.vortex.particle_remesh_m",
+        "particle_after_rows",
     );
 }

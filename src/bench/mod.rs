@@ -31,6 +31,7 @@ pub use peak::{Peak, fma_peak};
 pub use scaling::{Scaling, ScalingRow};
 use sources::{cloud, particles, segments, time_per_call};
 pub use sweep::{SweepCase, SweepThroughput};
+pub use vortex::ProfileWalk;
 pub use vortex::{TREECODE_THETA, VortexRun};
 use vortex::{cpu_model, run_label};
 pub use wing_loads::{WingLoadsCase, WingLoadsTiming};
@@ -135,8 +136,9 @@ pub struct Settings {
     pub scaling_sizes: Vec<usize>,
     /// Only the scaling benchmark (`flapsim bench --scaling`).
     pub scaling_only: bool,
-    /// The vortex butterfly's profile: `(strips, steps a wingbeat)`, 1.1 wingbeats each.
-    pub profile_resolutions: Vec<(usize, usize)>,
+    /// The vortex butterfly's profile: `(strips, steps a wingbeat)` and how its wake is summed,
+    /// 1.1 wingbeats each.
+    pub profile_resolutions: Vec<((usize, usize), Vec<vortex::ProfileWalk>)>,
     /// Only the profile (`flapsim bench --profile`).
     pub profile_only: bool,
     /// The measured wing's pipeline on these folders (`flapsim bench --wing-loads DIR`); when
@@ -221,7 +223,17 @@ impl Settings {
             diagnosis_only: false,
             scaling_sizes: vec![1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000],
             scaling_only: false,
-            profile_resolutions: vec![(20, 80), (40, 160), (80, 320)],
+            profile_resolutions: {
+                use vortex::ProfileWalk::{Cored, Remeshed, Singular};
+                let all = || vec![Singular, Cored, Remeshed];
+                // 160 x 640 only with the old wake remeshed: as filaments it runs for hours
+                vec![
+                    ((20, 80), all()),
+                    ((40, 160), all()),
+                    ((80, 320), all()),
+                    ((160, 640), vec![Remeshed]),
+                ]
+            },
             profile_only: false,
             wing_loads_cases: Vec::new(),
         }
@@ -296,7 +308,14 @@ impl Settings {
             diagnosis_only: false,
             scaling_sizes: vec![1_000, 4_000],
             scaling_only: false,
-            profile_resolutions: vec![(10, 40)],
+            profile_resolutions: vec![(
+                (10, 40),
+                vec![
+                    vortex::ProfileWalk::Singular,
+                    vortex::ProfileWalk::Cored,
+                    vortex::ProfileWalk::Remeshed,
+                ],
+            )],
             profile_only: false,
             wing_loads_cases: Vec::new(),
         }
@@ -539,36 +558,44 @@ fn diagnosis_table(diagnoses: &[DiagnosisTiming]) -> String {
     s
 }
 
-/// The profile's rows: per resolution and far field the stages' share of the run, the time a
-/// step and the mean lift, with its difference from the singular far field's at that
-/// resolution (the cored expansion's effect on the figure).
+/// The profile's rows: per resolution and walk (singular or cored far field, or the old wake
+/// remeshed) the stages' share of the run, the time a step, the remeshed wake's size and the
+/// mean lift, with its difference from the singular far field's at that resolution (what the
+/// cored expansion or the remeshing does to the figure).
 fn profile_table(runs: &[VortexRun]) -> String {
     let mut s = String::new();
     if runs.is_empty() {
         return s;
     }
+    let walk = |r: &VortexRun| match (r.particle_remesh_m, r.far_field) {
+        (Some(_), _) => "remeshed",
+        (None, FarField::Cored) => "cored",
+        (None, FarField::Singular) => "singular",
+    };
     s.push_str(&format!(
-        "profile of the vortex butterfly (free wake one wingbeat long, treecode {TREECODE_THETA}, 1.1 wingbeats; s over the run; lift: the run's mean):\n  {:<28} {:<8} {:>6} {:>9} {:>9} {:>11} {:>8} {:>8} {:>8} {:>10} {:>12} {:>10} {:>11} {:>10}\n",
-        "case", "far", "steps", "wall s", "engine", "convection", "solve", "loads", "wake", "ms/step", "near/direct", "cored/far", "lift mN", "vs singular"
+        "profile of the vortex butterfly (free wake one wingbeat long, treecode {TREECODE_THETA}, 1.1 wingbeats; remeshed: cored far field, rows older than {} wingbeat as particles on a {} mm grid; s over the run; lift: the run's mean):\n  {:<28} {:<9} {:>6} {:>9} {:>9} {:>11} {:>8} {:>8} {:>8} {:>8} {:>9} {:>10} {:>12} {:>10} {:>11} {:>10}\n",
+        vortex::PROFILE_FILAMENT_WINGBEATS,
+        1e3 * vortex::PROFILE_REMESH_M,
+        "case", "walk", "steps", "wall s", "engine", "convection", "solve", "loads", "wake", "remesh", "sticks", "ms/step", "near/direct", "cored/far", "lift mN", "vs singular"
     ));
     for r in runs {
-        let far = format!("{:?}", r.far_field).to_lowercase();
+        let label = walk(r);
         match &r.note {
-            Some(n) => s.push_str(&format!("  {:<28} {far:<8} {n}\n", r.case)),
+            Some(n) => s.push_str(&format!("  {:<28} {label:<9} {n}\n", r.case)),
             None => {
                 let st = &r.stages;
                 let singular = runs
                     .iter()
-                    .find(|o| o.case == r.case && o.far_field == FarField::Singular)
+                    .find(|o| o.case == r.case && walk(o) == "singular")
                     .and_then(|o| o.lift_mean_n);
                 let versus = match (r.lift_mean_n, singular) {
-                    (Some(l), Some(base)) if r.far_field != FarField::Singular => {
+                    (Some(l), Some(base)) if label != "singular" => {
                         format!("{:+.3} %", 100.0 * (l / base - 1.0))
                     }
                     _ => String::new(),
                 };
                 s.push_str(&format!(
-                    "  {:<28} {far:<8} {:>6} {:>9.2} {:>9.2} {:>11.2} {:>8.2} {:>8.2} {:>8.2} {:>10.2} {:>12.5} {:>10.3} {:>11.4} {:>10}\n",
+                    "  {:<28} {label:<9} {:>6} {:>9.2} {:>9.2} {:>11.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>9} {:>10.2} {:>12.5} {:>10.3} {:>11.4} {:>10}\n",
                     r.case,
                     r.steps,
                     r.wall_s,
@@ -577,6 +604,8 @@ fn profile_table(runs: &[VortexRun]) -> String {
                     st.solve,
                     st.loads,
                     st.wake,
+                    st.remesh,
+                    r.wake_sticks_peak,
                     1e3 * r.wall_s / r.steps.max(1) as f64,
                     r.tree.map_or(f64::NAN, |t| t.near_pairs as f64 / t.direct_pairs.max(1) as f64),
                     r.tree.map_or(f64::NAN, |t| t.cored_evaluations as f64 / t.far_evaluations.max(1) as f64),

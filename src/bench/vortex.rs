@@ -21,6 +21,11 @@ pub struct VortexRun {
     pub far_field_theta: Option<f64>,
     /// The treecode's far-field expansion.
     pub far_field: FarField,
+    /// The old wake's remeshing grid spacing, m, when rows past an age were remeshed
+    /// particles (`[aero.vortex] particle_remesh_m`).
+    pub particle_remesh_m: Option<f64>,
+    /// The most sticks the remeshed old wake held at once.
+    pub wake_sticks_peak: usize,
     /// The mean lift over the run, N.
     pub lift_mean_n: Option<f64>,
     /// What the treecode did over the run (a CPU backend with the treecode on).
@@ -44,6 +49,9 @@ pub(super) fn run_label(run: &VortexRun) -> String {
     if run.far_field == FarField::Cored {
         label.push_str(" (cored far field)");
     }
+    if let Some(h) = run.particle_remesh_m {
+        label.push_str(&format!(" (old wake remeshed at {} mm)", 1e3 * h));
+    }
     label
 }
 
@@ -65,6 +73,8 @@ pub(super) fn vortex_run(
         mirror_shortcut,
         far_field_theta,
         far_field: FarField::Singular,
+        particle_remesh_m: None,
+        wake_sticks_peak: 0,
         lift_mean_n: None,
         tree: None,
         note: None,
@@ -111,6 +121,7 @@ fn run_scene(mut scene: crate::scene::Scene, mut row: VortexRun) -> VortexRun {
         row.backend = e.description.clone();
         row.stages = e.stages;
         row.tree = e.tree;
+        row.wake_sticks_peak = e.wake_sticks_peak;
     }
     if let Some(e) = out.error {
         row.note = Some(format!("failed: {e}"));
@@ -118,21 +129,40 @@ fn run_scene(mut scene: crate::scene::Scene, mut row: VortexRun) -> VortexRun {
     row
 }
 
+/// The old wake's grid spacing in the profile's remeshed rows, m: four times the butterfly's
+/// 1 mm wake core (docs/VORTEX.md, the remeshed old wake, for the choice).
+pub(super) const PROFILE_REMESH_M: f64 = 4e-3;
+/// The profile's remeshed rows keep this fraction of a wingbeat's rows as filaments (about
+/// one mean chord of wake at the butterfly's 1 m/s and 6 Hz).
+pub(super) const PROFILE_FILAMENT_WINGBEATS: f64 = 0.125;
+
+/// How the profile's free wake is summed: the treecode with the singular or the cored far
+/// field, or the cored one with the old wake remeshed (on a grid of 4 mm).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ProfileWalk {
+    /// The treecode with the singular far field.
+    Singular,
+    /// The treecode with the cored far field.
+    Cored,
+    /// The cored far field with the old wake remeshed.
+    Remeshed,
+}
+
 /// The profile of issue 23: the vortex butterfly (`scenes/butterfly_vortex.toml`, free wake
 /// kept one wingbeat long, the treecode at [`TREECODE_THETA`], core 1 mm) at each `(strips,
-/// steps a wingbeat)` for 1.1 wingbeats, so its last steps carry a full wake, with the singular
-/// far field and then the cored one ([`FarField`]); the stage timings (geometry, the engine and
-/// of it the wake's convection, the solve, the loads, the wake's shedding) over the run and its
+/// steps a wingbeat)` for 1.1 wingbeats, so its last steps carry a full wake, with each of
+/// `walks` ([`ProfileWalk`]); the stage timings (geometry, the engine and of it the wake's
+/// convection, the solve, the loads, the wake's shedding, the remeshing) over the run and its
 /// mean lift.
 pub(super) fn profile_runs(
-    resolutions: &[(usize, usize)],
+    resolutions: &[((usize, usize), Vec<ProfileWalk>)],
     log: &mut dyn FnMut(&str),
 ) -> Vec<VortexRun> {
     let path = std::path::Path::new("scenes/butterfly_vortex.toml");
     resolutions
         .iter()
-        .flat_map(|&r| [(r, FarField::Singular), (r, FarField::Cored)])
-        .map(|((strips, steps), far_field)| {
+        .flat_map(|(r, walks)| walks.iter().map(move |w| (*r, *w)))
+        .map(|((strips, steps), walk)| {
             let row = VortexRun {
                 case: format!("butterfly_vortex {strips} x {steps}"),
                 backend: Backend::Cpu.name().into(),
@@ -141,17 +171,28 @@ pub(super) fn profile_runs(
                 stages: Default::default(),
                 mirror_shortcut: true,
                 far_field_theta: Some(TREECODE_THETA),
-                far_field,
+                far_field: if walk == ProfileWalk::Singular {
+                    FarField::Singular
+                } else {
+                    FarField::Cored
+                },
+                particle_remesh_m: (walk == ProfileWalk::Remeshed).then_some(PROFILE_REMESH_M),
+                wake_sticks_peak: 0,
                 lift_mean_n: None,
                 tree: None,
                 note: None,
             };
-            let edits = [
+            let mut edits = vec![
                 ("wing.strips", toml::Value::Integer(strips as i64)),
                 ("run.dt_s", toml::Value::Float(1.0 / (6.0 * steps as f64))),
                 ("run.cycles", toml::Value::Float(1.1)),
                 ("aero.vortex.max_wake_rows", toml::Value::Integer(steps as i64)),
             ];
+            if walk == ProfileWalk::Remeshed {
+                let rows = (PROFILE_FILAMENT_WINGBEATS * steps as f64).round().max(1.0);
+                edits.push(("aero.vortex.particle_after_rows", toml::Value::Integer(rows as i64)));
+                edits.push(("aero.vortex.particle_remesh_m", toml::Value::Float(PROFILE_REMESH_M)));
+            }
             let assignments: Vec<(&str, &toml::Value)> = edits.iter().map(|(p, v)| (*p, v)).collect();
             let run = match std::fs::read_to_string(path)
                 .map_err(|e| e.to_string())
@@ -167,8 +208,8 @@ pub(super) fn profile_runs(
             };
             let st = &run.stages;
             log(&format!(
-                "profile {}{}: {} steps, {:.2} s: engine {:.2} s (convection {:.2} s), solve {:.2} s, loads {:.2} s, wake {:.2} s; treecode {:?}",
-                run.case, run_label(&run), run.steps, run.wall_s, st.engine, st.engine_convection, st.solve, st.loads, st.wake, run.tree
+                "profile {}{}: {} steps, {:.2} s: engine {:.2} s (convection {:.2} s), solve {:.2} s, loads {:.2} s, wake {:.2} s, remesh {:.2} s ({} sticks at most); treecode {:?}",
+                run.case, run_label(&run), run.steps, run.wall_s, st.engine, st.engine_convection, st.solve, st.loads, st.wake, st.remesh, run.wake_sticks_peak, run.tree
             ));
             run
         })

@@ -23,7 +23,8 @@ pub(crate) struct BenchArgs {
     #[arg(long, conflicts_with_all = ["quick", "diagnosis"])]
     scaling: bool,
     /// Only the vortex butterfly's profile by stage at 20 x 80, 40 x 160 and 80 x 320 (strips
-    /// x steps a wingbeat), 1.1 wingbeats each so the last steps carry a full wake.
+    /// x steps a wingbeat; singular and cored far field, and the old wake remeshed) and at 160
+    /// x 640 (remeshed only), 1.1 wingbeats each so the last steps carry a full wake.
     #[arg(long, conflicts_with_all = ["quick", "diagnosis", "scaling"])]
     profile: bool,
     /// Only the measured wing's pipeline by stage, on a folder as `tools/dove_markers.py`

@@ -105,6 +105,8 @@ pub struct Manifest {
     /// Vortex method with `far_field_theta`: the treecode's near pairs, far expansions and the
     /// pairs a direct sum would have taken, over the run.
     pub vortex_far_field: Option<crate::induced::tree::TreeStats>,
+    /// Vortex method with `particle_remesh_m`: the most sticks the remeshed old wake held.
+    pub vortex_wake_sticks_peak: Option<usize>,
     /// Floating-point precision of the physics.
     pub precision: String,
     /// Steps taken.
@@ -143,6 +145,11 @@ impl Manifest {
                 .and_then(|e| e.adapter.as_ref().map(|(n, t)| format!("{n} ({t})"))),
             vortex_stages: out.engine.as_ref().map(|e| e.stages),
             vortex_far_field: out.engine.as_ref().and_then(|e| e.tree),
+            vortex_wake_sticks_peak: out
+                .engine
+                .as_ref()
+                .map(|e| e.wake_sticks_peak)
+                .filter(|n| *n > 0),
             warnings: out
                 .engine
                 .as_ref()

@@ -242,4 +242,11 @@ fn wake_filaments(
             strength: p.strength.length(),
         });
     }
+    // the remeshed old wake: each stick stands for a particle at its midpoint
+    for s in &wake.sticks {
+        g.particles.push(Particle {
+            position: 0.5 * (s.segment.start + s.segment.end),
+            strength: s.strength().length(),
+        });
+    }
 }

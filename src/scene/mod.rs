@@ -111,6 +111,9 @@ pub struct Scene {
     /// `[aero.vortex] wake_core_growth_m2_s`: the wake's cores grow with age at this eddy
     /// viscosity (`VortexSolver::set_wake_core_growth`); `None`: a fixed core.
     pub vortex_wake_core_growth: Option<f64>,
+    /// `[aero.vortex] particle_remesh_m` and `particle_remesh_every`: the old wake as remeshed
+    /// particles (`VortexSolver::set_particle_remesh`); `None`: particles summed directly.
+    pub vortex_particle_remesh: Option<crate::aero::vortex::solver::ParticleRemesh>,
     /// `[aero.vortex] far_field`: the treecode's far-field expansion
     /// (`VortexSolver::set_far_field`).
     pub vortex_far_field: crate::induced::tree::FarField,

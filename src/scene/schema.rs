@@ -369,6 +369,11 @@ pub struct VortexFile {
     pub trailing_edge_closure: Option<String>,
     /// The wake's cores grow with age at this eddy viscosity, m^2/s (none when absent).
     pub wake_core_growth_m2_s: Option<f64>,
+    /// Remesh the rows past `particle_after_rows` onto a grid of this spacing, m (none when
+    /// absent: they stay particles summed directly).
+    pub particle_remesh_m: Option<f64>,
+    /// Remesh every this many steps (default 4).
+    pub particle_remesh_every: Option<i64>,
 }
 
 fn free() -> String {

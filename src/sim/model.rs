@@ -263,6 +263,7 @@ impl Model {
                     == TrailingEdgeClosure::QuarterRelativeStep,
                 leading_edge_vortex: scene.leading_edge_vortex,
                 wake_core_growth: scene.vortex_wake_core_growth,
+                particle_remesh: scene.vortex_particle_remesh,
             },
             effects: scene.effects.iter().filter(|e| e.on).copied().collect(),
             period: 1.0 / scene.frequency_hz,

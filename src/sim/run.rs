@@ -141,6 +141,8 @@ pub struct EngineInfo {
     pub stages: crate::aero::vortex::StageTimings,
     /// What the free wake's treecode did, when it was on and a CPU backend evaluated.
     pub tree: Option<crate::induced::tree::TreeStats>,
+    /// The most sticks the remeshed old wake held at once (0 without remeshing).
+    pub wake_sticks_peak: usize,
 }
 
 /// Directions in which the balance's (or the aerodynamic) force is read: lift is normal to the
@@ -236,6 +238,7 @@ fn engine_info(v: Option<&VortexSolver>) -> Option<EngineInfo> {
             .collect(),
         stages: v.stats.timings,
         tree: Some(v.tree_stats()).filter(|t| t.direct_pairs > 0),
+        wake_sticks_peak: v.stats.wake_sticks_peak,
     })
 }
 

@@ -8,6 +8,6 @@ pub mod solver;
 
 pub use lattice::{Deformation, Lattice, RestShape, TrailingEdgeClosure, WingFrame};
 pub use solver::{
-    Divergence, StageTimings, StepMotion, VortexLoads, VortexRunOptions, VortexSettings,
-    VortexSolver, lattice_warnings,
+    Divergence, ParticleRemesh, StageTimings, StepMotion, VortexLoads, VortexRunOptions,
+    VortexSettings, VortexSolver, WakeStick, lattice_warnings,
 };

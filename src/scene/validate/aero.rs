@@ -74,6 +74,8 @@ pub(super) fn build_vortex(
         far_field: None,
         trailing_edge_closure: None,
         wake_core_growth_m2_s: None,
+        particle_remesh_m: None,
+        particle_remesh_every: None,
     });
     let free_wake = match v.wake.as_str() {
         "free" => true,
@@ -293,4 +295,51 @@ pub(super) fn build_effects(
         }
     }
     Ok(settings)
+}
+
+/// `[aero.vortex] particle_remesh_m` and `particle_remesh_every`: a positive spacing, a whole
+/// number of steps, and the rows they act on (`particle_after_rows`, a 3-D wake).
+pub(super) fn build_particle_remesh(
+    ctx: &ErrorContext,
+    f: &SceneFile,
+    vortex: Option<&crate::aero::vortex::solver::VortexSettings>,
+) -> Result<Option<crate::aero::vortex::solver::ParticleRemesh>, SceneError> {
+    let Some(v) = f.aero.vortex.as_ref() else {
+        return Ok(None);
+    };
+    let Some(spacing) = v.particle_remesh_m else {
+        if v.particle_remesh_every.is_some() {
+            return Err(ctx.field(
+                "aero.vortex.particle_remesh_every",
+                "has no effect without aero.vortex.particle_remesh_m (the grid spacing, m)",
+            ));
+        }
+        return Ok(None);
+    };
+    if !(spacing.is_finite() && spacing > 0.0) {
+        return Err(ctx.field(
+            "aero.vortex.particle_remesh_m",
+            format!("got {spacing}, expected a grid spacing in m above 0, e.g. 2.0e-3"),
+        ));
+    }
+    let every_steps = match v.particle_remesh_every.unwrap_or(4) {
+        n if (1..=100_000).contains(&n) => n as usize,
+        n => {
+            return Err(ctx.field(
+                "aero.vortex.particle_remesh_every",
+                format!("got {n}, expected a whole number of steps from 1 to 100000"),
+            ));
+        }
+    };
+    if vortex.is_none_or(|v| v.particle_after_rows.is_none()) {
+        return Err(ctx.field(
+            "aero.vortex.particle_remesh_m",
+            "remeshes the rows that aero.vortex.particle_after_rows turns into particles: set it \
+             too (e.g. a quarter of the rows a wingbeat)",
+        ));
+    }
+    Ok(Some(crate::aero::vortex::solver::ParticleRemesh {
+        spacing,
+        every_steps,
+    }))
 }

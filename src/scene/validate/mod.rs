@@ -16,7 +16,10 @@ mod motion;
 mod run;
 mod wing;
 
-use aero::{build_aero, build_effects, build_far_field, build_trailing_edge_closure, build_vortex};
+use aero::{
+    build_aero, build_effects, build_far_field, build_particle_remesh, build_trailing_edge_closure,
+    build_vortex,
+};
 use motion::build_kinematics;
 use run::{RunSettings, build_control, build_run, build_trim};
 use wing::build_wing;
@@ -168,6 +171,7 @@ pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Sc
         }
         other => other.filter(|nu| *nu > 0.0),
     };
+    let vortex_particle_remesh = build_particle_remesh(ctx, &f, config.vortex.as_ref())?;
     let vortex_trailing_edge_closure = build_trailing_edge_closure(ctx, &f, speed)?;
     let vortex_far_field = build_far_field(ctx, &f, vortex_far_field_theta)?;
     Ok(Scene {
@@ -201,6 +205,7 @@ pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Sc
             .unwrap_or(true),
         vortex_far_field_theta,
         vortex_wake_core_growth,
+        vortex_particle_remesh,
         vortex_far_field,
         vortex_trailing_edge_closure,
         effects,

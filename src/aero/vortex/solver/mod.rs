@@ -18,12 +18,17 @@ use std::time::Instant;
 
 mod checks;
 mod loads;
+mod remesh;
 mod settings;
 mod sources;
 mod strips2d;
 mod wake;
 
 pub use checks::{Divergence, lattice_warnings};
+pub use remesh::{
+    CORE_OVER_SPACING, DROP_BELOW, ParticleRemesh, STICK_LENGTH_OVER_SPACING, WakeStick, m4_prime,
+    remesh_sticks,
+};
 pub use settings::{StepMotion, VortexRunOptions, VortexSettings};
 use sources::{add_into, ring_side_core, timed_particles};
 
@@ -40,6 +45,9 @@ pub struct WakeSheet {
     pub particle_rows: Vec<Vec<VortexParticle>>,
     /// The age of each of `free_nodes`' rows, s: the time since it left the trailing edge.
     pub node_age: Vec<f64>,
+    /// The remeshed old wake ([`VortexSolver::set_particle_remesh`]): rows past
+    /// `particle_after_rows` as sticks, remeshed every few steps (empty otherwise).
+    pub sticks: Vec<WakeStick>,
 }
 
 /// Loads of one step.
@@ -69,8 +77,10 @@ pub struct StageTimings {
     pub solve: f64,
     /// Bound-segment velocities (f64) and forces.
     pub loads: f64,
-    /// Shedding and convecting the wake (less its engine call).
+    /// Shedding and convecting the wake (less its engine call and the remeshing).
     pub wake: f64,
+    /// Remeshing the old wake's particles ([`VortexSolver::set_particle_remesh`]).
+    pub remesh: f64,
     /// Steps solved.
     pub steps: usize,
 }
@@ -169,6 +179,8 @@ pub struct SolverStats {
     pub mirrored_sheds: usize,
     /// Influence matrices built and factorised.
     pub factorizations: usize,
+    /// The most sticks the remeshed old wake held at once (all wings).
+    pub wake_sticks_peak: usize,
 }
 
 /// What the influence matrix depends on beyond the lattices: each entry is the normal velocity
@@ -227,6 +239,7 @@ impl VortexSolver {
                 relative_closure: false,
                 leading_edge_vortex: None,
                 wake_core_growth: None,
+                particle_remesh: None,
             },
             state: WakeState {
                 wakes: vec![WakeSheet::default(); n],
@@ -268,6 +281,19 @@ impl VortexSolver {
         self.set_relative_closure(options.relative_closure);
         self.set_leading_edge_vortex(options.leading_edge_vortex);
         self.set_wake_core_growth(options.wake_core_growth);
+        self.set_particle_remesh(options.particle_remesh);
+    }
+
+    /// The old wake as remeshed vortex particles (`None`, the default: rows past
+    /// `particle_after_rows` become particles summed directly, as before). With it, those rows
+    /// become sticks (short segments standing for particles, both ends convected) that join the
+    /// wake's segments wherever the engine sums them (the treecode when it is on), and every
+    /// `every_steps` steps they are remeshed onto a grid of spacing `spacing` with the M4'
+    /// kernel (see `remesh`'s module docs for the formulas and their sources). Without
+    /// `particle_after_rows` it does nothing.
+    pub fn set_particle_remesh(&mut self, remesh: Option<ParticleRemesh>) {
+        self.options.particle_remesh =
+            remesh.filter(|r| r.spacing > 0.0 && r.spacing.is_finite() && r.every_steps > 0);
     }
 
     /// The wake's cores grow with age as a viscous line vortex's does by diffusion,
@@ -317,7 +343,9 @@ impl VortexSolver {
     /// (the free wake's convection) and, at half the angle, at the wings' collocation and load
     /// points. At the wake nodes the bound rings go through a small tree of their own, walked
     /// with the wakes' (`tree::evaluate_trees`); at the wings' points they are summed directly
-    /// in f64. Vortex particles are summed directly; GPU backends sum everything directly.
+    /// in f64. Vortex particles are summed directly, the remeshed wake's sticks
+    /// ([`Self::set_particle_remesh`]) with the wake's segments; GPU backends sum everything
+    /// directly.
     pub fn set_far_field_theta(&mut self, theta: Option<f64>) {
         self.options.far_field_theta = theta;
     }

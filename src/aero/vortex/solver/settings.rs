@@ -86,4 +86,6 @@ pub struct VortexRunOptions {
     pub leading_edge_vortex: Option<f64>,
     /// [`VortexSolver::set_wake_core_growth`](super::VortexSolver::set_wake_core_growth).
     pub wake_core_growth: Option<f64>,
+    /// [`VortexSolver::set_particle_remesh`](super::VortexSolver::set_particle_remesh).
+    pub particle_remesh: Option<super::ParticleRemesh>,
 }

@@ -255,6 +255,8 @@ impl VortexSolver {
         let mut segments = Vec::new();
         for &w in wings {
             self.wake_segments(w, &world[w], legs, &mut segments);
+            // the remeshed old wake's sticks are segments as they stand (3-D wakes only)
+            segments.extend(self.state.wakes[w].sticks.iter().map(|s| s.segment));
         }
         let segments = Arc::new(segments);
         self.cache.wake_list = Some(WakeList {

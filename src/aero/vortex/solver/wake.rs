@@ -1,6 +1,7 @@
 //! Shedding and convecting the wakes, and turning old rows into vortex particles.
 
 use super::*;
+use rayon::prelude::*;
 
 /// The mirror image across the plane y = 0 (the butterfly's plane of symmetry, world axes).
 fn mirror(p: DVec3) -> DVec3 {
@@ -24,6 +25,7 @@ impl VortexSolver {
         }
         let (w0, w1) = (&self.state.wakes[0], &self.state.wakes[1]);
         if w0.gamma.len() != w1.gamma.len()
+            || w0.sticks.len() != w1.sticks.len()
             || w0
                 .particle_rows
                 .iter()
@@ -32,16 +34,25 @@ impl VortexSolver {
         {
             return false;
         }
+        let stick_ends = |w: &'_ WakeSheet| -> Vec<DVec3> {
+            w.sticks
+                .iter()
+                .flat_map(|s| [s.segment.start, s.segment.end])
+                .collect()
+        };
+        let (ends0, ends1) = (stick_ends(w0), stick_ends(w1));
         let points0 = world[0]
             .ring
             .iter()
             .chain(w0.free_nodes.iter().flatten())
-            .chain(w0.particle_rows.iter().flatten().map(|p| &p.position));
+            .chain(w0.particle_rows.iter().flatten().map(|p| &p.position))
+            .chain(&ends0);
         let points1 = world[1]
             .ring
             .iter()
             .chain(w1.free_nodes.iter().flatten())
-            .chain(w1.particle_rows.iter().flatten().map(|p| &p.position));
+            .chain(w1.particle_rows.iter().flatten().map(|p| &p.position))
+            .chain(&ends1);
         let size = world[0]
             .ring
             .iter()
@@ -54,8 +65,18 @@ impl VortexSolver {
         {
             return false;
         }
-        let strengths0 = self.state.gamma[0].iter().chain(w0.gamma.iter().flatten());
-        let strengths1 = self.state.gamma[1].iter().chain(w1.gamma.iter().flatten());
+        let stick_gamma = |w: &'_ WakeSheet| -> Vec<f64> {
+            w.sticks.iter().map(|s| s.segment.circulation).collect()
+        };
+        let (sticks0, sticks1) = (stick_gamma(w0), stick_gamma(w1));
+        let strengths0 = self.state.gamma[0]
+            .iter()
+            .chain(w0.gamma.iter().flatten())
+            .chain(&sticks0);
+        let strengths1 = self.state.gamma[1]
+            .iter()
+            .chain(w1.gamma.iter().flatten())
+            .chain(&sticks1);
         let largest = strengths0.clone().fold(0.0f64, |m, g| m.max(g.abs()));
         strengths0
             .zip(strengths1)
@@ -90,6 +111,13 @@ impl VortexSolver {
                 .iter()
                 .flat_map(|w| w.particle_rows.iter().flatten().map(|p| p.position)),
         );
+        // then the midpoints of their sticks (the remeshed old wake)
+        let n_before_sticks = targets.len();
+        targets.extend(self.state.wakes[..evaluated].iter().flat_map(|w| {
+            w.sticks
+                .iter()
+                .map(|s| 0.5 * (s.segment.start + s.segment.end))
+        }));
         let engine_before = self.stats.timings.engine;
         let mut bound = Vec::new();
         for (w, wing) in world.iter().enumerate() {
@@ -130,6 +158,11 @@ impl VortexSolver {
             )?,
         );
         self.stats.timings.engine_convection += self.stats.timings.engine - engine_before;
+        let mut stick_velocity = u.split_off(n_before_sticks).into_iter();
+        let mut per_wing_sticks: Vec<Vec<DVec3>> = self.state.wakes[..evaluated]
+            .iter()
+            .map(|w| stick_velocity.by_ref().take(w.sticks.len()).collect())
+            .collect();
         let mut particle_velocity = u.split_off(n_nodes).into_iter();
         let mut node_velocity = u.into_iter();
         let mut per_wing_particles: Vec<Vec<DVec3>> = self.state.wakes[..evaluated]
@@ -150,11 +183,20 @@ impl VortexSolver {
         if mirrored {
             per_wing_particles.push(per_wing_particles[0].iter().map(|v| mirror(*v)).collect());
             per_wing_nodes.push(per_wing_nodes[0].iter().map(|v| mirror(*v)).collect());
+            per_wing_sticks.push(per_wing_sticks[0].iter().map(|v| mirror(*v)).collect());
             self.stats.mirrored_sheds += 1;
         }
         for (wake, vs) in self.state.wakes.iter_mut().zip(&per_wing_particles) {
             for (p, v) in wake.particle_rows.iter_mut().flatten().zip(vs) {
                 p.position += dt * (air_velocity + *v);
+            }
+        }
+        for (wake, vs) in self.state.wakes.iter_mut().zip(&per_wing_sticks) {
+            // a stick moves with its midpoint's velocity and keeps its strength (as particles do)
+            for (s, v) in wake.sticks.iter_mut().zip(vs) {
+                let step = dt * (air_velocity + *v);
+                s.segment.start += step;
+                s.segment.end += step;
             }
         }
         Ok(per_wing_nodes)
@@ -206,6 +248,15 @@ impl VortexSolver {
             {
                 p.position += dt * air_velocity;
             }
+            for s in self
+                .state
+                .wakes
+                .iter_mut()
+                .flat_map(|w| w.sticks.iter_mut())
+            {
+                s.segment.start += dt * air_velocity;
+                s.segment.end += dt * air_velocity;
+            }
             rows.iter()
                 .map(|r| vec![air_velocity; r.iter().map(|x| x.len()).sum()])
                 .collect()
@@ -234,9 +285,12 @@ impl VortexSolver {
                 .map(|j| self.state.gamma[w][(l.nc - 1) * l.ns + j])
                 .collect();
             wake.gamma.insert(0, te_gamma);
-            // the oldest ring rows become particles: row r spans node rows r and r + 1, where
-            // node row 0 is the trailing edge (free_nodes[r - 1] for r > 0)
-            // (2-D strips keep their rows as rings: particles are 3-D)
+            for stick in &mut wake.sticks {
+                stick.age_steps += 1.0;
+            }
+            // the oldest ring rows become particles (or sticks, remeshed): row r spans node
+            // rows r and r + 1, where node row 0 is the trailing edge (free_nodes[r - 1] for
+            // r > 0) (2-D strips keep their rows as rings: particles are 3-D)
             if let Some(n) = s.particle_after_rows.filter(|_| s.trailing_legs) {
                 while wake.gamma.len() > n.max(1) {
                     let r = wake.gamma.len() - 1;
@@ -244,10 +298,22 @@ impl VortexSolver {
                     wake.node_age.pop();
                     let front = wake.free_nodes[r - 1].clone();
                     let g = wake.gamma.pop().expect("checked");
-                    wake.particle_rows.insert(
-                        0,
-                        row_to_particles(&front, &back, &g, s.trailing_legs, cores[r]),
-                    );
+                    let row = row_segments(&front, &back, &g, s.trailing_legs, cores[r]);
+                    if let Some(remesh) = self.options.particle_remesh {
+                        // with the remeshed particles' core from the start: a thin filament
+                        // core among them flings the particles that pass it
+                        let core = remesh::CORE_OVER_SPACING * remesh.spacing;
+                        wake.sticks.extend(row.into_iter().map(|segment| WakeStick {
+                            segment: VortexSegment {
+                                core_radius: segment.core_radius.max(core),
+                                ..segment
+                            },
+                            age_steps: r as f64,
+                        }));
+                    } else {
+                        wake.particle_rows
+                            .insert(0, row.iter().map(segment_to_particle).collect());
+                    }
                 }
             }
             if let Some(max) = s.max_wake_rows {
@@ -256,36 +322,59 @@ impl VortexSolver {
                 wake.node_age.truncate(max);
                 wake.particle_rows
                     .truncate(max.saturating_sub(wake.gamma.len()));
+                wake.sticks.retain(|s| s.age_steps < max as f64);
             }
         }
+        // the old wakes remeshed, every wing's at once (a mirror-image pair's second wing as
+        // its twin's image, so that the pair stays one)
+        let mut remesh_time = 0.0;
+        if let Some(remesh) = self.options.particle_remesh
+            && self.state.steps.is_multiple_of(remesh.every_steps)
+        {
+            let start = Instant::now();
+            self.state
+                .wakes
+                .par_iter_mut()
+                .enumerate()
+                .filter(|(_, wake)| !wake.sticks.is_empty())
+                .for_each(|(w, wake)| {
+                    wake.sticks = remesh_sticks(&wake.sticks, remesh.spacing, w % 2 == 1);
+                });
+            remesh_time = start.elapsed().as_secs_f64();
+        }
+        self.stats.timings.remesh += remesh_time;
+        self.stats.wake_sticks_peak = self
+            .stats
+            .wake_sticks_peak
+            .max(self.state.wakes.iter().map(|w| w.sticks.len()).sum());
         // the wakes changed: lists of their segments made before are stale
         self.state.wake_generation += 1;
         let other = (self.stats.timings.geometry - geometry_before)
             + (self.stats.timings.engine - engine_before);
-        self.stats.timings.wake += start.elapsed().as_secs_f64() - other;
+        self.stats.timings.wake += start.elapsed().as_secs_f64() - other - remesh_time;
         Ok(())
     }
 }
 
-/// A ring row of a wake as vortex particles: every segment `a -> b` of circulation `g` becomes a
-/// particle of strength `g (b - a)` at its midpoint (its far field to first order in the segment
-/// length over the distance), smoothing radius the larger of the segment length and `core`. The
-/// rows' rings are closed, so a row converts on its own; shared segments merge their strengths.
-/// The particles are convected like wake nodes and not stretched (their strength is kept).
-fn row_to_particles(
+/// The segments of one ring row of a wake, `front` and `back` its node rows, `gamma` its rings'
+/// strengths, each with the core `core`: every ring's front and back segment, and with `legs` the
+/// chordwise legs with their neighbours' net circulation. The row's rings are closed, so a row
+/// converts on its own.
+fn row_segments(
     front: &[DVec3],
     back: &[DVec3],
     gamma: &[f64],
     legs: bool,
     core: f64,
-) -> Vec<VortexParticle> {
+) -> Vec<VortexSegment> {
     let mut out = Vec::new();
-    let mut push = |a: DVec3, b: DVec3, g: f64| {
-        if g != 0.0 {
-            out.push(VortexParticle {
-                position: 0.5 * (a + b),
-                strength: g * (b - a),
-                smoothing_radius: (b - a).length().max(core),
+    let mut push = |start: DVec3, end: DVec3, circulation: f64| {
+        if circulation != 0.0 {
+            out.push(VortexSegment {
+                start,
+                end,
+                circulation,
+                core_radius: core,
             });
         }
     };
@@ -302,4 +391,17 @@ fn row_to_particles(
         }
     }
     out
+}
+
+/// A wake segment `a -> b` of circulation `g` as a vortex particle of strength `g (b - a)` at its
+/// midpoint (its far field to first order in the segment length over the distance), smoothing
+/// radius the larger of the segment length and its core. Such particles are convected like wake
+/// nodes and not stretched (their strength is kept); shared segments of a row's rings have
+/// merged their strengths in [`row_segments`].
+fn segment_to_particle(s: &VortexSegment) -> VortexParticle {
+    VortexParticle {
+        position: 0.5 * (s.start + s.end),
+        strength: s.circulation * (s.end - s.start),
+        smoothing_radius: (s.end - s.start).length().max(s.core_radius),
+    }
 }
