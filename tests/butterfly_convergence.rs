@@ -15,7 +15,7 @@ use flapsim::sim::{Model, run::run};
 /// those effects off; `FLAPSIM_CONVERGENCE_PLANFORM=rectangle` flaps a rectangle of the
 /// outline's span and area instead; `FLAPSIM_CONVERGENCE_REMESH=4e-3` (with a `THETA`) keeps an
 /// eighth of a wingbeat of wake as filaments and remeshes the older wake on a grid of that
-/// spacing, with the cored far field ([`REMESHED`]).
+/// spacing ([`REMESHED`]).
 fn mean_lift(strips: usize, steps: usize, cycles: usize) -> f64 {
     let theta = std::env::var("FLAPSIM_CONVERGENCE_THETA")
         .ok()
@@ -58,7 +58,6 @@ fn mean_lift_at(
         let rows = (REMESHED * steps as f64).round() as i64;
         doc["aero"]["vortex"]["particle_after_rows"] = toml_edit::value(rows);
         doc["aero"]["vortex"]["particle_remesh_m"] = toml_edit::value(h);
-        doc["aero"]["vortex"]["far_field"] = toml_edit::value("cored");
     }
     if let Ok(wake) = std::env::var("FLAPSIM_CONVERGENCE_WAKE") {
         doc["aero"]["vortex"]["wake"] = toml_edit::value(wake);
@@ -139,6 +138,29 @@ fn butterfly_lift_moves_under_two_percent_from_40_strips_and_160_steps() {
     let change = fine / coarse - 1.0;
     eprintln!(
         "40 x 160: {coarse:.6e} N, 80 x 320: {fine:.6e} N, change {:+.2} %",
+        100.0 * change
+    );
+    assert!(change.abs() < 0.02, "change {:+.2} %", 100.0 * change);
+}
+
+/// The convergence study's fourth figure (issue 23): the doubling from 80 strips and 320 steps a
+/// wingbeat to 160 and 640, which only the remeshed old wake brings within reach (rows older than
+/// an eighth of a wingbeat remeshed on a 4 mm grid, treecode 0.5 with the singular far field;
+/// about 17 minutes on two cores, the 160 x 640 case 794 s of it). Measured on 2026-12-23:
+/// 1.5598 -> 1.5500 mN, -0.63 % (40 x 160 -> 80 x 320: 1.6155 -> 1.5598, -3.45 %). The
+/// remeshing itself moves the 80 x 320 figure by -2.4 % from the all-filament wake's
+/// (docs/VORTEX.md, the old wake remeshed), so this is the convergence of the remeshed wake's
+/// model (`cargo test --release --test butterfly_convergence -- --ignored remeshed`).
+#[test]
+#[ignore]
+fn butterfly_lift_moves_under_two_percent_from_80_strips_and_320_steps_remeshed() {
+    let (coarse, fine) = (
+        mean_lift_at(80, 320, 3, Some(0.5), Some(4e-3)),
+        mean_lift_at(160, 640, 3, Some(0.5), Some(4e-3)),
+    );
+    let change = fine / coarse - 1.0;
+    eprintln!(
+        "remeshed: 80 x 320: {coarse:.6e} N, 160 x 640: {fine:.6e} N, change {:+.2} %",
         100.0 * change
     );
     assert!(change.abs() < 0.02, "change {:+.2} %", 100.0 * change);

@@ -516,7 +516,7 @@ pub fn table(r: &Report) -> String {
     }
     s.push_str(&diagnosis_table(&r.diagnoses));
     s.push_str(&scaling_table(&r.scaling));
-    s.push_str(&profile_table(&r.profile));
+    s.push_str(&vortex::profile_table(&r.profile));
     s.push_str(&wing_loads::wing_loads_table(&r.wing_loads));
     for u in &r.unavailable {
         s.push_str(&format!("unavailable: {u}\n"));
@@ -553,66 +553,6 @@ fn diagnosis_table(diagnoses: &[DiagnosisTiming]) -> String {
                     d.selected.join(", ")
                 }
             )),
-        }
-    }
-    s
-}
-
-/// The profile's rows: per resolution and walk (singular or cored far field, or the old wake
-/// remeshed) the stages' share of the run, the time a step, the remeshed wake's size and the
-/// mean lift, with its difference from the singular far field's at that resolution (what the
-/// cored expansion or the remeshing does to the figure).
-fn profile_table(runs: &[VortexRun]) -> String {
-    let mut s = String::new();
-    if runs.is_empty() {
-        return s;
-    }
-    let walk = |r: &VortexRun| match (r.particle_remesh_m, r.far_field) {
-        (Some(_), _) => "remeshed",
-        (None, FarField::Cored) => "cored",
-        (None, FarField::Singular) => "singular",
-    };
-    s.push_str(&format!(
-        "profile of the vortex butterfly (free wake one wingbeat long, treecode {TREECODE_THETA}, 1.1 wingbeats; remeshed: cored far field, rows older than {} wingbeat as particles on a {} mm grid; s over the run; lift: the run's mean):\n  {:<28} {:<9} {:>6} {:>9} {:>9} {:>11} {:>8} {:>8} {:>8} {:>8} {:>9} {:>10} {:>12} {:>10} {:>11} {:>10}\n",
-        vortex::PROFILE_FILAMENT_WINGBEATS,
-        1e3 * vortex::PROFILE_REMESH_M,
-        "case", "walk", "steps", "wall s", "engine", "convection", "solve", "loads", "wake", "remesh", "sticks", "ms/step", "near/direct", "cored/far", "lift mN", "vs singular"
-    ));
-    for r in runs {
-        let label = walk(r);
-        match &r.note {
-            Some(n) => s.push_str(&format!("  {:<28} {label:<9} {n}\n", r.case)),
-            None => {
-                let st = &r.stages;
-                let singular = runs
-                    .iter()
-                    .find(|o| o.case == r.case && walk(o) == "singular")
-                    .and_then(|o| o.lift_mean_n);
-                let versus = match (r.lift_mean_n, singular) {
-                    (Some(l), Some(base)) if label != "singular" => {
-                        format!("{:+.3} %", 100.0 * (l / base - 1.0))
-                    }
-                    _ => String::new(),
-                };
-                s.push_str(&format!(
-                    "  {:<28} {label:<9} {:>6} {:>9.2} {:>9.2} {:>11.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>9} {:>10.2} {:>12.5} {:>10.3} {:>11.4} {:>10}\n",
-                    r.case,
-                    r.steps,
-                    r.wall_s,
-                    st.engine,
-                    st.engine_convection,
-                    st.solve,
-                    st.loads,
-                    st.wake,
-                    st.remesh,
-                    r.wake_sticks_peak,
-                    1e3 * r.wall_s / r.steps.max(1) as f64,
-                    r.tree.map_or(f64::NAN, |t| t.near_pairs as f64 / t.direct_pairs.max(1) as f64),
-                    r.tree.map_or(f64::NAN, |t| t.cored_evaluations as f64 / t.far_evaluations.max(1) as f64),
-                    r.lift_mean_n.map_or(f64::NAN, |l| 1e3 * l),
-                    versus
-                ));
-            }
         }
     }
     s

@@ -137,14 +137,16 @@ pub(super) const PROFILE_REMESH_M: f64 = 4e-3;
 pub(super) const PROFILE_FILAMENT_WINGBEATS: f64 = 0.125;
 
 /// How the profile's free wake is summed: the treecode with the singular or the cored far
-/// field, or the cored one with the old wake remeshed (on a grid of 4 mm).
+/// field, or the singular one with the old wake remeshed (on a grid of 4 mm). The remeshed rows
+/// take the singular far field: with the cored one the fine butterfly's lift moved 1.6 %
+/// (docs/VORTEX.md, the old wake remeshed).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ProfileWalk {
     /// The treecode with the singular far field.
     Singular,
     /// The treecode with the cored far field.
     Cored,
-    /// The cored far field with the old wake remeshed.
+    /// The singular far field with the old wake remeshed.
     Remeshed,
 }
 
@@ -171,10 +173,10 @@ pub(super) fn profile_runs(
                 stages: Default::default(),
                 mirror_shortcut: true,
                 far_field_theta: Some(TREECODE_THETA),
-                far_field: if walk == ProfileWalk::Singular {
-                    FarField::Singular
-                } else {
+                far_field: if walk == ProfileWalk::Cored {
                     FarField::Cored
+                } else {
+                    FarField::Singular
                 },
                 particle_remesh_m: (walk == ProfileWalk::Remeshed).then_some(PROFILE_REMESH_M),
                 wake_sticks_peak: 0,
@@ -264,4 +266,64 @@ pub(super) fn vortex_runs(settings: &Settings, log: &mut dyn FnMut(&str)) -> Vec
         vortex_runs.push(run);
     }
     vortex_runs
+}
+
+/// The profile's rows: per resolution and walk (singular or cored far field, or the old wake
+/// remeshed) the stages' share of the run, the time a step, the remeshed wake's size and the
+/// mean lift, with its difference from the singular far field's at that resolution (what the
+/// cored expansion or the remeshing does to the figure).
+pub(super) fn profile_table(runs: &[VortexRun]) -> String {
+    let mut s = String::new();
+    if runs.is_empty() {
+        return s;
+    }
+    let walk = |r: &VortexRun| match (r.particle_remesh_m, r.far_field) {
+        (Some(_), _) => "remeshed",
+        (None, FarField::Cored) => "cored",
+        (None, FarField::Singular) => "singular",
+    };
+    s.push_str(&format!(
+        "profile of the vortex butterfly (free wake one wingbeat long, treecode {TREECODE_THETA}, 1.1 wingbeats; remeshed: singular far field, rows older than {} wingbeat as particles on a {} mm grid; s over the run; lift: the run's mean):\n  {:<28} {:<9} {:>6} {:>9} {:>9} {:>11} {:>8} {:>8} {:>8} {:>8} {:>9} {:>10} {:>12} {:>10} {:>11} {:>10}\n",
+        PROFILE_FILAMENT_WINGBEATS,
+        1e3 * PROFILE_REMESH_M,
+        "case", "walk", "steps", "wall s", "engine", "convection", "solve", "loads", "wake", "remesh", "sticks", "ms/step", "near/direct", "cored/far", "lift mN", "vs singular"
+    ));
+    for r in runs {
+        let label = walk(r);
+        match &r.note {
+            Some(n) => s.push_str(&format!("  {:<28} {label:<9} {n}\n", r.case)),
+            None => {
+                let st = &r.stages;
+                let singular = runs
+                    .iter()
+                    .find(|o| o.case == r.case && walk(o) == "singular")
+                    .and_then(|o| o.lift_mean_n);
+                let versus = match (r.lift_mean_n, singular) {
+                    (Some(l), Some(base)) if label != "singular" => {
+                        format!("{:+.3} %", 100.0 * (l / base - 1.0))
+                    }
+                    _ => String::new(),
+                };
+                s.push_str(&format!(
+                    "  {:<28} {label:<9} {:>6} {:>9.2} {:>9.2} {:>11.2} {:>8.2} {:>8.2} {:>8.2} {:>8.2} {:>9} {:>10.2} {:>12.5} {:>10.3} {:>11.4} {:>10}\n",
+                    r.case,
+                    r.steps,
+                    r.wall_s,
+                    st.engine,
+                    st.engine_convection,
+                    st.solve,
+                    st.loads,
+                    st.wake,
+                    st.remesh,
+                    r.wake_sticks_peak,
+                    1e3 * r.wall_s / r.steps.max(1) as f64,
+                    r.tree.map_or(f64::NAN, |t| t.near_pairs as f64 / t.direct_pairs.max(1) as f64),
+                    r.tree.map_or(f64::NAN, |t| t.cored_evaluations as f64 / t.far_evaluations.max(1) as f64),
+                    r.lift_mean_n.map_or(f64::NAN, |l| 1e3 * l),
+                    versus
+                ));
+            }
+        }
+    }
+    s
 }

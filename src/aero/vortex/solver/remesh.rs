@@ -1,5 +1,5 @@
 //! The old wake as remeshed vortex particles (issue 23): ring rows past `particle_after_rows`
-//! become short straight vortex segments ("sticks") that are convected end by end, and every few
+//! become short straight vortex segments ("sticks") that are convected with the flow, and every few
 //! steps the whole set is redistributed onto a regular grid, one particle per grid node that
 //! receives vorticity.
 //!
@@ -26,10 +26,14 @@
 //! [`STICK_LENGTH_OVER_SPACING`]` h` along its `alpha`, `Gamma = |alpha| / length`, with a core of
 //! [`CORE_OVER_SPACING`]` h` (a Lamb-Oseen core `r_c = h` is a Gaussian blob of `sigma = r_c /
 //! sqrt(2 alpha_LO) = 0.63 h`). Sticks rather than blobs, so that the treecode, its SIMD near
-//! field and the GPU kernels serve them unchanged. Convecting both ends of a stick tilts and
-//! stretches its strength as the flow does a filament's (the stretching term `(alpha . grad) u`
-//! to first order in the stick's length), so the particles keep the vortex dynamics the filaments
-//! had. The divergence of the remeshed vorticity is not corrected (Cottet & Koumoutsakos, section
+//! field and the GPU kernels serve them unchanged. A row's segments become sticks with the
+//! remeshed core at once (a thin filament core among the particles flings those that pass it:
+//! on U1 there were 3.8 times as many sticks before this). A stick moves with its midpoint's velocity
+//! and keeps its strength, as the particles of `particle_after_rows` alone do: the old wake is
+//! convected, not stretched. Convecting both ends (the stretching term `(alpha . grad) u` to
+//! first order) was tried and blew up within 40 steps on the butterfly: at the rolled-up sheet
+//! `|grad u| dt` is of order 1 at its 80 steps a wingbeat, beyond what the explicit step holds.
+//! The divergence of the remeshed vorticity is not corrected (Cottet & Koumoutsakos, section
 //! 6.6, discuss the reprojection; not done here).
 //!
 //! Each node's age is the strength-weighted mean of what it received, so the wake's length limit
