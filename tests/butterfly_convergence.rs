@@ -148,9 +148,9 @@ fn butterfly_lift_moves_under_two_percent_from_40_strips_and_160_steps() {
 /// an eighth of a wingbeat remeshed on a 4 mm grid, treecode 0.5 with the singular far field;
 /// about 17 minutes on two cores, the 160 x 640 case 794 s of it). Measured on 2026-12-23:
 /// 1.5598 -> 1.5500 mN, -0.63 % (40 x 160 -> 80 x 320: 1.6155 -> 1.5598, -3.45 %). The
-/// remeshing itself moves the 80 x 320 figure by -2.4 % from the all-filament wake's
-/// (docs/VORTEX.md, the old wake remeshed), so this is the convergence of the remeshed wake's
-/// model (`cargo test --release --test butterfly_convergence -- --ignored remeshed`).
+/// remeshing itself moves the 80 x 320 figure by -2.4 % from the all-filament wake's (+2.2 %
+/// with the filaments kept a quarter wingbeat; docs/VORTEX.md, the old wake remeshed), so this
+/// is the convergence of the remeshed wake's model at one setting (`cargo test --release --test butterfly_convergence -- --ignored remeshed`).
 #[test]
 #[ignore]
 fn butterfly_lift_moves_under_two_percent_from_80_strips_and_320_steps_remeshed() {

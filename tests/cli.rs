@@ -337,6 +337,41 @@ fn bench_quick_prints_a_table_and_writes_json() {
     assert!(table.contains("runs/s/core"), "{table}");
 }
 
+/// `flapsim check` shows the vortex method's settings as the solver gets them, the remeshing of
+/// the old wake with its default interval included, and leaves out the options not set.
+#[test]
+fn check_shows_the_vortex_settings() {
+    let shipped = common::repo().join("scenes/butterfly_vortex.toml");
+    let text = std::fs::read_to_string(&shipped).unwrap();
+    let remeshed = common::edit_text(
+        &text,
+        &[
+            ("aero.vortex.particle_after_rows", Some("10")),
+            ("aero.vortex.particle_remesh_m", Some("4.0e-3")),
+        ],
+    );
+    let dir = temp_dir("check-vortex");
+    let file = dir.join("remeshed.toml");
+    std::fs::write(&file, remeshed).unwrap();
+    let o = flapsim(&["check", file.to_str().unwrap()], &dir);
+    assert!(o.status.success());
+    let out = String::from_utf8_lossy(&o.stdout).to_string();
+    let (_, body) = out.split_once('\n').unwrap();
+    let resolved: toml::Table = body.parse().expect("check prints TOML");
+    let vortex = &resolved["aero"]["vortex"];
+    assert_eq!(vortex["core_model"].as_str(), Some("lamb_oseen"));
+    assert_eq!(vortex["max_wake_rows"].as_integer(), Some(80));
+    assert_eq!(vortex["particle_after_rows"].as_integer(), Some(10));
+    assert_eq!(vortex["particle_remesh_m"].as_float(), Some(4e-3));
+    assert_eq!(vortex["particle_remesh_every"].as_integer(), Some(4));
+    let o = flapsim(&["check", shipped.to_str().unwrap()], &common::repo());
+    let out = String::from_utf8_lossy(&o.stdout).to_string();
+    let (_, body) = out.split_once('\n').unwrap();
+    let resolved: toml::Table = body.parse().unwrap();
+    let vortex = resolved["aero"]["vortex"].as_table().unwrap();
+    assert!(!vortex.contains_key("particle_remesh_m") && !vortex.contains_key("far_field_theta"));
+}
+
 /// `flapsim check` warns, on stderr and without failing, of a vortex lattice whose tip strip's
 /// last collocation point lies inside the wake core of its trailing edge (the butterfly outline
 /// with its slanted tip: docs/VORTEX.md, the trailing-edge line's core); the shipped vortex

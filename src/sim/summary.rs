@@ -57,6 +57,58 @@ fn motion(m: &Motion, unit: &str) -> Value {
     }
 }
 
+/// `[aero.vortex]` as the solver gets it: the method's settings and the run's options (the
+/// optional ones only when set).
+fn vortex_table(scene: &Scene, v: &crate::aero::vortex::VortexSettings) -> Value {
+    use crate::induced::CoreModel;
+    let core = match v.core {
+        CoreModel::Rankine => "rankine",
+        CoreModel::LambOseen => "lamb_oseen",
+        CoreModel::Vatistas2 => "vatistas",
+    };
+    let count = |n: usize| Value::Integer(n as i64);
+    let mut entries = vec![
+        (
+            "wake",
+            Value::String(if v.free_wake { "free" } else { "prescribed" }.into()),
+        ),
+        ("wake_core_radius_m", Value::Float(v.wake_core_radius)),
+        ("core_model", Value::String(core.into())),
+        (
+            "mirror_shortcut",
+            Value::Boolean(scene.vortex_mirror_shortcut),
+        ),
+        (
+            "far_field",
+            Value::String(format!("{:?}", scene.vortex_far_field).to_lowercase()),
+        ),
+    ];
+    let optional = [
+        ("max_wake_rows", v.max_wake_rows.map(count)),
+        ("particle_after_rows", v.particle_after_rows.map(count)),
+        (
+            "far_field_theta",
+            scene.vortex_far_field_theta.map(Value::Float),
+        ),
+        (
+            "wake_core_growth_m2_s",
+            scene.vortex_wake_core_growth.map(Value::Float),
+        ),
+        (
+            "particle_remesh_m",
+            scene
+                .vortex_particle_remesh
+                .map(|r| Value::Float(r.spacing)),
+        ),
+        (
+            "particle_remesh_every",
+            scene.vortex_particle_remesh.map(|r| count(r.every_steps)),
+        ),
+    ];
+    entries.extend(optional.into_iter().filter_map(|(k, v)| v.map(|v| (k, v))));
+    table(entries)
+}
+
 /// The scene as TOML with a `[derived]` table from `model`.
 pub fn resolved_toml(scene: &Scene, model: &Model) -> String {
     // the tables in the order a scene file has them (a toml::Table sorts its keys), each
@@ -115,14 +167,15 @@ pub fn resolved_toml(scene: &Scene, model: &Model) -> String {
         .iter()
         .map(|e| (e.effect.name().to_string(), Value::Boolean(e.on)))
         .collect();
-    sections.push((
-        "aero",
-        table(vec![
-            ("model", Value::String(scene.aero.name().into())),
-            ("added_mass", Value::Boolean(scene.added_mass)),
-            ("effects", Value::Table(effects)),
-        ]),
-    ));
+    let mut aero = vec![
+        ("model", Value::String(scene.aero.name().into())),
+        ("added_mass", Value::Boolean(scene.added_mass)),
+        ("effects", Value::Table(effects)),
+    ];
+    if let Some(v) = &scene.vortex {
+        aero.push(("vortex", vortex_table(scene, v)));
+    }
+    sections.push(("aero", table(aero)));
     let steps = (scene.duration_s / scene.dt_s).ceil();
     sections.push((
         "run",

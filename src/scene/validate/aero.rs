@@ -319,7 +319,7 @@ pub(super) fn build_particle_remesh(
     if !(spacing.is_finite() && spacing > 0.0) {
         return Err(ctx.field(
             "aero.vortex.particle_remesh_m",
-            format!("got {spacing}, expected a grid spacing in m above 0, e.g. 2.0e-3"),
+            format!("got {spacing}, expected a grid spacing in m above 0, e.g. 4.0e-3"),
         ));
     }
     let every_steps = match v.particle_remesh_every.unwrap_or(4) {
@@ -335,7 +335,7 @@ pub(super) fn build_particle_remesh(
         return Err(ctx.field(
             "aero.vortex.particle_remesh_m",
             "remeshes the rows that aero.vortex.particle_after_rows turns into particles: set it \
-             too (e.g. a quarter of the rows a wingbeat)",
+             too (e.g. an eighth of the rows a wingbeat)",
         ));
     }
     Ok(Some(crate::aero::vortex::solver::ParticleRemesh {
