@@ -138,7 +138,7 @@ pub struct Settings {
     pub scaling_only: bool,
     /// The vortex butterfly's profile: `(strips, steps a wingbeat)` and how its wake is summed,
     /// 1.1 wingbeats each.
-    pub profile_resolutions: Vec<((usize, usize), Vec<vortex::ProfileWalk>)>,
+    pub profile_resolutions: Vec<((usize, usize), Vec<ProfileWalk>)>,
     /// Only the profile (`flapsim bench --profile`).
     pub profile_only: bool,
     /// The measured wing's pipeline on these folders (`flapsim bench --wing-loads DIR`); when
@@ -224,14 +224,13 @@ impl Settings {
             scaling_sizes: vec![1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000],
             scaling_only: false,
             profile_resolutions: {
-                use vortex::ProfileWalk::{Cored, Remeshed, Singular};
-                let all = || vec![Singular, Cored, Remeshed];
+                let all = || ProfileWalk::ALL.to_vec();
                 // 160 x 640 only with the old wake remeshed: as filaments it runs for hours
                 vec![
                     ((20, 80), all()),
                     ((40, 160), all()),
                     ((80, 320), all()),
-                    ((160, 640), vec![Remeshed]),
+                    ((160, 640), vec![ProfileWalk::Remeshed]),
                 ]
             },
             profile_only: false,
@@ -308,14 +307,7 @@ impl Settings {
             diagnosis_only: false,
             scaling_sizes: vec![1_000, 4_000],
             scaling_only: false,
-            profile_resolutions: vec![(
-                (10, 40),
-                vec![
-                    vortex::ProfileWalk::Singular,
-                    vortex::ProfileWalk::Cored,
-                    vortex::ProfileWalk::Remeshed,
-                ],
-            )],
+            profile_resolutions: vec![((10, 40), ProfileWalk::ALL.to_vec())],
             profile_only: false,
             wing_loads_cases: Vec::new(),
         }

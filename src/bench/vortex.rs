@@ -150,6 +150,15 @@ pub enum ProfileWalk {
     Remeshed,
 }
 
+impl ProfileWalk {
+    /// Every walk, in the profile's order.
+    pub const ALL: [ProfileWalk; 3] = [
+        ProfileWalk::Singular,
+        ProfileWalk::Cored,
+        ProfileWalk::Remeshed,
+    ];
+}
+
 /// The profile of issue 23: the vortex butterfly (`scenes/butterfly_vortex.toml`, free wake
 /// kept one wingbeat long, the treecode at [`TREECODE_THETA`], core 1 mm) at each `(strips,
 /// steps a wingbeat)` for 1.1 wingbeats, so its last steps carry a full wake, with each of

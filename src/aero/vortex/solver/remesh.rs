@@ -129,7 +129,9 @@ pub fn remesh_sticks(sticks: &[WakeStick], spacing: f64, reflect: bool) -> Vec<W
         let pieces = ((b - a).length() / h).ceil().max(1.0) as usize;
         let piece_strength = s.strength() / pieces as f64;
         let magnitude = piece_strength.length();
-        if magnitude == 0.0 || !magnitude.is_finite() {
+        // (a non-finite strength is spread like any other, so that the solver's divergence
+        // check sees it rather than the remesh hiding it)
+        if magnitude == 0.0 {
             continue;
         }
         for k in 0..pieces {

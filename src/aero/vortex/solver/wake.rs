@@ -34,25 +34,26 @@ impl VortexSolver {
         {
             return false;
         }
-        let stick_ends = |w: &'_ WakeSheet| -> Vec<DVec3> {
-            w.sticks
-                .iter()
-                .flat_map(|s| [s.segment.start, s.segment.end])
-                .collect()
-        };
-        let (ends0, ends1) = (stick_ends(w0), stick_ends(w1));
         let points0 = world[0]
             .ring
             .iter()
             .chain(w0.free_nodes.iter().flatten())
             .chain(w0.particle_rows.iter().flatten().map(|p| &p.position))
-            .chain(&ends0);
+            .chain(
+                w0.sticks
+                    .iter()
+                    .flat_map(|s| [&s.segment.start, &s.segment.end]),
+            );
         let points1 = world[1]
             .ring
             .iter()
             .chain(w1.free_nodes.iter().flatten())
             .chain(w1.particle_rows.iter().flatten().map(|p| &p.position))
-            .chain(&ends1);
+            .chain(
+                w1.sticks
+                    .iter()
+                    .flat_map(|s| [&s.segment.start, &s.segment.end]),
+            );
         let size = world[0]
             .ring
             .iter()
@@ -65,18 +66,14 @@ impl VortexSolver {
         {
             return false;
         }
-        let stick_gamma = |w: &'_ WakeSheet| -> Vec<f64> {
-            w.sticks.iter().map(|s| s.segment.circulation).collect()
-        };
-        let (sticks0, sticks1) = (stick_gamma(w0), stick_gamma(w1));
         let strengths0 = self.state.gamma[0]
             .iter()
             .chain(w0.gamma.iter().flatten())
-            .chain(&sticks0);
+            .chain(w0.sticks.iter().map(|s| &s.segment.circulation));
         let strengths1 = self.state.gamma[1]
             .iter()
             .chain(w1.gamma.iter().flatten())
-            .chain(&sticks1);
+            .chain(w1.sticks.iter().map(|s| &s.segment.circulation));
         let largest = strengths0.clone().fold(0.0f64, |m, g| m.max(g.abs()));
         strengths0
             .zip(strengths1)
