@@ -129,3 +129,171 @@ fn the_layer_scan_finds_an_upward_import() {
     let found: Vec<String> = crate_paths(text).into_iter().map(|(_, m)| m).collect();
     assert_eq!(found, ["sim", "render"]);
 }
+
+/// The sibling modules that the non-comment lines of `text` name: `super::name` (one level
+/// up) and `crate::<dir>::name` where `<dir>` is the siblings' own folder, for each `name` in
+/// `siblings`.
+fn sibling_paths(text: &str, dir_path: &str, siblings: &[String]) -> Vec<(usize, String)> {
+    let mut out = Vec::new();
+    let prefixes = ["super::".to_string(), format!("crate::{dir_path}::")];
+    for (n, line) in text.lines().enumerate() {
+        let code = line.split("//").next().unwrap_or("");
+        for prefix in &prefixes {
+            if prefix == "crate::::" {
+                continue;
+            }
+            let mut from = 0;
+            while let Some(i) = code[from..].find(prefix.as_str()).map(|i| i + from) {
+                let before = code[..i].chars().last();
+                let after = &code[i + prefix.len()..];
+                let name: String = after
+                    .chars()
+                    .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                    .collect();
+                // `super::super::` climbs further than the siblings' folder
+                let climbs = before == Some(':');
+                if !climbs && siblings.contains(&name) && !out.iter().any(|(_, m)| *m == name) {
+                    out.push((n + 1, name));
+                }
+                from = i + prefix.len();
+            }
+        }
+    }
+    out
+}
+
+/// A cycle in the graph `edges` (node -> the nodes it uses), as the nodes in order, if any.
+fn find_cycle(edges: &BTreeMap<String, Vec<String>>) -> Option<Vec<String>> {
+    fn visit(
+        node: &str,
+        edges: &BTreeMap<String, Vec<String>>,
+        path: &mut Vec<String>,
+        done: &mut std::collections::BTreeSet<String>,
+    ) -> Option<Vec<String>> {
+        if let Some(at) = path.iter().position(|p| p == node) {
+            let mut cycle = path[at..].to_vec();
+            cycle.push(node.to_string());
+            return Some(cycle);
+        }
+        if done.contains(node) {
+            return None;
+        }
+        path.push(node.to_string());
+        for next in edges.get(node).into_iter().flatten() {
+            if let Some(c) = visit(next, edges, path, done) {
+                return Some(c);
+            }
+        }
+        path.pop();
+        done.insert(node.to_string());
+        None
+    }
+    let mut done = std::collections::BTreeSet::new();
+    for node in edges.keys() {
+        if let Some(c) = visit(node, edges, &mut Vec::new(), &mut done) {
+            return Some(c);
+        }
+    }
+    None
+}
+
+/// The sibling files of each folder of `src/` (a `name.rs` or a `name/` folder, `mod.rs` left
+/// out: a parent declaring and re-exporting its children is not a sibling) and whom each uses.
+fn sibling_graphs(src: &Path) -> Vec<(PathBuf, BTreeMap<String, Vec<String>>)> {
+    let mut dirs = vec![src.to_path_buf()];
+    let mut out = Vec::new();
+    while let Some(dir) = dirs.pop() {
+        let mut modules: Vec<(String, PathBuf)> = Vec::new();
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                dirs.push(path.clone());
+                let name = path.file_name().unwrap().to_string_lossy().to_string();
+                let file = if path.join("mod.rs").exists() {
+                    path.join("mod.rs")
+                } else {
+                    dir.join(format!("{name}.rs"))
+                };
+                if !modules.iter().any(|(n, _)| *n == name) {
+                    modules.push((name, file));
+                }
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                let name = path.file_stem().unwrap().to_string_lossy().to_string();
+                if name != "mod" && !modules.iter().any(|(n, _)| *n == name) {
+                    modules.push((name, path));
+                }
+            }
+        }
+        let names: Vec<String> = modules.iter().map(|(n, _)| n.clone()).collect();
+        let rel = dir
+            .strip_prefix(src)
+            .unwrap()
+            .to_string_lossy()
+            .replace('/', "::");
+        let mut edges = BTreeMap::new();
+        for (name, file) in &modules {
+            // a folder module's own mod.rs: its `super::` is the siblings' parent too
+            let Ok(text) = std::fs::read_to_string(file) else {
+                continue;
+            };
+            let others: Vec<String> = names.iter().filter(|n| *n != name).cloned().collect();
+            let used = sibling_paths(&text, &rel, &others)
+                .into_iter()
+                .map(|(_, m)| m)
+                .collect();
+            edges.insert(name.clone(), used);
+        }
+        out.push((dir, edges));
+    }
+    out
+}
+
+#[test]
+fn no_two_sibling_files_use_each_other() {
+    let src = repo().join("src");
+    let mut circles = Vec::new();
+    for (dir, edges) in sibling_graphs(&src) {
+        if let Some(cycle) = find_cycle(&edges) {
+            circles.push(format!(
+                "{}: {}",
+                dir.strip_prefix(repo()).unwrap().display(),
+                cycle.join(" -> ")
+            ));
+        }
+    }
+    assert!(
+        circles.is_empty(),
+        "sibling files that use each other (move what both need into a third):\n{}",
+        circles.join("\n")
+    );
+}
+
+#[test]
+fn the_sibling_scan_finds_a_circle() {
+    let siblings = ["run".to_string(), "free".to_string()];
+    let free = "use super::run::SimError;\n// super::run in a comment\n";
+    let run = "use super::free::{FreeFlight, advance};\nlet b = crate::sim::free::BASE;\n";
+    let mut edges = BTreeMap::new();
+    let of = |text: &str, own: &str| -> Vec<String> {
+        let others: Vec<String> = siblings.iter().filter(|s| *s != own).cloned().collect();
+        sibling_paths(text, "sim", &others)
+            .into_iter()
+            .map(|(_, m)| m)
+            .collect()
+    };
+    edges.insert("free".to_string(), of(free, "free"));
+    edges.insert("run".to_string(), of(run, "run"));
+    assert_eq!(edges["run"], ["free"]);
+    assert_eq!(
+        find_cycle(&edges),
+        Some(vec![
+            "free".to_string(),
+            "run".to_string(),
+            "free".to_string()
+        ])
+    );
+    // `super::super::run` climbs past the siblings
+    assert!(sibling_paths("use super::super::run::X;", "sim", &siblings).is_empty());
+    edges.insert("free".to_string(), Vec::new());
+    assert_eq!(find_cycle(&edges), None);
+}

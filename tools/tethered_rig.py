@@ -39,7 +39,7 @@ lacks: [--added-mass A] [--damming A] [--skin-friction C_f] [--rotational A] (se
 [--inflow G] [--inflow-lag L] (see Rig.prepare_inflow), [--delayed-normal-force D] (see
 Rig.normal_force; not in flapsim's library); a clock offset
 [--time-offset-s T]; a feathering marker offset [--feathering-marker-offset-deg D]; a wrong scene
-[--scene-c-n C].
+[--scene-c-n C] [--scene-wing-mass-kg M].
 
 `--aero lattice` replaces the simple method with a vortex-ring lattice (tools/rig_lattice.py,
 its own module: both wings, prescribed wakes, [--strips 10] [--chordwise 1]
@@ -200,6 +200,47 @@ class Rig:
             c_rot = np.pi * (0.75 - x0)
             f_rot = -a.rotational * c_rot[None, :] * RHO * speed * c[None, :] ** 2 * rate[:, None] * dy
             out += f_rot[:, :, None] * n[:, None, :]
+        return out + self.other_forms(t, p, v, r)
+
+    def other_forms(self, t, p, v, r):
+        """Hidden mechanisms in forms other than flapsim's library (issue 37), left-wing strips.
+
+        - added mass in the wing's frame (`--added-mass-wing-frame A`): Sane & Dickinson 2001
+          (J. Exp. Biol. 204:2607, their added-mass term) write the normal force per unit span as
+          rho pi c^2 / 4 times the rate of change of the normal velocity as the wing sees it,
+          d(v . n)/dt = a . n + v . dn/dt, at the strip's mid-chord point: the rotation of the
+          normal adds the term v . dn/dt that the inertial-frame form a . n lacks;
+        - squeeze-film damming (`--damming-squeeze A`): the closing wings' gap g = 2 |y| drives
+          the air out along the chord at u = (c / 2) |dg/dt| / g (continuity across the gap), and
+          Bernoulli's p = rho u^2 / 2 pushes the wings apart along their normal while the gap
+          closes (Lighthill 1973, J. Fluid Mech. 60:1, the clap's squeeze estimate; g >= 2 mm),
+          times A; flapsim's damming is a chordwise jet's momentum, this a normal pressure.
+        """
+        a = self.a
+        out = np.zeros_like(p)
+        n = r[:, :, 2]
+        c = self.chord(self.strip_point[:, 1])
+        dy = self.span / len(c)
+        if a.added_mass_wing_frame:
+            h = 1e-4
+
+            def normal_speed(ts):
+                hv = 1e-6
+                vv = (self.positions(ts + hv, self.strip_point) - self.positions(ts - hv, self.strip_point)) / (2 * hv)
+                return np.einsum("tpi,ti->tp", vv, self.rotation(ts)[0][:, :, 2])
+
+            dvn = (normal_speed(t + h) - normal_speed(t - h)) / (2 * h)
+            m_a = RHO * np.pi * c ** 2 / 4 * dy
+            out += -a.added_mass_wing_frame * (m_a[None, :] * dvn)[:, :, None] * n[:, None, :]
+        if a.damming_squeeze:
+            y = p[:, :, 1]
+            gap = np.maximum(2 * np.abs(y), 2e-3)
+            closing_rate = -2 * v[:, :, 1] * np.sign(y)
+            u = 0.5 * c[None, :] * np.maximum(closing_rate, 0.0) / gap
+            press = a.damming_squeeze * 0.5 * RHO * u ** 2
+            # apart: along the normal's side facing away from the mirror plane (y > 0 side)
+            side = np.sign(n[:, 1])[:, None]
+            out += (press * self.strip_area[None, :] * side)[:, :, None] * n[:, None, :]
         return out
 
     def prepare_inflow(self, duration):
@@ -238,6 +279,26 @@ class Rig:
                 k1 = rate(k, w[k])
                 k2 = rate(k + 1, w[k] + dt * k1)
                 w[k + 1] = w[k] + 0.5 * dt * (k1 + k2)
+        if a.inflow_window:
+            # a downwash that follows the normal force's mean over the last half wingbeat (the
+            # vortices shed during the last half-stroke, as a transport delay; steady: Glauert's
+            # momentum balance w = G F / (2 rho A |V|)), a form other than the first-order lag
+            radius = self.root[1] + self.span
+            disc = np.pi * radius ** 2
+            air = np.array([-a.speed_m_s, 0.0, 0.0])
+            p = self.positions(t, self.strip_point)
+            h = 1e-6
+            v = (self.positions(t + h, self.strip_point) - self.positions(t - h, self.strip_point)) / (2 * h)
+            n = self.rotation(t)[0][:, :, 2]
+            v_z = np.einsum("tpi,ti->tp", air[None, None, :] - v, n)
+            f_left = (0.5 * RHO * a.c_n * v_z * np.abs(v_z) * self.strip_area[None, :]).sum(1)[:, None] * n
+            f = np.stack([2 * f_left[:, 0], 0 * t, 2 * f_left[:, 2]], -1)
+            k = max(1, int(round(fine / (2 * a.frequency_hz))))
+            csum = np.concatenate([np.zeros((1, 3)), np.cumsum(f, 0)])
+            idx = np.arange(len(t))
+            lo = np.maximum(idx + 1 - k, 0)
+            mean = (csum[idx + 1] - csum[lo]) / (idx + 1 - lo)[:, None]
+            w = w - a.inflow_window * mean / (2 * RHO * disc * max(a.speed_m_s, 0.1))
         self.inflow_t, self.inflow_w = t, w
 
     def prepare_lattice(self, duration):
@@ -253,7 +314,7 @@ class Rig:
 
     def induced(self, t):
         """The induced inflow at times t (times x 3), linear between the 4 kHz grid's points."""
-        if not self.a.inflow:
+        if not (self.a.inflow or self.a.inflow_window):
             return np.zeros((len(t), 3))
         return np.stack([np.interp(t, self.inflow_t, self.inflow_w[:, i]) for i in range(3)], -1)
 
@@ -270,6 +331,11 @@ class Rig:
         n = self.rotation(t_seen)[0][:, :, 2]
         v_z = np.einsum("tpi,ti->tp", (air[None, :] + self.induced(t_seen))[:, None, :] - v, n)
         f_n = 0.5 * RHO * self.a.c_n * v_z * np.abs(v_z) * self.strip_area[None, :]
+        if self.a.stall_speed_m_s:
+            # a normal force that saturates at high normal speed (the measured normal-force
+            # coefficient levelling off past stall, Dickinson et al. 1999, Science 284:1954,
+            # their Fig. 3: not a mechanism of flapsim's library)
+            f_n = f_n / (1 + (v_z / self.a.stall_speed_m_s) ** 2)
         return f_n[:, :, None] * n[:, None, :]
 
     def balance_force(self, t):
@@ -297,6 +363,10 @@ class Rig:
         m_inertia = 2 * (self.mass[None, :] * (q[:, :, 0] * acc[:, :, 2] - q[:, :, 2] * acc[:, :, 0])).sum(1)
         q0 = self.positions(np.zeros(1), self.mass_point)[0]
         m_gravity = 2 * (self.mass[None, :] * (-G) * (q[:, :, 0] - q0[None, :, 0])).sum(1)
+        if self.a.weight_removed == "pose":
+            # the weight removed pose by pose (a still sweep of the wing subtracted), not tared
+            # once at t = 0: the wings' weight leaves no moment
+            m_gravity = 0 * m_gravity
         lift = fz - iz
         drag = -(fx - ix)
         moment = m_aero - m_inertia + m_gravity
@@ -388,7 +458,7 @@ width_m = 5e-3
 hinge_m = [-7.5e-3, 0.0, -4e-3]
 
 [wing]
-mass_kg = {a.wing_mass_kg!r}
+mass_kg = {a.wing_mass_kg if a.scene_wing_mass_kg is None else a.scene_wing_mass_kg!r}
 root_m = [0.0, 4e-3, 0.0]
 strips = {40 if a.aero == "simple" else a.strips}
 chordwise = {1 if a.aero == "simple" else a.chordwise}
@@ -455,10 +525,17 @@ def main():
     p.add_argument("--rotational", type=float, default=0.0, help="hidden rotational force, amplitude (1: Sane & Dickinson's)")
     p.add_argument("--inflow", type=float, default=0.0, help="hidden induced inflow, gain (1: momentum theory's)")
     p.add_argument("--inflow-lag", type=float, default=1.0, help="the inflow's apparent mass, multiple of a disc's")
+    p.add_argument("--added-mass-wing-frame", type=float, default=0.0, help="hidden added mass on d(v.n)/dt (Sane & Dickinson 2001's form), amplitude")
+    p.add_argument("--damming-squeeze", type=float, default=0.0, help="hidden squeeze-film pressure between the closing wings, amplitude")
+    p.add_argument("--inflow-window", type=float, default=0.0, help="hidden downwash following the force's mean over the last half wingbeat, gain")
+    p.add_argument("--stall-speed-m-s", type=float, default=0.0, help="hidden normal force saturating at this normal speed (not in flapsim's library)")
+    p.add_argument("--weight-removed", choices=["tared", "pose"], default="tared", help="how the balance's weight was removed: tared once at t = 0, or pose by pose")
+    p.add_argument("--declare-weight-removed", action="store_true", help="write how the weight was removed into the sidecar ([rig] weight_removed)")
     p.add_argument("--delayed-normal-force", type=float, default=0.0, help="hidden delay of the normal force, wingbeats (not in flapsim's library)")
     p.add_argument("--time-offset-s", type=float, default=0.0, help="the force file's clock runs this far ahead of the kinematics'")
     p.add_argument("--feathering-marker-offset-deg", type=float, default=0.0, help="the markers read the feathering angle this much high")
     p.add_argument("--scene-c-n", type=float, default=None, help="C_n written into scene.toml (default: the rig's)")
+    p.add_argument("--scene-wing-mass-kg", type=float, default=None, help="wing mass written into scene.toml (default: the rig's)")
     p.add_argument("--aero", choices=["simple", "lattice"], default="simple",
                    help="the wings' aerodynamics: Senda's simple method or a vortex lattice (tools/rig_lattice.py)")
     p.add_argument("--strips", type=int, default=10, help="lattice: spanwise strips a wing")
@@ -515,6 +592,8 @@ def main():
             f"[rig]\nflow_speed_m_s = {a.speed_m_s!r}\nthorax_angle_deg = {a.thorax_deg!r}\n"
             f"kinematics_hz = {a.video_hz!r}\nforces_hz = 1000.0\n"
         )
+        if a.declare_weight_removed:
+            f.write(f'weight_removed = "{ {"tared": "tared", "pose": "pose_by_pose"}[a.weight_removed] }"\n')
     with open(os.path.join(a.out, "scene.toml"), "w") as f:
         f.write(scene_text(a))
     if a.aero == "lattice":

@@ -62,6 +62,11 @@ pub fn prepare(scene: &Scene, m: &Measurement) -> Result<Prepared, CompareError>
     if let (Some(angle), None) = (m.rig.thorax_angle, kin.channel("theta_t")) {
         s.motions[coordinate::THETA_T] = crate::kinematics::Motion::Constant(angle);
     }
+    // how the weight was removed is the measurement's convention, not the model's physics: the
+    // sidecar's governs over the scene's `[run] tare`
+    if let Some(removal) = m.rig.weight_removed {
+        s.tare = removal;
+    }
     let mut fits = Vec::new();
     let mut fit_summary = Vec::new();
     for (i, name) in COORDINATES.iter().enumerate() {

@@ -304,6 +304,31 @@ fn repeatability(b: &Baseline, left: &[f64], p: &PhaseSums) -> Repeatability {
     r
 }
 
+/// The weight of the wings at each pose as the balance reads it: the model's channels with the
+/// weight removed pose by pose minus those with it tared at the first instant (weighted,
+/// channels end to end). A residual that follows it is a convention of the measurement (how
+/// the weight was removed), not missing physics.
+fn weight_at_pose(b: &Baseline, m: &Measurement) -> Option<Vec<f64>> {
+    use crate::measure::spec::WeightRemoval;
+    let with = |removal: WeightRemoval| {
+        let mut s: Scene = b.prepared.scene.clone();
+        s.tare = removal;
+        let (channels, run) = instrumented_with(&b.prepared, &s, m, &b.reading);
+        run.error.is_none().then_some(channels)
+    };
+    let (pose, tared) = (
+        with(WeightRemoval::PoseByPose)?,
+        with(WeightRemoval::Tared)?,
+    );
+    let d: Vec<f64> = pose
+        .iter()
+        .zip(&tared)
+        .zip(&b.weights)
+        .flat_map(|((a, c), w)| a.iter().zip(c).map(move |(x, y)| w * (x - y)))
+        .collect();
+    d.iter().any(|x| *x != 0.0).then_some(d)
+}
+
 /// The kinematic regressors the residual `left` follows, ranked by the share of it each removes
 /// (on held-out wingbeats where there are enough): four more runs of the model.
 fn ranked_regressors(
@@ -340,6 +365,16 @@ fn ranked_regressors(
             ));
         }
     }
+    if let Some(d) = weight_at_pose(b, m) {
+        candidates.push((
+            "the wings' weight at their pose".into(),
+            "a convention of the balance, not missing physics: its weight removed pose by pose \
+             rather than tared once (declare it with [rig] weight_removed = \"pose_by_pose\" in \
+             the sidecar)"
+                .into(),
+            d,
+        ));
+    }
     if let Some(d) = added_mass {
         candidates.push((
             "normal acceleration".into(),
@@ -353,8 +388,8 @@ fn ranked_regressors(
             let system = System::new(
                 left,
                 &[&d],
-                &p.beat_of_row,
-                p.beats,
+                (&p.beat_of_row, p.beats),
+                b.prepared.channels.len(),
                 vec![f64::NEG_INFINITY],
                 vec![f64::INFINITY],
             );
@@ -373,15 +408,15 @@ fn ranked_regressors(
 
 /// The hint for the residual `left` (weighted, channels end to end: what the selected terms
 /// leave) of baseline `b`; `added_mass` is the added mass's signature where it is a candidate.
-/// The regressors are run (four more runs of the model) only with `rank_regressors`: the
-/// diagnosis asks for them when no effect of the library was selected.
+/// The regressors (four more runs of the model) are ranked whenever what is left stands above
+/// the noise, after a selection too (issue 37, item 3): what a selected effect leaves can
+/// still follow one of them.
 pub(super) fn hint(
     b: &Baseline,
     m: &Measurement,
     left: &[f64],
     added_mass: Option<&[f64]>,
     harmonics: &dyn Fn(&[f64]) -> usize,
-    rank_regressors: bool,
 ) -> Hint {
     let n = b.times.len();
     let sums = PhaseSums::new(b, left);
@@ -411,7 +446,7 @@ pub(super) fn hint(
         .iter()
         .max_by(|a, c| a.1.total_cmp(&c.1))
         .map_or_else(String::new, |w| w.0.clone());
-    let regressors = if above_noise && rank_regressors {
+    let regressors = if above_noise {
         ranked_regressors(b, m, left, added_mass, &sums, held_out)
     } else {
         Vec::new()

@@ -23,11 +23,16 @@
 //! replacement, the fit repeated on each draw; the samples within a wingbeat are not
 //! independent, the wingbeats nearly are).
 
+mod record;
+mod subsets;
 mod system;
 use crate::compare::{Baseline, CompareError, calibrate, read_through};
 use crate::measure::spec::{CalibrationBound, CalibrationParameter, Measurement};
 use crate::scene::Scene;
+use record::subset_selection;
+pub use record::{CONFOUNDED_COSINE, Confounded, ModelScore, OuterFold, SubsetSearch};
 use serde::Serialize;
+pub use subsets::{MAX_MODELS, MAX_TERMS, MIN_EXCESS_SHARE, MIN_TERM_SHARE};
 pub(super) use system::System;
 
 /// Fewer compared wingbeats than this and the selection is judged in-sample.
@@ -106,7 +111,8 @@ pub struct Selected {
     /// Effects: the amplitude of the signature at its fitted parameters. Calibration: the
     /// parameter's value, in the unit `[calibrate]` writes it.
     pub value: f64,
-    /// The bootstrap's 2.5 and 97.5 % points of `value`.
+    /// The bootstrap's 2.5 and 97.5 % points of `value` (NaN with one wingbeat compared:
+    /// nothing to resample).
     pub interval: [f64; 2],
     /// Effects: the fitted force as a multiple of the effect at its defaults (the signature's
     /// projection on the default one), with the same interval below. Calibration: the value
@@ -128,8 +134,12 @@ pub struct Selection {
     pub held_out: bool,
     /// Wingbeats compared.
     pub wingbeats: usize,
-    /// The forward steps, in order; the last one tried is the first not taken.
+    /// The forward steps, in order, in the in-sample case (fewer than
+    /// [`MIN_HELD_OUT_WINGBEATS`]); the last one tried is the first not taken. Empty when the
+    /// subset search ran.
     pub steps: Vec<Step>,
+    /// The subset search (held-out case).
+    pub search: Option<SubsetSearch>,
     /// The terms of the final fit.
     pub selected: Vec<Selected>,
     /// Share of the (held-out) error the selected terms remove together, from this pass's
@@ -403,22 +413,40 @@ pub(super) fn run_pass(pass: &Pass) -> Result<PassResult, CompareError> {
         lower.push(c.min - v);
         upper.push(c.max - v);
     }
-    let system = System::new(&residual, &directions, &beat_of_row, beats, lower, upper);
+    let system = System::new(
+        &residual,
+        &directions,
+        (&beat_of_row, beats),
+        b.prepared.channels.len(),
+        lower,
+        upper,
+    );
     let held_out = beats >= MIN_HELD_OUT_WINGBEATS;
     let n_effects = pass.effects.len();
     let forced: Vec<usize> = pass.carried.iter().map(|&i| n_effects + i).collect();
-    let (set, steps) = forward(
-        &system,
-        &terms,
-        &forced,
-        held_out,
-        pass.floor,
-        residual.len(),
-    );
+    let (set, steps, search) = if held_out {
+        let (set, search) = subset_selection(&system, &terms, &forced, b, &directions);
+        (set, Vec::new(), Some(search))
+    } else {
+        let (set, steps) = forward(
+            &system,
+            &terms,
+            &forced,
+            held_out,
+            pass.floor,
+            residual.len(),
+        );
+        (set, steps, None)
+    };
     let all = vec![1.0; beats];
     let coef = system.solve(&set, &all);
     let draws = bootstrap(&system, &set, beats);
     let interval = |k: usize, f: &dyn Fn(f64) -> f64| -> [f64; 2] {
+        // one wingbeat: every draw is the same wingbeat, so the bootstrap has nothing to say;
+        // no interval (NaN, null in JSON) rather than a zero-width one
+        if beats < 2 {
+            return [f64::NAN; 2];
+        }
         let mut v: Vec<f64> = draws.iter().map(|d| f(d[k])).collect();
         v.sort_by(f64::total_cmp);
         let at = |q: f64| v[((q * (v.len() - 1) as f64).round() as usize).min(v.len() - 1)];
@@ -478,6 +506,7 @@ pub(super) fn run_pass(pass: &Pass) -> Result<PassResult, CompareError> {
             held_out,
             wingbeats: beats,
             steps,
+            search,
             selected,
             explained: 1.0 - after / before.max(f64::MIN_POSITIVE),
             explained_from_given: 1.0
@@ -509,8 +538,8 @@ mod tests {
         let s = System::new(
             &r,
             &[&d1, &d2],
-            &beats,
-            4,
+            (&beats, 4),
+            1,
             vec![0.0, 0.0],
             vec![f64::INFINITY; 2],
         );

@@ -29,7 +29,9 @@ mod significance;
 
 pub use hints::{DELAYS, Hint, Regressor};
 pub use joint::{
-    BOOTSTRAP_DRAWS, MIN_HELD_OUT_WINGBEATS, MIN_SHARE, Selected, Selection, Step, T_995, Term,
+    BOOTSTRAP_DRAWS, CONFOUNDED_COSINE, Confounded, MAX_MODELS, MAX_TERMS, MIN_EXCESS_SHARE,
+    MIN_HELD_OUT_WINGBEATS, MIN_SHARE, MIN_TERM_SHARE, ModelScore, OuterFold, Selected, Selection,
+    Step, SubsetSearch, T_995, Term,
 };
 
 pub use ladder::{Rung, ladder, ladder_from};
@@ -123,6 +125,8 @@ pub struct Verdict {
     pub calibration: Vec<CalibratedValue>,
     /// The effects selected after the first, if any.
     pub also: Vec<String>,
+    /// Terms of the chosen model the rig cannot tell from another term.
+    pub confounded: Vec<Confounded>,
     /// Whether what is left stands above the noise, where, and the regressors it follows.
     pub hint: Hint,
     /// The error left against the kinematics floor.
@@ -154,6 +158,10 @@ pub struct Diagnosis {
     /// The same floor from each stroke window's samples alone (the largest over the channels):
     /// the threshold of that window's significance.
     pub window_noise_floor: Vec<(String, f64)>,
+    /// Whether these noise floors come from samples a wingbeat apart (`false`: one wingbeat
+    /// compared, nothing repeats, so they are the force noise the residual shows above the
+    /// model's band instead).
+    pub noise_floor_from_repeats: bool,
     /// How far the model's channels move within the uncertainty of the fitted kinematics
     /// ([`crate::compare::kinematics_floor`]), normalised as the errors: an error at this floor
     /// is what the kinematics' measurement leaves, not a missing effect.
@@ -192,6 +200,7 @@ struct Candidates {
     fitted: Vec<(Candidate, Option<joint::EffectTerm>)>,
     noise_floor: Vec<f64>,
     window_floor: Vec<f64>,
+    noise_from_repeats: bool,
 }
 
 /// Whether the diagnosis offers `effect` for `scene` against `m`: it means something on the
@@ -226,6 +235,7 @@ impl Candidates {
         let noise_floor = noise.by_channel();
         let floor = noise_floor.iter().copied().fold(0.0, f64::max);
         let window_floor = noise.by_window(&fit);
+        let noise_from_repeats = noise.measured_by_repeats();
         // the candidates are fitted in parallel (each is a few hundred model runs; rayon keeps
         // their order): on two cores a diagnosis otherwise used about one and a half
         let fitted = registry()
@@ -255,6 +265,7 @@ impl Candidates {
             fitted,
             noise_floor,
             window_floor,
+            noise_from_repeats,
         }
     }
 
@@ -376,6 +387,7 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, Com
         .find(|t| t.name == "added_mass")
         .map(|t| t.signature.clone());
     let (noise_floor, window_floor) = (last.noise_floor, last.window_floor);
+    let noise_floor_from_repeats = last.noise_from_repeats;
     let candidates: Vec<Candidate> = last.fitted.into_iter().map(|(c, _)| c).collect();
     let selection = result.selection;
     let n = current.times.len();
@@ -391,7 +403,6 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, Com
                 .max_by(|a, b| a.1.total_cmp(b.1))
                 .map_or(1, |(i, _)| i)
         },
-        selection.effects().next().is_none(),
     );
     let mut candidates = candidates;
     for c in &mut candidates {
@@ -421,6 +432,10 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, Com
         })
         .collect();
     let selected_effects: Vec<&Selected> = selection.effects().collect();
+    let confounded = selection
+        .search
+        .as_ref()
+        .map_or_else(Vec::new, |s| s.confounded.clone());
     let finding = finding(
         &selection,
         &candidates,
@@ -456,6 +471,7 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, Com
         floor,
         baseline: baseline_errors,
         noise_floor: channels.iter().cloned().zip(noise_floor).collect(),
+        noise_floor_from_repeats,
         window_noise_floor: fit
             .windows
             .iter()
@@ -469,6 +485,7 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, Com
             finding,
             calibration,
             also,
+            confounded,
             hint,
             floor: floor_assessment,
         },

@@ -142,19 +142,150 @@ impl std::fmt::Display for Verdict {
                 .iter()
                 .map(|c| {
                     format!(
-                        "{} = {:.4} (95 % interval {:.4} to {:.4}; given {:.4})",
+                        "{} = {} ({}; given {})",
                         c.parameter.name(),
-                        c.value,
-                        c.interval[0],
-                        c.interval[1],
-                        c.given
+                        significant(c.value),
+                        interval_words(c.interval, 4),
+                        significant(c.given)
                     )
                 })
                 .collect();
             write!(f, "; calibrated: {}", values.join(", "))?;
         }
+        for c in &self.confounded {
+            write!(
+                f,
+                "; {} or {}: this rig cannot tell them apart (weighted |cos| {:.2} of their \
+                 signatures; {})",
+                c.chosen,
+                c.alternative,
+                c.cosine.abs(),
+                c.separation
+            )?;
+        }
         write!(f, "; {}; {}", self.floor, self.hint)
     }
+}
+
+/// A value with five significant digits (a wing's mass in kg is not 0.0000).
+fn significant(v: f64) -> String {
+    if v == 0.0 || (1e-2..1e5).contains(&v.abs()) {
+        format!("{v:.4}")
+    } else {
+        format!("{v:.4e}")
+    }
+}
+
+/// A bootstrap interval in words: "95 % interval a to b" (`digits` decimals, or five
+/// significant digits for small values), or why there is none.
+fn interval_words(interval: [f64; 2], digits: usize) -> String {
+    if interval.iter().all(|x| x.is_finite()) {
+        let small = interval.iter().any(|x| *x != 0.0 && x.abs() < 1e-2);
+        if small {
+            return format!(
+                "95 % interval {} to {}",
+                significant(interval[0]),
+                significant(interval[1])
+            );
+        }
+        format!(
+            "95 % interval {:.digits$} to {:.digits$}",
+            interval[0], interval[1]
+        )
+    } else {
+        "no interval: one wingbeat compared, nothing to resample".into()
+    }
+}
+
+/// A model's terms in words.
+fn model_words(m: &super::ModelScore) -> String {
+    if m.terms.is_empty() {
+        "the model as given".into()
+    } else {
+        m.terms
+            .iter()
+            .map(|t| t.to_string())
+            .collect::<Vec<_>>()
+            .join(" + ")
+    }
+}
+
+/// The subset search's lines: the path, the chosen and best models, the runners-up, the
+/// confounded terms and the nested cross-validation's outer folds.
+fn search_text(search: &super::SubsetSearch) -> String {
+    let mut s = format!(
+        "  {} models of up to {} terms compared on held-out wingbeats; the path (the best \
+         admissible model of each size, held-out error over the given model's):\n",
+        search.models_compared, search.max_terms
+    );
+    for m in &search.path {
+        let chosen = if m.terms == search.chosen.terms {
+            "  <- chosen"
+        } else {
+            ""
+        };
+        s.push_str(&format!(
+            "    {} terms: {} {:.4} ({}){chosen}\n",
+            m.terms.len(),
+            model_words(m),
+            m.held_out_error,
+            named_values(m.channel_errors.iter().map(|(c, v)| (c, *v)), 3)
+        ));
+    }
+    s.push_str(&format!(
+        "  chosen: {} (the smallest admissible model within one standard error of the best, {} at {:.4})\n",
+        model_words(&search.chosen),
+        model_words(&search.best),
+        search.best.held_out_error
+    ));
+    for m in &search.runners_up {
+        s.push_str(&format!(
+            "    runner-up {}: {:+.4} held out against the best (one standard error {:.4}){}\n",
+            model_words(m),
+            m.worse_than_best,
+            m.standard_error,
+            m.rejected
+                .as_ref()
+                .map_or(String::new(), |r| format!("; not admissible: {r}"))
+        ));
+    }
+    for c in &search.confounded {
+        s.push_str(&format!(
+            "  confounded: {} or {} (weighted |cos| {:.2}; with the other {:+.4} held out): {}\n",
+            c.chosen,
+            c.alternative,
+            c.cosine.abs(),
+            c.worse,
+            c.separation
+        ));
+    }
+    if !search.outer_folds.is_empty() {
+        let folds: Vec<String> = search
+            .outer_folds
+            .iter()
+            .map(|f| {
+                let terms: Vec<String> = f.terms.iter().map(|t| t.to_string()).collect();
+                format!(
+                    "{}: {} {:.3}",
+                    f.wingbeat + 1,
+                    if terms.is_empty() {
+                        "nothing".into()
+                    } else {
+                        terms.join(" + ")
+                    },
+                    f.error
+                )
+            })
+            .collect();
+        s.push_str(&format!(
+            "  nested cross-validation (the selection rerun without each wingbeat, scored on it): \
+             {:.0} % of the given model's error removed; by wingbeat left out, the choice and its \
+             error there: {}\n",
+            100.0 * search.nested_explained,
+            folds.join("; ")
+        ));
+    }
+    s
 }
 
 /// `name value, name value, ...` with `digits` decimals.
@@ -266,24 +397,24 @@ fn selection_text(d: &Diagnosis) -> String {
             if st.taken { "taken" } else { "not taken" }
         ));
     }
+    if let Some(search) = &sel.search {
+        s.push_str(&search_text(search));
+    }
     for t in &sel.selected {
         match &t.term {
             super::Term::Effect { effect } => s.push_str(&format!(
-                "  selected {effect}: amplitude {:.3} (95 % interval {:.3} to {:.3}), {:.3} times the effect at its defaults ({:.3} to {:.3})\n",
+                "  selected {effect}: amplitude {:.3} ({}), {:.3} times the effect at its defaults ({})\n",
                 t.value,
-                t.interval[0],
-                t.interval[1],
+                interval_words(t.interval, 3),
                 t.reference,
-                t.reference_interval[0],
-                t.reference_interval[1]
+                interval_words(t.reference_interval, 3),
             )),
             super::Term::Calibration { parameter } => s.push_str(&format!(
-                "  calibrated {} = {:.5} (95 % interval {:.5} to {:.5}; given {:.5}, bounds {} to {})\n",
+                "  calibrated {} = {} ({}; given {}, bounds {} to {})\n",
                 parameter.name(),
-                t.value,
-                t.interval[0],
-                t.interval[1],
-                t.reference,
+                significant(t.value),
+                interval_words(t.interval, 5),
+                significant(t.reference),
                 t.reference_interval[0],
                 t.reference_interval[1]
             )),

@@ -14,6 +14,11 @@ pub(super) struct NoiseFloor {
     period_diffs: Vec<Vec<Option<f64>>>,
     /// Wingbeats compared.
     cycles: f64,
+    /// Each channel's floor where no sample has one a period earlier (one wingbeat): the force
+    /// noise the residual shows above the model's band ([`crate::compare::noise`]), or failing
+    /// that the floor of the fitted kinematics and the noise together. Never zero while either
+    /// is known.
+    fallback: Vec<f64>,
 }
 
 impl NoiseFloor {
@@ -44,25 +49,45 @@ impl NoiseFloor {
                     .collect()
             })
             .collect();
+        let fallback = b
+            .force_noise_floor
+            .iter()
+            .zip(&b.floor)
+            .map(|(noise, both)| if *noise > 0.0 { *noise } else { *both })
+            .collect();
         NoiseFloor {
             period_diffs,
             cycles: p.cycles.count().max(1) as f64,
+            fallback,
         }
     }
 
+    /// Whether the floor comes from samples a period apart (`false`: one wingbeat, the
+    /// fallback of the residual above the model's band).
+    pub(super) fn measured_by_repeats(&self) -> bool {
+        self.period_diffs
+            .iter()
+            .any(|d| d.iter().any(|x| x.is_some()))
+    }
+
     /// The floor over the samples `keep` picks: per channel `sqrt(mean(d^2) / 2)`, shrunk by
-    /// the square root of the number of wingbeats averaged.
+    /// the square root of the number of wingbeats averaged; the fallback where none of them has
+    /// a sample a period earlier.
     fn of(&self, keep: &dyn Fn(usize) -> bool) -> Vec<f64> {
         self.period_diffs
             .iter()
-            .map(|diffs| {
+            .zip(&self.fallback)
+            .map(|(diffs, fallback)| {
                 let (sum, n) = diffs
                     .iter()
                     .enumerate()
                     .filter(|(k, _)| keep(*k))
                     .filter_map(|(_, d)| *d)
                     .fold((0.0, 0usize), |(s, n), d| (s + d * d, n + 1));
-                (sum / n.max(1) as f64 / 2.0).sqrt() / self.cycles.sqrt()
+                if n == 0 {
+                    return *fallback;
+                }
+                (sum / n as f64 / 2.0).sqrt() / self.cycles.sqrt()
             })
             .collect()
     }

@@ -146,6 +146,36 @@ struct RigFile {
     forces_hz: Option<f64>,
     rigid_wings: Option<bool>,
     flat_wings: Option<bool>,
+    weight_removed: Option<String>,
+}
+
+/// How the balance's reading had the animal's weight removed (`[rig] weight_removed`, or a
+/// scene's `[run] tare`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WeightRemoval {
+    /// Not removed (`"none"`): the reading holds the animal's weight.
+    None,
+    /// Tared once (`"tared"`): the reading at rest in the posture of the record's first instant
+    /// subtracted, so the wings' weight still moves the reading as they move.
+    Tared,
+    /// Removed pose by pose (`"pose_by_pose"`): a still sweep of the wing through its poses
+    /// subtracted, so no weight is left in the reading at any pose.
+    PoseByPose,
+}
+
+impl WeightRemoval {
+    /// The names the sidecar takes.
+    pub const NAMES: [&'static str; 3] = ["none", "tared", "pose_by_pose"];
+
+    fn parse(name: &str) -> Option<Self> {
+        match name {
+            "none" => Some(WeightRemoval::None),
+            "tared" => Some(WeightRemoval::Tared),
+            "pose_by_pose" => Some(WeightRemoval::PoseByPose),
+            _ => None,
+        }
+    }
 }
 
 /// What the rig was, beyond its instrument: the conditions the model is run at, and where the
@@ -165,6 +195,9 @@ pub struct RigConditions {
     pub rigid_wings: bool,
     /// The wings were flat at rest (`flat_wings = true`): the diagnosis does not offer a camber.
     pub flat_wings: bool,
+    /// How the weight was removed from the balance's reading (`weight_removed`); it governs
+    /// `flapsim compare` and the diagnosis over the scene's `[run] tare`.
+    pub weight_removed: Option<WeightRemoval>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -491,5 +524,18 @@ fn rig_conditions(path: &Path, rig: &RigFile) -> Result<RigConditions, MeasureEr
         },
         rigid_wings: rig.rigid_wings.unwrap_or(false),
         flat_wings: rig.flat_wings.unwrap_or(false),
+        weight_removed: match &rig.weight_removed {
+            None => None,
+            Some(name) => Some(WeightRemoval::parse(name).ok_or_else(|| {
+                err(format!(
+                    "rig.weight_removed = {name:?}; expected one of {}",
+                    WeightRemoval::NAMES
+                        .iter()
+                        .map(|n| format!("\"{n}\""))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ))
+            })?),
+        },
     })
 }

@@ -134,8 +134,9 @@ pub struct Scene {
     pub backend: Backend,
     /// Output decimation.
     pub output_every: usize,
-    /// Tare the balance.
-    pub tare: bool,
+    /// How the balance's reading has the weight removed (`[run] tare`: tared at t = 0, or not;
+    /// a measurement's sidecar can say pose by pose).
+    pub tare: crate::measure::spec::WeightRemoval,
     /// The periodic-orbit search settings (`[trim]`), when the scene has them.
     pub trim: Option<TrimSpec>,
     /// Passive joints (free flight): coordinate index and its spring.

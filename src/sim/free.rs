@@ -3,8 +3,8 @@
 //! `(q, q', q'')` and solves the free accelerations and the joint torques from
 //! `(M + A) q'' = tau - h + Q - b` (`dynamics::solve`).
 
+use super::error::SimError;
 use super::model::{AeroSummary, Model};
-use super::run::SimError;
 use crate::aero::backend::AeroBackend;
 use crate::dynamics::Integrator;
 use crate::dynamics::integrate::{IntegrationError, dopri5_advance, rk4_step};
@@ -47,7 +47,7 @@ impl<'a> FreeFlight<'a> {
     pub fn new(model: &'a Model, scene: &Scene) -> Self {
         FreeFlight {
             model,
-            free: super::run::BASE
+            free: crate::dynamics::winged::coordinate::BASE
                 .iter()
                 .copied()
                 .chain(scene.passive.iter().map(|(i, _)| *i))

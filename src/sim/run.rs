@@ -16,11 +16,12 @@
 //!    dynamics into a [`Row`];
 //! 7. wake: the backend advances what it carries ([`AeroBackend::advance_wake`]).
 
+pub use super::error::SimError;
 use super::free::{FreeFlight, advance};
 use super::model::{AeroSummary, Model};
-use crate::aero::backend::{AeroBackend, AeroError, StepWings};
+use crate::aero::backend::{AeroBackend, StepWings};
 use crate::aero::vortex::VortexSolver;
-use crate::dynamics::solve::{self, SolveError};
+use crate::dynamics::solve;
 use crate::induced::Engine;
 use crate::scene::{RunMode, Scene};
 use glam::DVec3;
@@ -52,67 +53,6 @@ pub struct Row {
     /// Vortex method: pressure difference of every element (left wing first), Pa; empty for
     /// strip models.
     pub element_pressure: Vec<f64>,
-}
-
-/// Why a run stopped early.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum SimError {
-    /// A coordinate or rate became NaN or infinite.
-    #[error("the state became non-finite at t = {time:.6} s in coordinate `{coordinate}`")]
-    NonFinite {
-        /// Time, s.
-        time: f64,
-        /// Coordinate name (with `_dot` for a rate).
-        coordinate: String,
-    },
-    /// The mass matrix could not be factored.
-    #[error("at t = {time:.6} s: {source}")]
-    Solve {
-        /// Time, s.
-        time: f64,
-        /// The solver's error.
-        source: SolveError,
-    },
-    /// The adaptive integrator failed.
-    #[error("integrator failed: {0}")]
-    Integrator(String),
-    /// The vortex method's ring strengths or wing forces blew up.
-    #[error(
-        "at t = {time:.6} s the vortex solution diverged: {quantity} = {largest:.3e} above {bound:.3e}"
-    )]
-    Diverged {
-        /// Time, s.
-        time: f64,
-        /// What passed its bound, with its unit (`|Gamma| [m^2/s]`, `|wing force| [N]`).
-        quantity: &'static str,
-        /// Its largest value.
-        largest: f64,
-        /// The bound it passed.
-        bound: f64,
-    },
-    /// The induced-velocity engine failed (and could not fall back).
-    #[error("at t = {time:.6} s the induced-velocity engine failed: {source}")]
-    Engine {
-        /// Time, s.
-        time: f64,
-        /// The engine's error.
-        source: crate::induced::EngineError,
-    },
-}
-
-impl SimError {
-    /// The aerodynamic backend's failure at time `time`.
-    fn aero(time: f64, e: AeroError) -> Self {
-        match e {
-            AeroError::Engine(source) => SimError::Engine { time, source },
-            AeroError::Diverged(d) => SimError::Diverged {
-                time,
-                quantity: d.quantity,
-                largest: d.largest,
-                bound: d.bound,
-            },
-        }
-    }
 }
 
 /// What a run produced.
@@ -246,9 +186,8 @@ fn engine_info(v: Option<&VortexSolver>) -> Option<EngineInfo> {
 enum Dynamics<'a> {
     /// The animal follows its kinematics; inverse dynamics gives what the balance reads.
     Tethered {
-        /// The balance's reading of the animal at rest in its t = 0 posture in still air,
-        /// subtracted when the balance is tared (zero otherwise).
-        tare: DVector<f64>,
+        /// What the balance subtracts from its reading.
+        tare: Tare,
         /// Steps whose dynamics stage ran.
         steps: usize,
     },
@@ -423,7 +362,7 @@ fn tethered_row(
     model: &Model,
     aero: &dyn AeroBackend,
     (lift_dir, drag_dir): (DVec3, DVec3),
-    tare: &DVector<f64>,
+    tare: &Tare,
     t: f64,
     (q, qd, qdd): (Vec<f64>, Vec<f64>, Vec<f64>),
     states: &[crate::dynamics::BodyState],
@@ -435,7 +374,10 @@ fn tethered_row(
         return Err(e);
     }
     // the balance feels the opposite of what the tether gives the animal
-    let reading = -(&tau) - tare;
+    let reading = match tare {
+        Tare::Fixed(fixed) => -(&tau) - fixed,
+        Tare::PoseByPose => -(&tau) - static_reading(mb, &q),
+    };
     let force = DVec3::new(reading[0], 0.0, reading[1]);
     Ok(Row {
         t,
@@ -475,17 +417,32 @@ fn free_row(
     })
 }
 
-/// What a tared balance subtracts: its reading with the animal at rest in its t = 0 posture,
-/// in still air; zero when the balance is not tared.
-fn tare(model: &Model, scene: &Scene) -> DVector<f64> {
-    let mb = &model.multibody;
-    if !scene.tare {
-        return DVector::zeros(mb.dof());
-    }
-    let (q0, _, _) = model.prescribed(0.0);
+/// What the balance subtracts from its reading.
+enum Tare {
+    /// The same reading at every step: the animal at rest in its t = 0 posture in still air
+    /// (tared), or zero (not tared).
+    Fixed(DVector<f64>),
+    /// The reading of the animal at rest in each step's own posture (the weight removed pose
+    /// by pose).
+    PoseByPose,
+}
+
+/// The balance's reading of the animal held still at `q` in still air: its weight's loads.
+fn static_reading(mb: &crate::dynamics::Multibody, q: &[f64]) -> DVector<f64> {
     let zero = vec![0.0; mb.dof()];
-    let states = mb.body_states(&q0, &zero);
+    let states = mb.body_states(q, &zero);
     -mb.inverse_dynamics(&states, &zero, &zero, &[])
+}
+
+/// What the balance subtracts under the scene's weight removal.
+fn tare(model: &Model, scene: &Scene) -> Tare {
+    use crate::measure::spec::WeightRemoval;
+    let mb = &model.multibody;
+    match scene.tare {
+        WeightRemoval::None => Tare::Fixed(DVector::zeros(mb.dof())),
+        WeightRemoval::Tared => Tare::Fixed(static_reading(mb, &model.prescribed(0.0).0)),
+        WeightRemoval::PoseByPose => Tare::PoseByPose,
+    }
 }
 
 fn check_vec(t: f64, v: &DVector<f64>, what: &str) -> Option<SimError> {

@@ -188,7 +188,10 @@ pub fn resolved_toml(scene: &Scene, model: &Model) -> String {
             ("dt_s", Value::Float(scene.dt_s)),
             ("backend", Value::String(scene.backend.name().into())),
             ("output_every", Value::Integer(scene.output_every as i64)),
-            ("tare", Value::Boolean(scene.tare)),
+            (
+                "tare",
+                Value::Boolean(scene.tare != crate::measure::spec::WeightRemoval::None),
+            ),
         ]),
     ));
     sections.push(("derived", derived(scene, model, steps)));

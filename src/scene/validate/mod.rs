@@ -215,7 +215,11 @@ pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Sc
         integrator,
         backend,
         output_every: f.run.output_every as usize,
-        tare: f.run.tare,
+        tare: if f.run.tare {
+            crate::measure::spec::WeightRemoval::Tared
+        } else {
+            crate::measure::spec::WeightRemoval::None
+        },
         initial,
         trim,
         passive,
