@@ -298,6 +298,12 @@ fn draw(py: &Path, row: &Row, seed: u64) -> Draw {
     let s = flapsim::scene::Scene::load(&scene).unwrap();
     let d = flapsim::diagnose::diagnose(&s, &m).unwrap();
     let _ = std::fs::remove_dir_all(&dir);
+    // the path drawn: one point per model size, every channel
+    let svg = flapsim::diagnose::selection_path_plot(&d).expect("held out: a path");
+    assert!(
+        svg.contains("selection path") && svg.contains("lift"),
+        "{svg}"
+    );
     let (selected, confounded) = named(&d);
     let is_named =
         |t: &str| selected.iter().any(|s| s == t) || confounded.iter().any(|(_, a)| a == t);
@@ -458,4 +464,47 @@ fn rows_that_meet_the_targets_hold_over_three_draws() {
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// The weight removed pose by pose (issue 37, item 4): undeclared, the moment's error stands
+/// far above its floor; declared in the sidecar (`[rig] weight_removed = "pose_by_pose"`), the
+/// convention governs the comparison over the scene's `[run] tare` and the moment comes to its
+/// floor. An unknown convention is refused with the sidecar and the key named.
+#[test]
+fn the_sidecar_says_how_the_weight_was_removed() {
+    let Some(py) = rig_python() else { return };
+    let moment = |declare: bool| -> (f64, f64) {
+        let dir = temp_dir(&format!("pose-{declare}"));
+        let mut args = vec!["--seed", "45", "--weight-removed", "pose"];
+        if declare {
+            args.push("--declare-weight-removed");
+        }
+        let (sidecar, scene) = generate_rig(&py, &dir, &args);
+        let m = flapsim::measure::spec::load(&sidecar).unwrap();
+        let s = flapsim::scene::Scene::load(&scene).unwrap();
+        let b = flapsim::compare::baseline(&s, &m).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        (b.normalized_errors()[2].1, b.floor[2])
+    };
+    let (undeclared, floor) = moment(false);
+    assert!(undeclared > 5.0 * floor, "{undeclared} against {floor}");
+    let (declared, floor) = moment(true);
+    assert!(declared < 1.3 * floor, "{declared} against {floor}");
+
+    let dir = temp_dir("pose-unknown");
+    let (sidecar, _) = generate_rig(&py, &dir, &["--seed", "45", "--wingbeats", "2"]);
+    let text = std::fs::read_to_string(&sidecar)
+        .unwrap()
+        .replace("[rig]\n", "[rig]\nweight_removed = \"sideways\"\n");
+    std::fs::write(&sidecar, text).unwrap();
+    let e = flapsim::measure::spec::load(&sidecar)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("measurement.toml")
+            && e.contains("rig.weight_removed")
+            && e.contains("pose_by_pose"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -416,6 +416,29 @@ class Diagnosis(_Record):
         """The best significant candidate, if any."""
         return next((c for c in self._data["candidates"] if c["significant"]), None)
 
+    @property
+    def search(self) -> Optional[Dict[str, Any]]:
+        """The subset search (held-out case, 4 or more wingbeats compared): ``chosen``,
+        ``best``, ``path``, ``runners_up``, ``confounded``, ``outer_folds``; None when the
+        selection was judged in-sample (its forward ``steps`` are then in ``selection``)."""
+        return self._data["selection"].get("search")
+
+    @property
+    def runners_up(self) -> List[Dict[str, Any]]:
+        """The models next best held out (empty when judged in-sample)."""
+        return [] if self.search is None else self.search["runners_up"]
+
+    @property
+    def confounded(self) -> List[Dict[str, Any]]:
+        """Terms of the chosen model the rig cannot tell from another (``chosen``,
+        ``alternative``, ``cosine``, ``separation``)."""
+        return self._data["verdict"]["confounded"]
+
+    @property
+    def hint(self) -> Dict[str, Any]:
+        """Whether what is left stands above the noise, where, and the ranked ``regressors``."""
+        return self._data["verdict"]["hint"]
+
 
 class Rung(_Record):
     """One rung of the error ladder: ``added`` (the effect added, None for the model as

@@ -297,6 +297,12 @@ def test_compare_and_diagnose_give_the_command_lines_json(hidden_damming, tmp_pa
     assert d.to_dict() == json.loads((tmp_path / "cli-diagnose" / "diagnosis.json").read_text())
     assert d.best()["effect"] == "damming"
     assert d.finding["kind"] == "effect" and d.finding["effect"] == "damming"
+    # the same selection, runners-up and hints as the command line's file
+    cli_json = json.loads((tmp_path / "cli-diagnose" / "diagnosis.json").read_text())
+    assert d.search == cli_json["selection"]["search"]
+    assert d.runners_up == ([] if d.search is None else cli_json["selection"]["search"]["runners_up"])
+    assert d.hint == cli_json["verdict"]["hint"] and "regressors" in d.hint
+    assert d.confounded == cli_json["verdict"]["confounded"]
     assert (tmp_path / "diagnose" / "report.html").exists()
     assert (tmp_path / "diagnose" / "diagnosis.json").exists()
 

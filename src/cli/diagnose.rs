@@ -36,6 +36,10 @@ impl DiagnoseArgs {
                     serde_json::to_string_pretty(&d).unwrap_or_default() + "\n",
                 )
             })
+            .and_then(|_| match flapsim::diagnose::selection_path_plot(&d) {
+                Some(svg) => std::fs::write(dir.join("selection_path.svg"), svg),
+                None => Ok(()),
+            })
             .with_context(|| format!("cannot write the report in {}", dir.display()))
             .map_err(io_failure)?;
         let _ = writeln!(

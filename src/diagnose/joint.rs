@@ -18,10 +18,15 @@
 //! wingbeats ([`T_995`]). With fewer than [`MIN_HELD_OUT_WINGBEATS`] compared wingbeats no
 //! such test exists and the stage says so, judging in-sample with the single-effect rule.
 //!
-//! The coefficients' intervals are the 2.5 and 97.5 % points of a bootstrap over wingbeats
-//! (Efron & Tibshirani 1993, *An Introduction to the Bootstrap*, ch. 13: wingbeats drawn with
-//! replacement, the fit repeated on each draw; the samples within a wingbeat are not
-//! independent, the wingbeats nearly are).
+//! The coefficients' intervals come from a bootstrap over wingbeats (Efron & Tibshirani 1993,
+//! *An Introduction to the Bootstrap*: wingbeats drawn with replacement, the fit repeated on
+//! each draw; the samples within a wingbeat are not independent, the wingbeats nearly are):
+//! the estimate plus or minus Student's two-sided 95 % point for one fewer degrees of freedom
+//! than wingbeats ([`T_975`]) times the bootstrap's standard error, inflated by
+//! `sqrt(n / (n - 1))` (the bootstrap's plug-in variance is the sample variance over `n`, ch.
+//! 5 and 12). With the 6 to 8 wingbeats a record has, the percentile interval (the 2.5 and
+//! 97.5 % points of the draws) held the truth in 17 of 20 draws of a hidden added mass
+//! (tests/form_mismatch.rs): a normal-theory width on so few resampling units is too narrow.
 
 mod record;
 mod subsets;
@@ -53,6 +58,23 @@ pub const T_995: [f64; 30] = [
     2.977, 2.947, 2.921, 2.898, 2.878, 2.861, 2.845, 2.831, 2.819, 2.807, 2.797, 2.787, 2.779,
     2.771, 2.763, 2.756, 2.750,
 ];
+
+/// Two-sided 95 % points (one-sided 97.5 %) of Student's t for 1 to 30 degrees of freedom
+/// (Abramowitz & Stegun 1964, table 26.10); beyond 30 the normal's 1.960.
+pub const T_975: [f64; 30] = [
+    12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+    2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+    2.052, 2.048, 2.045, 2.042,
+];
+
+/// The quantile of [`T_975`] for `dof` degrees of freedom.
+fn t_975(dof: usize) -> f64 {
+    match dof {
+        0 => f64::INFINITY,
+        d if d <= T_975.len() => T_975[d - 1],
+        _ => 1.960,
+    }
+}
 
 /// The quantile of [`T_995`] for `dof` degrees of freedom.
 pub(super) fn t_quantile(dof: usize) -> f64 {
@@ -111,8 +133,8 @@ pub struct Selected {
     /// Effects: the amplitude of the signature at its fitted parameters. Calibration: the
     /// parameter's value, in the unit `[calibrate]` writes it.
     pub value: f64,
-    /// The bootstrap's 2.5 and 97.5 % points of `value` (NaN with one wingbeat compared:
-    /// nothing to resample).
+    /// The 95 % interval of `value` from the bootstrap over wingbeats (module documentation;
+    /// NaN with one wingbeat compared: nothing to resample).
     pub interval: [f64; 2],
     /// Effects: the fitted force as a multiple of the effect at its defaults (the signature's
     /// projection on the default one), with the same interval below. Calibration: the value
@@ -354,6 +376,24 @@ pub(super) struct PassResult {
     pub left: Vec<f64>,
 }
 
+/// The terms chosen (forced first), with the forward steps (in-sample case) or the subset
+/// search's record (held-out case, [`MIN_HELD_OUT_WINGBEATS`] or more).
+fn select(
+    system: &System,
+    terms: &[Term],
+    forced: &[usize],
+    pass: &Pass,
+    directions: &[&[f64]],
+) -> (Vec<usize>, Vec<Step>, Option<SubsetSearch>) {
+    if system.beats() >= MIN_HELD_OUT_WINGBEATS {
+        let (set, search) = subset_selection(system, terms, forced, pass.baseline, directions);
+        return (set, Vec::new(), Some(search));
+    }
+    let rows = directions.first().map_or(0, |d| d.len());
+    let (set, steps) = forward(system, terms, forced, false, pass.floor, rows);
+    (set, steps, None)
+}
+
 /// The fit of the terms `set` on [`BOOTSTRAP_DRAWS`] resamplings of the wingbeats (each drawn
 /// with replacement, seeded).
 fn bootstrap(system: &System, set: &[usize], beats: usize) -> Vec<Vec<f64>> {
@@ -424,20 +464,7 @@ pub(super) fn run_pass(pass: &Pass) -> Result<PassResult, CompareError> {
     let held_out = beats >= MIN_HELD_OUT_WINGBEATS;
     let n_effects = pass.effects.len();
     let forced: Vec<usize> = pass.carried.iter().map(|&i| n_effects + i).collect();
-    let (set, steps, search) = if held_out {
-        let (set, search) = subset_selection(&system, &terms, &forced, b, &directions);
-        (set, Vec::new(), Some(search))
-    } else {
-        let (set, steps) = forward(
-            &system,
-            &terms,
-            &forced,
-            held_out,
-            pass.floor,
-            residual.len(),
-        );
-        (set, steps, None)
-    };
+    let (set, steps, search) = select(&system, &terms, &forced, pass, &directions);
     let all = vec![1.0; beats];
     let coef = system.solve(&set, &all);
     let draws = bootstrap(&system, &set, beats);
@@ -447,10 +474,15 @@ pub(super) fn run_pass(pass: &Pass) -> Result<PassResult, CompareError> {
         if beats < 2 {
             return [f64::NAN; 2];
         }
-        let mut v: Vec<f64> = draws.iter().map(|d| f(d[k])).collect();
-        v.sort_by(f64::total_cmp);
-        let at = |q: f64| v[((q * (v.len() - 1) as f64).round() as usize).min(v.len() - 1)];
-        [at(0.025), at(0.975)]
+        let v: Vec<f64> = draws.iter().map(|d| f(d[k])).collect();
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        let sd = (v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>()
+            / (v.len() as f64 - 1.0).max(1.0))
+        .sqrt();
+        let n = beats as f64;
+        let half = t_975(beats - 1) * (n / (n - 1.0)).sqrt() * sd;
+        let centre = f(coef[k]);
+        [centre - half, centre + half]
     };
     let mut values = pass.values.clone();
     let mut calibrated = Vec::new();

@@ -31,12 +31,13 @@ pub use hints::{DELAYS, Hint, Regressor};
 pub use joint::{
     BOOTSTRAP_DRAWS, CONFOUNDED_COSINE, Confounded, MAX_MODELS, MAX_TERMS, MIN_EXCESS_SHARE,
     MIN_HELD_OUT_WINGBEATS, MIN_SHARE, MIN_TERM_SHARE, ModelScore, OuterFold, Selected, Selection,
-    Step, SubsetSearch, T_995, Term,
+    Step, SubsetSearch, T_975, T_995, Term,
 };
 
 pub use ladder::{Rung, ladder, ladder_from};
 pub use report::{
-    FloorAssessment, FloorSubject, excess_over_floor, ladder_plot, ladder_table, table,
+    FloorAssessment, FloorSubject, excess_over_floor, ladder_plot, ladder_table,
+    selection_path_plot, table,
 };
 
 use crate::aero::effects::registry;
@@ -140,7 +141,7 @@ pub struct CalibratedValue {
     pub parameter: CalibrationParameter,
     /// Its fitted value, in `[calibrate]`'s unit.
     pub value: f64,
-    /// The bootstrap's 95 % interval.
+    /// Its 95 % interval (the bootstrap over wingbeats; NaN with one wingbeat).
     pub interval: [f64; 2],
     /// The value the scene or sidecar gave.
     pub given: f64,

@@ -214,8 +214,8 @@ fn model_words(m: &super::ModelScore) -> String {
 /// confounded terms and the nested cross-validation's outer folds.
 fn search_text(search: &super::SubsetSearch) -> String {
     let mut s = format!(
-        "  {} models of up to {} terms compared on held-out wingbeats; the path (the best \
-         admissible model of each size, held-out error over the given model's):\n",
+        "  {} models of up to {} terms compared on held-out wingbeats; the path (the best model \
+         of each size, held-out error over the given model's):\n",
         search.models_compared, search.max_terms
     );
     for m in &search.path {
@@ -224,8 +224,12 @@ fn search_text(search: &super::SubsetSearch) -> String {
         } else {
             ""
         };
+        let why = m
+            .rejected
+            .as_ref()
+            .map_or(String::new(), |r| format!("; not admissible: {r}"));
         s.push_str(&format!(
-            "    {} terms: {} {:.4} ({}){chosen}\n",
+            "    {} terms: {} {:.4} ({}){chosen}{why}\n",
             m.terms.len(),
             model_words(m),
             m.held_out_error,
@@ -476,24 +480,74 @@ pub fn ladder_table(rungs: &[Rung]) -> String {
 /// The ladder as an SVG plot: each channel's normalised error against the rung, and its
 /// floor (kinematics and force noise) dashed in the same colour.
 pub fn ladder_plot(rungs: &[Rung]) -> String {
+    let steps: Vec<PlotStep<'_>> = rungs
+        .iter()
+        .enumerate()
+        .map(|(i, r)| (i as f64, r.errors.as_slice(), r.floor.clone()))
+        .collect();
+    let names: Vec<String> = rungs
+        .iter()
+        .enumerate()
+        .map(|(i, r)| format!("{i}: {}", r.added.as_deref().unwrap_or("as given")))
+        .collect();
+    channel_error_plot(
+        format!("error ladder ({})", names.join(", ")),
+        "rung (effects added one at a time)",
+        &steps,
+    )
+}
+
+/// The selection path as a plot (issue 37): each channel's held-out error for the best model
+/// of each size (solid) and its floor (dashed); `None` when the selection was
+/// judged in-sample (no path).
+pub fn selection_path_plot(d: &Diagnosis) -> Option<String> {
+    let search = d.selection.search.as_ref()?;
+    let floor: Vec<f64> = d.floor.iter().map(|f| f.1).collect();
+    let steps: Vec<PlotStep<'_>> = search
+        .path
+        .iter()
+        .map(|m| {
+            (
+                m.terms.len() as f64,
+                m.channel_errors.as_slice(),
+                floor.clone(),
+            )
+        })
+        .collect();
+    let names: Vec<String> = search
+        .path
+        .iter()
+        .map(|m| format!("{}: {}", m.terms.len(), model_words(m)))
+        .collect();
+    Some(channel_error_plot(
+        format!("selection path, held out ({})", names.join("; ")),
+        "terms in the model (the best of each size)",
+        &steps,
+    ))
+}
+
+/// One point of a channel-error plot's x axis: where, each channel's error and floor.
+type PlotStep<'a> = (f64, &'a [(String, f64)], Vec<f64>);
+
+/// Each channel's error (solid) and its floor (dashed, same colour) over `steps` (each the
+/// channels' errors and floors at one point of the x axis).
+fn channel_error_plot(title: String, x_label: &str, steps: &[PlotStep<'_>]) -> String {
     let colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"];
-    let channels: Vec<String> = rungs.first().map_or(Vec::new(), |r| {
-        r.errors.iter().map(|e| e.0.clone()).collect()
+    let channels: Vec<String> = steps.first().map_or(Vec::new(), |(_, e, _)| {
+        e.iter().map(|e| e.0.clone()).collect()
     });
     let floor_labels: Vec<String> = channels.iter().map(|ch| format!("{ch}: floor")).collect();
-    // each channel's error (solid) and its floor (dashed, same colour) over the rungs
     let series = |ch: &str, floor: bool| -> Vec<(f64, f64)> {
-        rungs
+        steps
             .iter()
-            .enumerate()
-            .map(|(i, r)| {
-                let k = r.errors.iter().position(|e| e.0 == ch);
+            .map(|(x, errors, floors)| {
+                let k = errors.iter().position(|e| e.0 == ch);
                 let v = match (k, floor) {
-                    (Some(k), false) => r.errors[k].1,
-                    (Some(k), true) => r.floor.get(k).copied().unwrap_or(f64::NAN),
+                    (Some(k), false) => errors[k].1,
+                    (Some(k), true) => floors.get(k).copied().unwrap_or(f64::NAN),
                     (None, _) => f64::NAN,
                 };
-                (i as f64, v)
+                (*x, v)
             })
             .collect()
     };
@@ -517,14 +571,9 @@ pub fn ladder_plot(rungs: &[Rung]) -> String {
             ]
         })
         .collect();
-    let names: Vec<String> = rungs
-        .iter()
-        .enumerate()
-        .map(|(i, r)| format!("{i}: {}", r.added.as_deref().unwrap_or("as given")))
-        .collect();
     crate::render::plot::Plot {
-        title: format!("error ladder ({})", names.join(", ")),
-        x_label: "rung (effects added one at a time)".into(),
+        title,
+        x_label: x_label.into(),
         y_label: "normalised RMS error".into(),
         lines,
         band: Vec::new(),

@@ -65,7 +65,8 @@ pub struct SubsetSearch {
     pub chosen: ModelScore,
     /// The best admissible model by held-out error.
     pub best: ModelScore,
-    /// The path: the best admissible model of each size, from the model as given (size 0).
+    /// The path: the best model of each size by held-out error (admissible or not: `rejected`
+    /// says why not), from the model as given (size 0).
     pub path: Vec<ModelScore>,
     /// The next best models by held-out error (admissible or not), best first.
     pub runners_up: Vec<ModelScore>,
@@ -133,7 +134,7 @@ pub(super) fn subset_selection(
         .filter_map(|k| {
             out.models
                 .iter()
-                .filter(|m| m.set.len() == k && m.rejected.is_none())
+                .filter(|m| m.set.len() == k)
                 .min_by(|a, b| a.total().total_cmp(&b.total()))
                 .map(&score)
         })
@@ -147,6 +148,37 @@ pub(super) fn subset_selection(
         .collect();
     let chosen = &out.models[out.chosen];
     let confounded = confounded_terms(system, &out, terms, b, directions, forced);
+    let (outer_folds, nested_explained) = nested_cross_validation(&search, system, forced, terms);
+    let set = forced
+        .iter()
+        .copied()
+        .chain(by_contribution(&out))
+        .collect();
+    let record = SubsetSearch {
+        models_compared: out.models.len(),
+        max_terms: search.max_terms,
+        chosen: score(chosen),
+        best: score(&out.models[out.best]),
+        path,
+        runners_up,
+        confounded,
+        outer_folds,
+        nested_explained,
+    };
+    (set, record)
+}
+
+/// Nested cross-validation: the whole selection run on all wingbeats but one, its choice
+/// scored on that one; each outer fold, and the share of the given model's error on the
+/// left-out wingbeats the procedure removes (NaN with too few wingbeats for an inner test).
+fn nested_cross_validation(
+    search: &subsets::Search,
+    system: &System,
+    forced: &[usize],
+    terms: &[Term],
+) -> (Vec<OuterFold>, f64) {
+    let beats = system.beats();
+    let all = vec![true; beats];
     let outer_folds: Vec<OuterFold> = if beats > MIN_HELD_OUT_WINGBEATS {
         (0..beats)
             .map(|o| {
@@ -189,8 +221,13 @@ pub(super) fn subset_selection(
         let left: f64 = outer_folds.iter().map(|f| f.error * base[f.wingbeat]).sum();
         1.0 - left / base.iter().sum::<f64>().max(f64::MIN_POSITIVE)
     };
-    // the chosen terms in order of what each removes from the others (the held-out error the
-    // chosen model gains without it): the verdict names the largest first
+    (outer_folds, nested_explained)
+}
+
+/// The chosen model's free terms in order of what each removes from the others (the held-out
+/// error the chosen model gains without it): the verdict names the largest first.
+fn by_contribution(out: &subsets::Outcome) -> Vec<usize> {
+    let chosen = &out.models[out.chosen];
     let mut ranked: Vec<(usize, f64)> = chosen
         .set
         .iter()
@@ -207,23 +244,7 @@ pub(super) fn subset_selection(
         })
         .collect();
     ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let set = forced
-        .iter()
-        .copied()
-        .chain(ranked.iter().map(|(j, _)| *j))
-        .collect();
-    let record = SubsetSearch {
-        models_compared: out.models.len(),
-        max_terms: search.max_terms,
-        chosen: score(chosen),
-        best: score(&out.models[out.best]),
-        path,
-        runners_up,
-        confounded,
-        outer_folds,
-        nested_explained,
-    };
-    (set, record)
+    ranked.into_iter().map(|(j, _)| j).collect()
 }
 
 /// The chosen model's terms that another term could replace: the model with the other fits the
