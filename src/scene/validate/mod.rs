@@ -94,6 +94,9 @@ fn finite_all(ctx: &ErrorContext, field: &str, v: &[f64]) -> Result<(), SceneErr
     }
 }
 
+/// The validated scene, by stage: bodies, wing, kinematics, flow, aerodynamic model and
+/// effects, the model's configuration, run settings, trim and controller, the vortex method's
+/// options.
 pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Scene, SceneError> {
     let (thorax, thorax_com, abdomen, abdomen_hinge) = build_bodies(ctx, &f)?;
     let wing = build_wing(ctx, &f, &thorax)?;
@@ -107,25 +110,7 @@ pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Sc
     let (speed, dir, density, gravity) = build_flow(ctx, &f)?;
     let aero = build_aero(ctx, &f)?;
     let effects = build_effects(ctx, &f, &aero)?;
-    let mut config = crate::aero::effects::ModelConfig {
-        added_mass: false,
-        vortex: build_vortex(ctx, &f, density)?,
-        inflow: None,
-        leading_edge_vortex: None,
-    };
-    for e in &effects {
-        e.effect.configure(&mut config, e.on, e.values());
-    }
-    if let Some(v) = &config.vortex
-        && !v.trailing_legs
-        && v.particle_after_rows.is_some()
-    {
-        return Err(ctx.field(
-            "aero.vortex.particle_after_rows",
-            "vortex particles are 3-D, and with aero.effects.tip_vortex_downwash = false the wings \
-             are 2-D strips: leave particle_after_rows out (max_wake_rows bounds the wake)",
-        ));
-    }
+    let config = build_model_config(ctx, &f, &effects, density)?;
 
     let RunSettings {
         mode,
@@ -136,44 +121,9 @@ pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Sc
         initial,
     } = build_run(ctx, &f, frequency_hz)?;
     let trim = f.trim.as_ref().map(|t| build_trim(ctx, t)).transpose()?;
-    let control = match &f.control {
-        Some(c) if c.on => Some(build_control(ctx, c, frequency_hz, mode, dt_s)?),
-        _ => None,
-    };
-    if let Some(c) = &control
-        && passive.iter().any(|(i, _)| *i == c.joint)
-    {
-        return Err(ctx.field(
-            "control.joint",
-            format!(
-                "`{}` is passive: the controller moves the mean of a prescribed joint",
-                COORDS[c.joint]
-            ),
-        ));
-    }
+    let control = build_checked_control(ctx, &f, frequency_hz, (mode, dt_s), &passive)?;
 
-    let vortex_far_field_theta = match f.aero.vortex.as_ref().and_then(|v| v.far_field_theta) {
-        Some(t) if !(t > 0.0 && t < 1.0) => {
-            return Err(ctx.field(
-                "aero.vortex.far_field_theta",
-                format!("got {t}, expected an opening angle between 0 and 1 (exclusive), e.g. 0.4"),
-            ));
-        }
-        other => other,
-    };
-    let vortex_wake_core_growth = match f.aero.vortex.as_ref().and_then(|v| v.wake_core_growth_m2_s)
-    {
-        Some(nu) if !(nu.is_finite() && nu >= 0.0) => {
-            return Err(ctx.field(
-                "aero.vortex.wake_core_growth_m2_s",
-                format!("got {nu}, expected a non-negative eddy viscosity in m^2/s"),
-            ));
-        }
-        other => other.filter(|nu| *nu > 0.0),
-    };
-    let vortex_particle_remesh = build_particle_remesh(ctx, &f, config.vortex.as_ref())?;
-    let vortex_trailing_edge_closure = build_trailing_edge_closure(ctx, &f, speed)?;
-    let vortex_far_field = build_far_field(ctx, &f, vortex_far_field_theta)?;
+    let vortex_options = build_vortex_options(ctx, &f, config.vortex.as_ref(), speed)?;
     Ok(Scene {
         path: ctx.file.to_path_buf(),
         hash,
@@ -197,17 +147,12 @@ pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Sc
         vortex: config.vortex,
         inflow: config.inflow,
         leading_edge_vortex: config.leading_edge_vortex,
-        vortex_mirror_shortcut: f
-            .aero
-            .vortex
-            .as_ref()
-            .and_then(|v| v.mirror_shortcut)
-            .unwrap_or(true),
-        vortex_far_field_theta,
-        vortex_wake_core_growth,
-        vortex_particle_remesh,
-        vortex_far_field,
-        vortex_trailing_edge_closure,
+        vortex_mirror_shortcut: vortex_options.mirror_shortcut,
+        vortex_far_field_theta: vortex_options.far_field_theta,
+        vortex_wake_core_growth: vortex_options.wake_core_growth,
+        vortex_particle_remesh: vortex_options.particle_remesh,
+        vortex_far_field: vortex_options.far_field,
+        vortex_trailing_edge_closure: vortex_options.trailing_edge_closure,
         effects,
         mode,
         duration_s,
@@ -224,6 +169,118 @@ pub(super) fn build(ctx: &ErrorContext, f: SceneFile, hash: String) -> Result<Sc
         trim,
         passive,
         control,
+    })
+}
+
+/// What the effects make of the aerodynamic model (added mass, the vortex settings, the
+/// induced inflow, the leading-edge vortex), each effect configuring it in turn; particles are
+/// refused on the 2-D strips.
+fn build_model_config(
+    ctx: &ErrorContext,
+    f: &SceneFile,
+    effects: &[crate::aero::effects::EffectSetting],
+    density: f64,
+) -> Result<crate::aero::effects::ModelConfig, SceneError> {
+    let mut config = crate::aero::effects::ModelConfig {
+        added_mass: false,
+        vortex: build_vortex(ctx, f, density)?,
+        inflow: None,
+        leading_edge_vortex: None,
+    };
+    for e in effects {
+        e.effect.configure(&mut config, e.on, e.values());
+    }
+    if let Some(v) = &config.vortex
+        && !v.trailing_legs
+        && v.particle_after_rows.is_some()
+    {
+        return Err(ctx.field(
+            "aero.vortex.particle_after_rows",
+            "vortex particles are 3-D, and with aero.effects.tip_vortex_downwash = false the wings \
+             are 2-D strips: leave particle_after_rows out (max_wake_rows bounds the wake)",
+        ));
+    }
+    Ok(config)
+}
+
+/// The controller (when on), refused on a passive joint.
+fn build_checked_control(
+    ctx: &ErrorContext,
+    f: &SceneFile,
+    frequency_hz: f64,
+    (mode, dt_s): (RunMode, f64),
+    passive: &[(usize, PassiveJoint)],
+) -> Result<Option<crate::control::ControlSettings>, SceneError> {
+    let control = match &f.control {
+        Some(c) if c.on => Some(build_control(ctx, c, frequency_hz, mode, dt_s)?),
+        _ => None,
+    };
+    if let Some(c) = &control
+        && passive.iter().any(|(i, _)| *i == c.joint)
+    {
+        return Err(ctx.field(
+            "control.joint",
+            format!(
+                "`{}` is passive: the controller moves the mean of a prescribed joint",
+                COORDS[c.joint]
+            ),
+        ));
+    }
+    Ok(control)
+}
+
+/// The vortex method's run options beside its settings.
+struct VortexOptions {
+    mirror_shortcut: bool,
+    far_field_theta: Option<f64>,
+    wake_core_growth: Option<f64>,
+    particle_remesh: Option<crate::aero::vortex::solver::ParticleRemesh>,
+    far_field: crate::induced::tree::FarField,
+    trailing_edge_closure: crate::aero::vortex::TrailingEdgeClosure,
+}
+
+/// The vortex method's run options: the mirror shortcut, the treecode's opening angle and far
+/// field, the wake core's growth, the old wake's remeshing, the trailing edge's closure.
+fn build_vortex_options(
+    ctx: &ErrorContext,
+    f: &SceneFile,
+    vortex: Option<&crate::aero::vortex::VortexSettings>,
+    speed: f64,
+) -> Result<VortexOptions, SceneError> {
+    let vortex_far_field_theta = match f.aero.vortex.as_ref().and_then(|v| v.far_field_theta) {
+        Some(t) if !(t > 0.0 && t < 1.0) => {
+            return Err(ctx.field(
+                "aero.vortex.far_field_theta",
+                format!("got {t}, expected an opening angle between 0 and 1 (exclusive), e.g. 0.4"),
+            ));
+        }
+        other => other,
+    };
+    let vortex_wake_core_growth = match f.aero.vortex.as_ref().and_then(|v| v.wake_core_growth_m2_s)
+    {
+        Some(nu) if !(nu.is_finite() && nu >= 0.0) => {
+            return Err(ctx.field(
+                "aero.vortex.wake_core_growth_m2_s",
+                format!("got {nu}, expected a non-negative eddy viscosity in m^2/s"),
+            ));
+        }
+        other => other.filter(|nu| *nu > 0.0),
+    };
+    let vortex_particle_remesh = build_particle_remesh(ctx, f, vortex)?;
+    let vortex_trailing_edge_closure = build_trailing_edge_closure(ctx, f, speed)?;
+    let vortex_far_field = build_far_field(ctx, f, vortex_far_field_theta)?;
+    Ok(VortexOptions {
+        mirror_shortcut: f
+            .aero
+            .vortex
+            .as_ref()
+            .and_then(|v| v.mirror_shortcut)
+            .unwrap_or(true),
+        far_field_theta: vortex_far_field_theta,
+        wake_core_growth: vortex_wake_core_growth,
+        particle_remesh: vortex_particle_remesh,
+        far_field: vortex_far_field,
+        trailing_edge_closure: vortex_trailing_edge_closure,
     })
 }
 

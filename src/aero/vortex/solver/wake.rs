@@ -201,129 +201,178 @@ impl VortexSolver {
 
     /// Sheds the trailing-edge circulation into the wake (Kelvin) and convects the wake over
     /// `dt` with the free stream (prescribed) or the local velocity (free wake, explicit Euler
-    /// as in Katz & Plotkin 13.12). Call after [`Self::solve`] at the same pose.
-    #[expect(
-        clippy::needless_range_loop,
-        reason = "the wing index selects from parallel arrays (lattices, wakes, world geometry)"
-    )]
+    /// as in Katz & Plotkin 13.12). Call after [`Self::solve`] at the same pose. By stage: the
+    /// node rows to move, their velocities, each wing's wake moved and its trailing edge's
+    /// circulation shed (the oldest rows turned into particles, the rows past the limit
+    /// dropped), the old wakes remeshed.
     pub fn shed(&mut self, motion: &StepMotion) -> Result<(), EngineError> {
         let (air_velocity, dt) = (motion.air_velocity, motion.dt);
         let start = Instant::now();
         let (geometry_before, engine_before) =
             (self.stats.timings.geometry, self.stats.timings.engine);
-        let s = self.settings;
         let world = self.placed(motion);
-        let nw = self.lattices.len();
-        // node rows to convect: the trailing-edge line and every free row, per wing
-        let mut rows: Vec<Vec<Vec<DVec3>>> = Vec::with_capacity(nw);
-        for w in 0..nw {
-            let l = &self.lattices[w];
-            let te: Vec<DVec3> = (0..=l.ns)
-                .map(|j| world[w].ring[l.node_index(l.nc, j)])
-                .collect();
-            let mut r = vec![te];
-            r.extend(self.state.wakes[w].free_nodes.iter().cloned());
-            rows.push(r);
+        let rows = self.rows_to_convect(&world);
+        let velocities = self.row_velocities(&world, &rows, air_velocity, dt)?;
+        for (w, (rows, velocities)) in rows.iter().zip(&velocities).enumerate() {
+            self.advance_wing_wake(w, rows, velocities, air_velocity, dt);
         }
-        let velocities: Vec<Vec<DVec3>> = if s.free_wake && self.two_d() {
-            let mut v = Vec::with_capacity(nw);
-            for w in 0..nw {
-                let u = self.strip_node_velocities(w, &world, &rows[w])?;
-                v.push(u.into_iter().map(|u| air_velocity + u).collect());
-            }
-            v
-        } else if s.free_wake {
-            let mirrored =
-                self.options.mirror_shortcut && self.is_mirror_pair(&world, air_velocity);
-            self.free_wake_velocities(&world, &rows, air_velocity, dt, mirrored)?
-        } else {
-            for p in self
-                .state
-                .wakes
-                .iter_mut()
-                .flat_map(|w| w.particle_rows.iter_mut().flatten())
-            {
-                p.position += dt * air_velocity;
-            }
-            for s in self
-                .state
-                .wakes
-                .iter_mut()
-                .flat_map(|w| w.sticks.iter_mut())
-            {
-                s.segment.start += dt * air_velocity;
-                s.segment.end += dt * air_velocity;
-            }
-            rows.iter()
-                .map(|r| vec![air_velocity; r.iter().map(|x| x.len()).sum()])
-                .collect()
-        };
-        for w in 0..nw {
-            // the ages of the rows after this step: the trailing edge's row leaves now
-            let ages: Vec<f64> = std::iter::once(dt)
-                .chain(self.state.wakes[w].node_age.iter().map(|a| a + dt))
-                .collect();
-            // the core each ring row turned into particles gets: its rear node row's
-            let cores: Vec<f64> = ages.iter().map(|a| self.wake_core_at_age(*a)).collect();
-            let l = &self.lattices[w];
-            let mut v = velocities[w].iter();
-            let moved: Vec<Vec<DVec3>> = rows[w]
-                .iter()
-                .map(|r| {
-                    r.iter()
-                        .map(|p| *p + dt * *v.next().unwrap_or(&air_velocity))
-                        .collect()
+        let remesh_time = self.remesh_old_wakes();
+        self.stats.wake_sticks_peak = self
+            .stats
+            .wake_sticks_peak
+            .max(self.state.wakes.iter().map(|w| w.sticks.len()).sum());
+        // the wakes changed: lists of their segments made before are stale
+        self.state.wake_generation += 1;
+        let other = (self.stats.timings.geometry - geometry_before)
+            + (self.stats.timings.engine - engine_before);
+        self.stats.timings.wake += start.elapsed().as_secs_f64() - other - remesh_time;
+        Ok(())
+    }
+
+    /// The node rows each wing's wake convects: its trailing-edge line, then every free row.
+    fn rows_to_convect(&self, world: &[WorldWing]) -> Vec<Vec<Vec<DVec3>>> {
+        self.lattices
+            .iter()
+            .zip(world)
+            .zip(&self.state.wakes)
+            .map(|((l, placed), wake)| {
+                let te: Vec<DVec3> = (0..=l.ns)
+                    .map(|j| placed.ring[l.node_index(l.nc, j)])
+                    .collect();
+                std::iter::once(te)
+                    .chain(wake.free_nodes.iter().cloned())
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The velocity of every node of `rows` (each wing's, flattened): the air's plus the
+    /// induced (free wake; the 2-D strips' or the 3-D engine's), or the air's alone
+    /// (prescribed wake, whose particles and sticks are moved with the stream here).
+    fn row_velocities(
+        &mut self,
+        world: &[WorldWing],
+        rows: &[Vec<Vec<DVec3>>],
+        air_velocity: DVec3,
+        dt: f64,
+    ) -> Result<Vec<Vec<DVec3>>, EngineError> {
+        let s = self.settings;
+        if s.free_wake && self.two_d() {
+            return (0..rows.len())
+                .map(|w| {
+                    let u = self.strip_node_velocities(w, world, &rows[w])?;
+                    Ok(u.into_iter().map(|u| air_velocity + u).collect())
                 })
                 .collect();
-            let wake = &mut self.state.wakes[w];
-            wake.free_nodes = moved;
-            wake.node_age = ages.clone();
-            let te_gamma: Vec<f64> = (0..l.ns)
-                .map(|j| self.state.gamma[w][(l.nc - 1) * l.ns + j])
-                .collect();
-            wake.gamma.insert(0, te_gamma);
-            for stick in &mut wake.sticks {
-                stick.age_steps += 1.0;
-            }
-            // the oldest ring rows become particles (or sticks, remeshed): row r spans node
-            // rows r and r + 1, where node row 0 is the trailing edge (free_nodes[r - 1] for
-            // r > 0) (2-D strips keep their rows as rings: particles are 3-D)
-            if let Some(n) = s.particle_after_rows.filter(|_| s.trailing_legs) {
-                while wake.gamma.len() > n.max(1) {
-                    let r = wake.gamma.len() - 1;
-                    let back = wake.free_nodes.pop().expect("a node row per ring row");
-                    wake.node_age.pop();
-                    let front = wake.free_nodes[r - 1].clone();
-                    let g = wake.gamma.pop().expect("checked");
-                    let row = row_segments(&front, &back, &g, s.trailing_legs, cores[r]);
-                    if let Some(remesh) = self.options.particle_remesh {
-                        // with the remeshed particles' core from the start: a thin filament
-                        // core among them flings the particles that pass it
-                        let core = remesh::CORE_OVER_SPACING * remesh.spacing;
-                        wake.sticks.extend(row.into_iter().map(|segment| WakeStick {
-                            segment: VortexSegment {
-                                core_radius: segment.core_radius.max(core),
-                                ..segment
-                            },
-                            age_steps: r as f64,
-                        }));
-                    } else {
-                        wake.particle_rows
-                            .insert(0, row.iter().map(segment_to_particle).collect());
-                    }
+        }
+        if s.free_wake {
+            let mirrored = self.options.mirror_shortcut && self.is_mirror_pair(world, air_velocity);
+            return self.free_wake_velocities(world, rows, air_velocity, dt, mirrored);
+        }
+        for p in self
+            .state
+            .wakes
+            .iter_mut()
+            .flat_map(|w| w.particle_rows.iter_mut().flatten())
+        {
+            p.position += dt * air_velocity;
+        }
+        for s in self
+            .state
+            .wakes
+            .iter_mut()
+            .flat_map(|w| w.sticks.iter_mut())
+        {
+            s.segment.start += dt * air_velocity;
+            s.segment.end += dt * air_velocity;
+        }
+        Ok(rows
+            .iter()
+            .map(|r| vec![air_velocity; r.iter().map(|x| x.len()).sum()])
+            .collect())
+    }
+
+    /// Wing `w`'s wake over one step: its node rows moved by their velocities, the trailing
+    /// edge's circulation shed as the newest row, the oldest rows turned into particles (or
+    /// sticks, remeshed), the rows past the limit dropped.
+    fn advance_wing_wake(
+        &mut self,
+        w: usize,
+        rows: &[Vec<DVec3>],
+        velocities: &[DVec3],
+        air_velocity: DVec3,
+        dt: f64,
+    ) {
+        let s = self.settings;
+        // the ages of the rows after this step: the trailing edge's row leaves now
+        let ages: Vec<f64> = std::iter::once(dt)
+            .chain(self.state.wakes[w].node_age.iter().map(|a| a + dt))
+            .collect();
+        // the core each ring row turned into particles gets: its rear node row's
+        let cores: Vec<f64> = ages.iter().map(|a| self.wake_core_at_age(*a)).collect();
+        let l = &self.lattices[w];
+        let mut v = velocities.iter();
+        let moved: Vec<Vec<DVec3>> = rows
+            .iter()
+            .map(|r| {
+                r.iter()
+                    .map(|p| *p + dt * *v.next().unwrap_or(&air_velocity))
+                    .collect()
+            })
+            .collect();
+        let te_gamma: Vec<f64> = (0..l.ns)
+            .map(|j| self.state.gamma[w][(l.nc - 1) * l.ns + j])
+            .collect();
+        let remeshing = self.options.particle_remesh;
+        let wake = &mut self.state.wakes[w];
+        wake.free_nodes = moved;
+        wake.node_age = ages;
+        wake.gamma.insert(0, te_gamma);
+        for stick in &mut wake.sticks {
+            stick.age_steps += 1.0;
+        }
+        // the oldest ring rows become particles (or sticks, remeshed): row r spans node
+        // rows r and r + 1, where node row 0 is the trailing edge (free_nodes[r - 1] for
+        // r > 0) (2-D strips keep their rows as rings: particles are 3-D)
+        if let Some(n) = s.particle_after_rows.filter(|_| s.trailing_legs) {
+            while wake.gamma.len() > n.max(1) {
+                let r = wake.gamma.len() - 1;
+                let back = wake.free_nodes.pop().expect("a node row per ring row");
+                wake.node_age.pop();
+                let front = wake.free_nodes[r - 1].clone();
+                let g = wake.gamma.pop().expect("checked");
+                let row = row_segments(&front, &back, &g, s.trailing_legs, cores[r]);
+                if let Some(remesh) = remeshing {
+                    // with the remeshed particles' core from the start: a thin filament
+                    // core among them flings the particles that pass it
+                    let core = remesh::CORE_OVER_SPACING * remesh.spacing;
+                    wake.sticks.extend(row.into_iter().map(|segment| WakeStick {
+                        segment: VortexSegment {
+                            core_radius: segment.core_radius.max(core),
+                            ..segment
+                        },
+                        age_steps: r as f64,
+                    }));
+                } else {
+                    wake.particle_rows
+                        .insert(0, row.iter().map(segment_to_particle).collect());
                 }
             }
-            if let Some(max) = s.max_wake_rows {
-                wake.gamma.truncate(max);
-                wake.free_nodes.truncate(max);
-                wake.node_age.truncate(max);
-                wake.particle_rows
-                    .truncate(max.saturating_sub(wake.gamma.len()));
-                wake.sticks.retain(|s| s.age_steps < max as f64);
-            }
         }
-        // the old wakes remeshed, every wing's at once (a mirror-image pair's second wing as
-        // its twin's image, so that the pair stays one)
+        if let Some(max) = s.max_wake_rows {
+            wake.gamma.truncate(max);
+            wake.free_nodes.truncate(max);
+            wake.node_age.truncate(max);
+            wake.particle_rows
+                .truncate(max.saturating_sub(wake.gamma.len()));
+            wake.sticks.retain(|s| s.age_steps < max as f64);
+        }
+    }
+
+    /// The old wakes remeshed when this step is one of the remesh's, every wing's at once (a
+    /// mirror-image pair's second wing as its twin's image, so that the pair stays one); the
+    /// time it took, s (also added to the solver's timings).
+    fn remesh_old_wakes(&mut self) -> f64 {
         let mut remesh_time = 0.0;
         if let Some(remesh) = self.options.particle_remesh
             && self.state.steps.is_multiple_of(remesh.every_steps)
@@ -340,16 +389,7 @@ impl VortexSolver {
             remesh_time = start.elapsed().as_secs_f64();
         }
         self.stats.timings.remesh += remesh_time;
-        self.stats.wake_sticks_peak = self
-            .stats
-            .wake_sticks_peak
-            .max(self.state.wakes.iter().map(|w| w.sticks.len()).sum());
-        // the wakes changed: lists of their segments made before are stale
-        self.state.wake_generation += 1;
-        let other = (self.stats.timings.geometry - geometry_before)
-            + (self.stats.timings.engine - engine_before);
-        self.stats.timings.wake += start.elapsed().as_secs_f64() - other - remesh_time;
-        Ok(())
+        remesh_time
     }
 }
 
