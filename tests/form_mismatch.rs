@@ -307,7 +307,12 @@ fn draw(py: &Path, row: &Row, seed: u64) -> Draw {
     let (selected, confounded) = named(&d);
     let is_named =
         |t: &str| selected.iter().any(|s| s == t) || confounded.iter().any(|(_, a)| a == t);
-    let right = row.expect.iter().all(|t| is_named(t));
+    // where the answer is not in the library, right is nothing named
+    let right = if row.expect.is_empty() {
+        selected.is_empty()
+    } else {
+        row.expect.iter().all(|t| is_named(t))
+    };
     let false_terms: Vec<String> = selected
         .iter()
         .filter(|s| {
@@ -348,8 +353,10 @@ fn draw(py: &Path, row: &Row, seed: u64) -> Draw {
         })
         .collect();
     eprintln!(
-        "{} seed {seed}: named {selected:?} confounded {confounded:?} excess {before:.4} -> {after:.4}; {}",
-        row.name, d.verdict
+        "{} seed {seed} (tools/tethered_rig.py {}): named {selected:?} confounded {confounded:?} excess {before:.4} -> {after:.4}; {}",
+        row.name,
+        args.join(" "),
+        d.verdict
     );
     Draw {
         right,

@@ -35,9 +35,9 @@ use crate::compare::{Baseline, CompareError, calibrate, read_through};
 use crate::measure::spec::{CalibrationBound, CalibrationParameter, Measurement};
 use crate::scene::Scene;
 use record::subset_selection;
-pub use record::{CONFOUNDED_COSINE, Confounded, ModelScore, OuterFold, SubsetSearch};
+pub use record::{Confounded, ModelScore, OuterFold, SubsetSearch};
 use serde::Serialize;
-pub use subsets::{MAX_MODELS, MAX_TERMS, MIN_EXCESS_SHARE, MIN_TERM_SHARE};
+pub use subsets::{CONFOUNDED_COSINE, MAX_MODELS, MAX_TERMS, MIN_EXCESS_SHARE, MIN_TERM_SHARE};
 pub(super) use system::System;
 
 /// Fewer compared wingbeats than this and the selection is judged in-sample.

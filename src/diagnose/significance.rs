@@ -62,12 +62,14 @@ impl NoiseFloor {
         }
     }
 
-    /// Whether the floor comes from samples a period apart (`false`: one wingbeat, the
-    /// fallback of the residual above the model's band).
+    /// Whether the floor comes from samples a period apart (`false`: one wingbeat, or copies of
+    /// one, and the fallback of the residual above the model's band).
     pub(super) fn measured_by_repeats(&self) -> bool {
-        self.period_diffs
-            .iter()
-            .any(|d| d.iter().any(|x| x.is_some()))
+        self.cycles >= 2.0
+            && self
+                .period_diffs
+                .iter()
+                .any(|d| d.iter().any(|x| x.is_some_and(|x| x != 0.0)))
     }
 
     /// The floor over the samples `keep` picks: per channel `sqrt(mean(d^2) / 2)`, shrunk by
@@ -84,7 +86,10 @@ impl NoiseFloor {
                     .filter(|(k, _)| keep(*k))
                     .filter_map(|(_, d)| *d)
                     .fold((0.0, 0usize), |(s, n), d| (s + d * d, n + 1));
-                if n == 0 {
+                // one wingbeat compared (data/yeo2011 is one phase-averaged wingbeat repeated,
+                // so what lies a period earlier is a copy), no sample a period earlier, or every
+                // one identical to it: nothing measures the noise by repeats
+                if self.cycles < 2.0 || n == 0 || sum == 0.0 {
                     return *fallback;
                 }
                 (sum / n as f64 / 2.0).sqrt() / self.cycles.sqrt()

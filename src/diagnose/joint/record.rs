@@ -79,10 +79,6 @@ pub struct SubsetSearch {
     pub nested_explained: f64,
 }
 
-/// The weighted cosine above which two terms that the held-out wingbeats cannot tell apart are
-/// reported as a confounded set.
-pub const CONFOUNDED_COSINE: f64 = 0.8;
-
 /// The subset search on `system` (every wingbeat held out in turn), its record, and the terms
 /// chosen (the forced ones first).
 pub(super) fn subset_selection(
@@ -247,10 +243,8 @@ fn by_contribution(out: &subsets::Outcome) -> Vec<usize> {
     ranked.into_iter().map(|(j, _)| j).collect()
 }
 
-/// The chosen model's terms that another term could replace: the model with the other fits the
-/// held-out wingbeats within one standard error of the chosen one, and the two signatures'
-/// weighted cosine is at least [`CONFOUNDED_COSINE`] in size. Each chosen term gets its closest
-/// such partner, with where their fitted forces differ most.
+/// The confounded pairs of [`subsets::confounded_pairs`] as reported: each with how much worse
+/// the partner's model is held out and where the two fitted forces differ most.
 fn confounded_terms(
     system: &System,
     out: &subsets::Outcome,
@@ -263,39 +257,8 @@ fn confounded_terms(
     let given = out.models[0].total().max(f64::MIN_POSITIVE);
     let all = vec![1.0; system.beats()];
     let mut found = Vec::new();
-    for (pos, &j) in chosen.set.iter().enumerate() {
-        let partner = out
-            .models
-            .iter()
-            .filter(|m| m.set.len() == chosen.set.len())
-            .filter_map(|m| {
-                let mut rest = chosen.set.clone();
-                rest.remove(pos);
-                let extra: Vec<usize> = m
-                    .set
-                    .iter()
-                    .filter(|x| !rest.contains(x))
-                    .copied()
-                    .collect();
-                let k = *extra.first()?;
-                (extra.len() == 1 && k != j && rest.iter().all(|x| m.set.contains(x)))
-                    .then_some((k, m))
-            })
-            .filter(|(_, m)| {
-                let d: Vec<f64> = m
-                    .per_beat
-                    .iter()
-                    .zip(&chosen.per_beat)
-                    .map(|(x, y)| x - y)
-                    .collect();
-                d.iter().sum::<f64>() <= subsets::standard_error_of_sum(&d)
-            })
-            .map(|(k, m)| (k, m, system.cosine(j, k)))
-            .filter(|(_, _, cos)| cos.abs() >= CONFOUNDED_COSINE)
-            .max_by(|a, b| a.2.abs().total_cmp(&b.2.abs()));
-        let Some((k, m, cosine)) = partner else {
-            continue;
-        };
+    for (j, k, model, cosine) in subsets::confounded_pairs(system, out) {
+        let m = &out.models[model];
         let fitted = |set: &[usize], term: usize| -> Vec<f64> {
             let full: Vec<usize> = forced.iter().chain(set).copied().collect();
             let coef = system.solve(&full, &all);

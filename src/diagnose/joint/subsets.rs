@@ -45,6 +45,10 @@ pub const MIN_TERM_SHARE: f64 = 0.10;
 /// finding but a partial fit, the library's terms standing in for something else.
 pub const MIN_EXCESS_SHARE: f64 = 0.5;
 
+/// The weighted cosine above which two terms that the held-out wingbeats cannot tell apart are
+/// reported as a confounded set.
+pub const CONFOUNDED_COSINE: f64 = 0.8;
+
 /// A model scored on the active wingbeats.
 #[derive(Debug, Clone)]
 pub(super) struct Scored {
@@ -326,6 +330,51 @@ impl Search<'_> {
     }
 }
 
+/// The chosen model's terms that another term could replace: the model with the other in its
+/// place fits the held-out wingbeats within one standard error of the chosen one, and the two
+/// signatures' weighted cosine is at least [`CONFOUNDED_COSINE`] in size. Each chosen term gets
+/// its closest such partner: (chosen term, partner, the partner's model, cosine).
+pub(super) fn confounded_pairs(system: &System, out: &Outcome) -> Vec<(usize, usize, usize, f64)> {
+    let chosen = &out.models[out.chosen];
+    let mut found = Vec::new();
+    for (pos, &j) in chosen.set.iter().enumerate() {
+        let mut rest = chosen.set.clone();
+        rest.remove(pos);
+        let partner = out
+            .models
+            .iter()
+            .enumerate()
+            .filter(|(_, m)| m.set.len() == chosen.set.len())
+            .filter_map(|(i, m)| {
+                let extra: Vec<usize> = m
+                    .set
+                    .iter()
+                    .filter(|x| !rest.contains(x))
+                    .copied()
+                    .collect();
+                let k = *extra.first()?;
+                (extra.len() == 1 && k != j && rest.iter().all(|x| m.set.contains(x)))
+                    .then_some((k, i))
+            })
+            .filter(|&(_, i)| {
+                let d: Vec<f64> = out.models[i]
+                    .per_beat
+                    .iter()
+                    .zip(&chosen.per_beat)
+                    .map(|(x, y)| x - y)
+                    .collect();
+                d.iter().sum::<f64>() <= standard_error_of_sum(&d)
+            })
+            .map(|(k, i)| (k, i, system.cosine(j, k)))
+            .filter(|(_, _, cos)| cos.abs() >= CONFOUNDED_COSINE)
+            .max_by(|a, b| a.2.abs().total_cmp(&b.2.abs()));
+        if let Some((k, i, cosine)) = partner {
+            found.push((j, k, i, cosine));
+        }
+    }
+    found
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -342,6 +391,46 @@ mod tests {
         }
         assert_eq!(max_terms(3), 3);
         assert!(count_subsets(30, max_terms(30)) <= MAX_MODELS);
+    }
+
+    /// Two nearly collinear directions that the held-out wingbeats cannot tell apart: the
+    /// chosen one is reported with the other as its confounded partner; an unrelated direction
+    /// is not.
+    #[test]
+    fn nearly_collinear_terms_are_reported_as_confounded() {
+        let mut rng = crate::rng::SplitMix64(11);
+        let rows = 400;
+        let a: Vec<f64> = (0..rows).map(|i| (i as f64 * 0.11).sin()).collect();
+        let twin: Vec<f64> = a.iter().map(|x| x + 0.05 * rng.standard_normal()).collect();
+        let other: Vec<f64> = (0..rows).map(|i| (i as f64 * 0.023).cos()).collect();
+        let r: Vec<f64> = a.iter().map(|x| -x + 0.3 * rng.standard_normal()).collect();
+        let beats: Vec<Option<usize>> = (0..rows).map(|i| Some(i / 50)).collect();
+        let system = System::new(
+            &r,
+            &[&a, &twin, &other],
+            (&beats, 8),
+            1,
+            vec![0.0; 3],
+            vec![f64::INFINITY; 3],
+        );
+        let search = Search {
+            system: &system,
+            free: vec![0, 1, 2],
+            forced: vec![],
+            floors: &[0.01],
+            max_terms: 2,
+            names: &["a".into(), "twin".into(), "other".into()],
+            channel_names: &["lift".into()],
+        };
+        let out = search.run(&[true; 8]);
+        let chosen = out.models[out.chosen].set.clone();
+        assert_eq!(chosen.len(), 1, "{chosen:?}");
+        assert!(chosen[0] < 2, "{chosen:?}");
+        let pairs = confounded_pairs(&system, &out);
+        assert_eq!(pairs.len(), 1, "{pairs:?}");
+        let (j, k, _, cos) = pairs[0];
+        assert_eq!((j.min(k), j.max(k)), (0, 1));
+        assert!(cos > 0.99, "{cos}");
     }
 
     /// A greedy forward step takes the direction that fits most of the residual alone, `c`
