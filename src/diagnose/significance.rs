@@ -7,6 +7,10 @@ use crate::compare::{BINS, rms};
 use crate::measure::process::phase_average;
 use crate::measure::spec::Measurement;
 
+/// A floor by repeats below this share of the force noise above the model's band means the
+/// samples a period apart are copies, not repeats.
+const COPIES_BELOW: f64 = 1e-3;
+
 /// The measurement's cycle-to-cycle variation as a floor on normalised errors.
 pub(super) struct NoiseFloor {
     /// Per channel: the difference of each compared sample and the one a period earlier
@@ -62,38 +66,45 @@ impl NoiseFloor {
         }
     }
 
-    /// Whether the floor comes from samples a period apart (`false`: one wingbeat, or copies of
-    /// one, and the fallback of the residual above the model's band).
+    /// Whether the floor comes from samples a period apart (`false`: no sample has one a period
+    /// earlier, or those it has are copies, and the fallback of the residual above the model's
+    /// band stands in).
     pub(super) fn measured_by_repeats(&self) -> bool {
-        self.cycles >= 2.0
-            && self
-                .period_diffs
-                .iter()
-                .any(|d| d.iter().any(|x| x.is_some_and(|x| x != 0.0)))
+        self.period_diffs
+            .iter()
+            .zip(&self.fallback)
+            .any(|(diffs, fallback)| self.by_repeats(diffs, *fallback, &|_| true).is_some())
     }
 
-    /// The floor over the samples `keep` picks: per channel `sqrt(mean(d^2) / 2)`, shrunk by
-    /// the square root of the number of wingbeats averaged; the fallback where none of them has
-    /// a sample a period earlier.
+    /// One channel's floor from its period differences over the samples `keep` picks,
+    /// `sqrt(mean(d^2) / 2)` shrunk by the square root of the number of wingbeats averaged;
+    /// `None` when no sample has one a period earlier, or when the floor is below
+    /// [`COPIES_BELOW`] of the fallback: the samples a period apart are copies (data/yeo2011 is
+    /// one phase-averaged wingbeat repeated; its period differences are interpolation's, about
+    /// 1e-5 of its force noise) and measure no noise.
+    fn by_repeats(
+        &self,
+        diffs: &[Option<f64>],
+        fallback: f64,
+        keep: &dyn Fn(usize) -> bool,
+    ) -> Option<f64> {
+        let (sum, n) = diffs
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| keep(*k))
+            .filter_map(|(_, d)| *d)
+            .fold((0.0, 0usize), |(s, n), d| (s + d * d, n + 1));
+        let floor = (sum / n.max(1) as f64 / 2.0).sqrt() / self.cycles.sqrt();
+        (n > 0 && floor > 0.0 && floor >= COPIES_BELOW * fallback).then_some(floor)
+    }
+
+    /// The floor over the samples `keep` picks, per channel: by repeats where they measure it,
+    /// else the fallback.
     fn of(&self, keep: &dyn Fn(usize) -> bool) -> Vec<f64> {
         self.period_diffs
             .iter()
             .zip(&self.fallback)
-            .map(|(diffs, fallback)| {
-                let (sum, n) = diffs
-                    .iter()
-                    .enumerate()
-                    .filter(|(k, _)| keep(*k))
-                    .filter_map(|(_, d)| *d)
-                    .fold((0.0, 0usize), |(s, n), d| (s + d * d, n + 1));
-                // one wingbeat compared (data/yeo2011 is one phase-averaged wingbeat repeated,
-                // so what lies a period earlier is a copy), no sample a period earlier, or every
-                // one identical to it: nothing measures the noise by repeats
-                if self.cycles < 2.0 || n == 0 || sum == 0.0 {
-                    return *fallback;
-                }
-                (sum / n as f64 / 2.0).sqrt() / self.cycles.sqrt()
-            })
+            .map(|(diffs, fallback)| self.by_repeats(diffs, *fallback, keep).unwrap_or(*fallback))
             .collect()
     }
 

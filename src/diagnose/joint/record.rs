@@ -1,5 +1,5 @@
 //! The subset search's record (issue 37, item 1): the chosen model, the best, the path of the
-//! best admissible model of each size, the runners-up and how much worse each is held out, the
+//! best model of each size, the runners-up and how much worse each is held out, the
 //! terms the rig cannot tell apart, and the nested cross-validation's outer folds.
 
 use super::{MIN_HELD_OUT_WINGBEATS, System, Term, subsets};
