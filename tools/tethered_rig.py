@@ -37,7 +37,10 @@ RMS). Usage: tools/tethered_rig.py --out DIR [--seed N] [--marker-noise-deg 0.5]
 [--force-noise 0.02] [--variation 0.03] [--wingbeats 8] [--c-n 2.2]; hidden physics the scene
 lacks: [--added-mass A] [--damming A] [--skin-friction C_f] [--rotational A] (see Rig.hidden_force),
 [--inflow G] [--inflow-lag L] (see Rig.prepare_inflow), [--delayed-normal-force D] (see
-Rig.normal_force; not in flapsim's library); a clock offset
+Rig.normal_force; not in flapsim's library); in other forms than the library's (issue 37, see
+Rig.other_forms, Rig.prepare_inflow, Rig.normal_force): [--added-mass-wing-frame A]
+[--damming-squeeze A] [--inflow-window G] [--stall-speed-m-s V] (not in the library); the weight
+removed pose by pose [--weight-removed pose] [--declare-weight-removed]; a clock offset
 [--time-offset-s T]; a feathering marker offset [--feathering-marker-offset-deg D]; a wrong scene
 [--scene-c-n C] [--scene-wing-mass-kg M].
 

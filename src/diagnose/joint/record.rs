@@ -36,7 +36,7 @@ pub struct Confounded {
     /// The weighted cosine of their signatures (each channel over its measured RMS).
     pub cosine: f64,
     /// How much worse the model with the alternative is held out, over the given model's
-    /// error (negative: better, but larger or not admissible).
+    /// error (negative: better held out, but not admissible).
     pub worse: f64,
     /// What would separate them, in words.
     pub separation: String,
