@@ -419,7 +419,8 @@ fn table_line(row: &Row, r: &RowResult) -> String {
     )
 }
 
-/// The study: every row over 20 draws, the table docs/MEASUREMENTS.md quotes.
+/// The study: every row over 20 draws (or `FLAPSIM_STUDY_DRAWS`), the table docs/MEASUREMENTS.md
+/// quotes.
 #[test]
 #[ignore = "a study: about 18 rows x 20 draws (run in release, about 20 minutes on 2 cores)"]
 fn study_of_every_row_over_20_draws() {
@@ -428,8 +429,13 @@ fn study_of_every_row_over_20_draws() {
         "| row | right | draws with a false attribution | hint right | error above the floor removed | 95 % intervals holding the truth |".to_string(),
         "|---|---|---|---|---|---|".to_string(),
     ];
+    // FLAPSIM_STUDY_DRAWS=3 for a quick check of every row with the same seeds' first draws
+    let draws = std::env::var("FLAPSIM_STUDY_DRAWS")
+        .ok()
+        .and_then(|d| d.parse().ok())
+        .unwrap_or(20);
     for (k, row) in ROWS.iter().enumerate() {
-        let r = run_row(&py, row, 20, 100 * k as u64);
+        let r = run_row(&py, row, draws, 100 * k as u64);
         lines.push(table_line(row, &r));
         eprintln!("{}", lines.last().unwrap());
     }

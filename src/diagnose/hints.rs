@@ -310,7 +310,11 @@ fn repeatability(b: &Baseline, left: &[f64], p: &PhaseSums) -> Repeatability {
 /// the weight was removed), not missing physics.
 fn weight_at_pose(b: &Baseline, m: &Measurement) -> Option<Vec<f64>> {
     use crate::measure::spec::WeightRemoval;
+    // the baseline already holds the model under its own removal: one more run at most
     let with = |removal: WeightRemoval| {
+        if removal == b.prepared.scene.tare {
+            return Some(b.model.clone());
+        }
         let mut s: Scene = b.prepared.scene.clone();
         s.tare = removal;
         let (channels, run) = instrumented_with(&b.prepared, &s, m, &b.reading);

@@ -159,9 +159,9 @@ pub struct Diagnosis {
     /// The same floor from each stroke window's samples alone (the largest over the channels):
     /// the threshold of that window's significance.
     pub window_noise_floor: Vec<(String, f64)>,
-    /// Whether these noise floors come from samples a wingbeat apart (`false`: one wingbeat
-    /// compared, nothing repeats, so they are the force noise the residual shows above the
-    /// model's band instead).
+    /// Whether these noise floors come from samples a wingbeat apart (`false`: none has one a
+    /// wingbeat earlier, or those it has are copies, as in a phase average repeated, so they are
+    /// the force noise the residual shows above the model's band instead).
     pub noise_floor_from_repeats: bool,
     /// How far the model's channels move within the uncertainty of the fitted kinematics
     /// ([`crate::compare::kinematics_floor`]), normalised as the errors: an error at this floor

@@ -174,49 +174,32 @@ fn nested_cross_validation(
     terms: &[Term],
 ) -> (Vec<OuterFold>, f64) {
     let beats = system.beats();
-    let all = vec![true; beats];
-    let outer_folds: Vec<OuterFold> = if beats > MIN_HELD_OUT_WINGBEATS {
-        (0..beats)
-            .map(|o| {
-                let mut active = all.clone();
-                active[o] = false;
-                let inner = search.run(&active);
-                let set: Vec<usize> = forced
-                    .iter()
-                    .chain(&inner.models[inner.chosen].set)
-                    .copied()
-                    .collect();
-                let mask: Vec<f64> = active.iter().map(|&a| f64::from(u8::from(a))).collect();
-                let err = system.error(&set, &system.solve(&set, &mask), o);
-                let base = system.error(forced, &system.solve(forced, &mask), o);
-                OuterFold {
-                    wingbeat: o,
-                    terms: inner.models[inner.chosen]
-                        .set
-                        .iter()
-                        .map(|&j| terms[j].clone())
-                        .collect(),
-                    error: err / base.max(f64::MIN_POSITIVE),
-                }
-            })
-            .collect()
-    } else {
-        Vec::new()
-    };
-    let nested_explained = if outer_folds.is_empty() {
-        f64::NAN
-    } else {
-        // each fold's error back in the unit of the given model's error on that wingbeat
-        let base: Vec<f64> = (0..beats)
-            .map(|o| {
-                let mut mask = vec![1.0; beats];
-                mask[o] = 0.0;
-                system.error(forced, &system.solve(forced, &mask), o)
-            })
-            .collect();
-        let left: f64 = outer_folds.iter().map(|f| f.error * base[f.wingbeat]).sum();
-        1.0 - left / base.iter().sum::<f64>().max(f64::MIN_POSITIVE)
-    };
+    if beats <= MIN_HELD_OUT_WINGBEATS {
+        return (Vec::new(), f64::NAN);
+    }
+    // per fold: its choice, that model's error on the left-out wingbeat, the given model's there
+    let folds: Vec<(OuterFold, f64)> = (0..beats)
+        .map(|o| {
+            let mut active = vec![true; beats];
+            active[o] = false;
+            let inner = search.run(&active);
+            let chosen = &inner.models[inner.chosen].set;
+            let set: Vec<usize> = forced.iter().chain(chosen).copied().collect();
+            let mask: Vec<f64> = active.iter().map(|&a| f64::from(u8::from(a))).collect();
+            let err = system.error(&set, &system.solve(&set, &mask), o);
+            let base = system.error(forced, &system.solve(forced, &mask), o);
+            let fold = OuterFold {
+                wingbeat: o,
+                terms: chosen.iter().map(|&j| terms[j].clone()).collect(),
+                error: err / base.max(f64::MIN_POSITIVE),
+            };
+            (fold, base)
+        })
+        .collect();
+    let left: f64 = folds.iter().map(|(f, base)| f.error * base).sum();
+    let given: f64 = folds.iter().map(|(_, base)| base).sum();
+    let nested_explained = 1.0 - left / given.max(f64::MIN_POSITIVE);
+    let outer_folds = folds.into_iter().map(|(f, _)| f).collect();
     (outer_folds, nested_explained)
 }
 

@@ -393,6 +393,33 @@ mod tests {
         assert!(count_subsets(30, max_terms(30)) <= MAX_MODELS);
     }
 
+    /// The subset search on `r` with the directions `dirs` (8 wingbeats of 50 rows, one
+    /// channel, amplitudes held at 0 or above).
+    fn searched(r: &[f64], dirs: &[&[f64]], max_terms: usize) -> (System, Outcome) {
+        let beats: Vec<Option<usize>> = (0..r.len()).map(|i| Some(i / 50)).collect();
+        let n = dirs.len();
+        let system = System::new(
+            r,
+            dirs,
+            (&beats, 8),
+            1,
+            vec![0.0; n],
+            vec![f64::INFINITY; n],
+        );
+        let names: Vec<String> = (0..n).map(|j| format!("d{j}")).collect();
+        let out = Search {
+            system: &system,
+            free: (0..n).collect(),
+            forced: vec![],
+            floors: &[0.01],
+            max_terms,
+            names: &names,
+            channel_names: &["lift".into()],
+        }
+        .run(&[true; 8]);
+        (system, out)
+    }
+
     /// Two nearly collinear directions that the held-out wingbeats cannot tell apart: the
     /// chosen one is reported with the other as its confounded partner; an unrelated direction
     /// is not.
@@ -404,25 +431,7 @@ mod tests {
         let twin: Vec<f64> = a.iter().map(|x| x + 0.05 * rng.standard_normal()).collect();
         let other: Vec<f64> = (0..rows).map(|i| (i as f64 * 0.023).cos()).collect();
         let r: Vec<f64> = a.iter().map(|x| -x + 0.3 * rng.standard_normal()).collect();
-        let beats: Vec<Option<usize>> = (0..rows).map(|i| Some(i / 50)).collect();
-        let system = System::new(
-            &r,
-            &[&a, &twin, &other],
-            (&beats, 8),
-            1,
-            vec![0.0; 3],
-            vec![f64::INFINITY; 3],
-        );
-        let search = Search {
-            system: &system,
-            free: vec![0, 1, 2],
-            forced: vec![],
-            floors: &[0.01],
-            max_terms: 2,
-            names: &["a".into(), "twin".into(), "other".into()],
-            channel_names: &["lift".into()],
-        };
-        let out = search.run(&[true; 8]);
+        let (system, out) = searched(&r, &[&a, &twin, &other], 2);
         let chosen = out.models[out.chosen].set.clone();
         assert_eq!(chosen.len(), 1, "{chosen:?}");
         assert!(chosen[0] < 2, "{chosen:?}");
@@ -452,25 +461,7 @@ mod tests {
             .zip(&b)
             .map(|(x, y)| -(x + y) + 0.05 * rng.standard_normal())
             .collect();
-        let beats: Vec<Option<usize>> = (0..rows).map(|i| Some(i / 50)).collect();
-        let system = System::new(
-            &r,
-            &[&a, &b, &c],
-            (&beats, 8),
-            1,
-            vec![0.0; 3],
-            vec![f64::INFINITY; 3],
-        );
-        let search = Search {
-            system: &system,
-            free: vec![0, 1, 2],
-            forced: vec![],
-            floors: &[0.01],
-            max_terms: 3,
-            names: &["a".into(), "b".into(), "c".into()],
-            channel_names: &["lift".into()],
-        };
-        let out = search.run(&[true; 8]);
+        let (_, out) = searched(&r, &[&a, &b, &c], 3);
         assert_eq!(out.models[out.chosen].set, vec![0, 1]);
         // alone, c fits best
         let alone = |j: usize| {
