@@ -182,7 +182,10 @@ fn the_model_matches_its_own_measurement_and_not_a_changed_one() {
     assert!(
         svg.starts_with("<svg")
             && svg.trim_end().ends_with("</svg>")
-            && svg.matches("<polyline").count() == 3
+            // the measured and the model's lines solid, the residual dashed, and a legend
+            && common::plotted_lines(&svg, 300.0) == 2
+            && svg.matches("stroke-width=\"2\"").count() > 10
+            && svg.contains("residual (model - measured)")
     );
     let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
     assert!(

@@ -451,7 +451,11 @@ fn the_error_ladder_adds_the_hidden_effects_and_the_error_falls_at_each_rung() {
     assert!(total(rungs.last().unwrap()) < 0.1 * total(&rungs[0]));
     // each channel's error and its floor (kinematics and force noise), dashed
     let plot = flapsim::diagnose::ladder_plot(&rungs);
-    assert_eq!(plot.matches("<polyline").count(), 2 * rungs[0].errors.len());
+    // one solid line a channel (a point a rung), its floor dashed, each in the legend
+    let channels = rungs[0].errors.len();
+    assert_eq!(common::plotted_lines(&plot, 300.0), channels);
+    assert!(plot.matches("stroke-width=\"2\"").count() > 4 * channels);
+    assert_eq!(plot.matches(": floor").count(), channels);
     assert!(plot.contains("lift: floor"));
     assert!(rungs.iter().all(|r| r.floor.len() == r.errors.len()));
     // and the last rung's errors are down at that floor (measured 2026-12-17 with the spline:

@@ -1,7 +1,11 @@
 //! A small SVG line plot: series over the stroke phase, an optional band (mean +- spread), and
-//! shaded phase windows. Written by hand (no plotting dependency): axes, ticks, a legend.
+//! shaded phase windows; and a heat map of a figure over two parameters. Drawn by `plotters`
+//! (its SVG backend; the decision in ARCHITECTURE.md); the round ticks, their labels and the
+//! SI prefixes are this module's, shared with the frames' colour bar.
 
-use std::fmt::Write;
+use plotters::coord::types::RangedCoordf64;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
 
 /// One line.
 #[derive(Debug, Clone)]
@@ -105,100 +109,187 @@ pub fn three_figures(v: f64) -> String {
     format!("{v:.decimals$}")
 }
 
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
+/// A CSS colour as the plots write them (`#rrggbb` or `#rgb`); anything else reads black.
+fn css_colour(css: &str) -> RGBColor {
+    let hex = css.trim_start_matches('#');
+    let channel = |s: &str| u8::from_str_radix(s, 16).ok();
+    let parsed = match hex.len() {
+        6 => (|| {
+            Some((
+                channel(&hex[0..2])?,
+                channel(&hex[2..4])?,
+                channel(&hex[4..6])?,
+            ))
+        })(),
+        3 => (|| {
+            let c = |i: usize| channel(&hex[i..i + 1]).map(|v| v * 17);
+            Some((c(0)?, c(1)?, c(2)?))
+        })(),
+        _ => None,
+    };
+    let (r, g, b) = parsed.unwrap_or((0, 0, 0));
+    RGBColor(r, g, b)
+}
+
+/// An SVG that says why a plot could not be drawn (plotters failing on a string backend is a
+/// bug, but a report is never lost to it).
+fn failed_svg(w: u32, h: u32, why: &str) -> String {
+    let why = why
+        .replace('&', "&amp;")
         .replace('<', "&lt;")
-        .replace('>', "&gt;")
+        .replace('>', "&gt;");
+    format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\"><text x=\"10\" y=\"20\">plot not drawn: {why}</text></svg>\n"
+    )
 }
 
-/// The plot area's border; `margins` are (left, right, top, bottom).
-fn frame(s: &mut String, (w, h): (f64, f64), (l, r, t, b): (f64, f64, f64, f64)) {
-    let _ = writeln!(
-        s,
-        "<rect x=\"{l}\" y=\"{t}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"none\" stroke=\"black\"/>",
-        w - l - r,
-        h - t - b
-    );
+/// An axis tick as plotters places it: at most six decimals, trailing zeros dropped, and a
+/// rounded zero read as 0 (so `0.25`, `1500` and `0`, not `2.5e-1` or `-0`); a magnitude
+/// below 0.001 or from a million up in exponent form (`2.5e-5`).
+fn axis_label(v: f64) -> String {
+    if v != 0.0 && !(1e-3..1e6).contains(&v.abs()) {
+        let text = format!("{v:.2e}");
+        let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        return format!("{mantissa}e{exponent}");
+    }
+    let text = format!("{v:.6}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text.trim_start_matches('-') == "0" {
+        return "0".to_string();
+    }
+    text.to_string()
 }
 
-/// The title, the x and y axis labels, and the end of the document.
-fn close(
-    s: &mut String,
-    (w, h): (f64, f64),
-    (l, r, t, b): (f64, f64, f64, f64),
+/// The caption's font size: 13 px, smaller for a title too long for the picture's width (a
+/// sans-serif character is about 0.55 of its size wide).
+fn caption_size(title: &str, area: &SvgArea) -> u32 {
+    let width = area.dim_in_pixel().0 as f64 - 16.0;
+    let fits = width / (0.55 * title.chars().count().max(1) as f64);
+    fits.clamp(8.0, 13.0) as u32
+}
+
+/// The finite runs of a line: a NaN (a missing value) breaks it.
+fn finite_runs(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
+    points
+        .split(|p| !(p.0.is_finite() && p.1.is_finite()))
+        .filter(|run| !run.is_empty())
+        .map(<[_]>::to_vec)
+        .collect()
+}
+
+type SvgArea<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
+type DrawResult = Result<(), Box<dyn std::error::Error>>;
+type SvgChart<'a, 'b> =
+    ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A `w` x `h` SVG document drawn by `draw` on a white page.
+fn svg_document(w: f64, h: f64, draw: impl FnOnce(&SvgArea) -> DrawResult) -> String {
+    let (w, h) = (w as u32, h as u32);
+    let mut out = String::new();
+    let drawn = {
+        let root = SVGBackend::with_string(&mut out, (w, h)).into_drawing_area();
+        root.fill(&WHITE)
+            .map_err(Into::into)
+            .and_then(|()| draw(&root))
+            .and_then(|()| root.present().map_err(Into::into))
+    };
+    match drawn {
+        Ok(()) => out,
+        Err(e) => failed_svg(w, h, &e.to_string()),
+    }
+}
+
+/// A chart on `area` over `x` and `y` with its caption and axis labels; `mesh` says whether
+/// the value axis gets grid lines.
+fn chart<'a, 'b>(
+    area: &'a SvgArea<'b>,
     [title, x_label, y_label]: [&str; 3],
-) {
-    let _ = writeln!(
-        s,
-        "<text x=\"{:.1}\" y=\"18\" text-anchor=\"middle\" font-size=\"13\">{}</text>\n<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>\n<text transform=\"translate(14,{:.1}) rotate(-90)\" text-anchor=\"middle\">{}</text>",
-        w / 2.0,
-        esc(title),
-        (l + w - r) / 2.0,
-        h - 8.0,
-        esc(x_label),
-        (t + h - b) / 2.0,
-        esc(y_label)
-    );
-    s.push_str("</svg>\n");
+    (x, y): ((f64, f64), (f64, f64)),
+    mesh: bool,
+) -> Result<SvgChart<'a, 'b>, Box<dyn std::error::Error>> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", caption_size(title, area)))
+        .margin(8)
+        .x_label_area_size(36)
+        .y_label_area_size(56)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)?;
+    let mut axes = chart.configure_mesh();
+    axes.disable_x_mesh()
+        .bold_line_style(RGBColor(221, 221, 221))
+        .light_line_style(TRANSPARENT)
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .x_labels(7)
+        .y_labels(7)
+        .x_label_formatter(&|v| axis_label(*v))
+        .y_label_formatter(&|v| axis_label(*v))
+        .label_style(("sans-serif", 11));
+    if !mesh {
+        axes.disable_y_mesh();
+    }
+    axes.draw()?;
+    Ok(chart)
 }
 
 impl Plot<'_> {
-    /// The plot as an SVG document, `w` x `h` pixels.
+    /// The plot as an SVG document, `w` x `h` pixels, drawn by `plotters`.
     pub fn svg(&self, w: f64, h: f64) -> String {
-        let (l, r, t, b) = (70.0, 20.0, 30.0, 45.0);
+        svg_document(w, h, |root| self.draw(root))
+    }
+
+    fn draw(&self, root: &SvgArea) -> DrawResult {
         let ((x0, x1), (y0, y1)) = self.ranges();
-        let px = |x: f64| l + (x - x0) / (x1 - x0) * (w - l - r);
-        let py = |y: f64| t + (y1 - y) / (y1 - y0) * (h - t - b);
-        let mut s = format!(
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\" font-size=\"11\">\n"
-        );
-        let _ = writeln!(s, "<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>");
-        self.write_shading(&mut s, &px, &py, (t, h - t - b));
-        // axes and ticks: round values (nice_ticks) inside the plotted range
-        frame(&mut s, (w, h), (l, r, t, b));
-        let (xstep, ystep) = (nice_ticks(x0, x1, 6), nice_ticks(y0, y1, 6));
-        for x in ticks_within(x0, x1, xstep) {
-            let _ = writeln!(
-                s,
-                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
-                px(x),
-                h - b + 15.0,
-                tick_label(x, xstep)
-            );
-        }
-        for y in ticks_within(y0, y1, ystep) {
-            let _ = writeln!(
-                s,
-                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{}</text>",
-                l - 5.0,
-                py(y) + 4.0,
-                tick_label(y, ystep)
-            );
-            let _ = writeln!(
-                s,
-                "<line x1=\"{l}\" x2=\"{:.1}\" y1=\"{:.1}\" y2=\"{:.1}\" stroke=\"#ddd\"/>",
-                w - r,
-                py(y),
-                py(y)
-            );
+        let labels = [&self.title, &self.x_label, &self.y_label].map(String::as_str);
+        let mut chart = chart(root, labels, ((x0, x1), (y0, y1)), true)?;
+        let window = RGBColor(244, 199, 161).mix(0.5).filled();
+        chart.draw_series(
+            self.shaded
+                .iter()
+                .map(|(a, c, _)| Rectangle::new([(*a, y0), (*c, y1)], window)),
+        )?;
+        if !self.band.is_empty() {
+            let outline: Vec<(f64, f64)> = (self.band.iter().map(|b| (b.0, b.1)))
+                .chain(self.band.iter().rev().map(|b| (b.0, b.2)))
+                .collect();
+            let fill = RGBColor(158, 202, 225).mix(0.5).filled();
+            chart.draw_series(std::iter::once(Polygon::new(outline, fill)))?;
         }
         if y0 < 0.0 && y1 > 0.0 {
-            let _ = writeln!(
-                s,
-                "<line x1=\"{l}\" x2=\"{:.1}\" y1=\"{:.1}\" y2=\"{:.1}\" stroke=\"#888\"/>",
-                w - r,
-                py(0.0),
-                py(0.0)
-            );
+            let axis = RGBColor(136, 136, 136);
+            chart.draw_series(LineSeries::new([(x0, 0.0), (x1, 0.0)], axis))?;
         }
-        self.write_lines(&mut s, &px, &py, (l, t));
-        close(
-            &mut s,
-            (w, h),
-            (l, r, t, b),
-            [&self.title, &self.x_label, &self.y_label],
-        );
-        s
+        for li in &self.lines {
+            let style = css_colour(li.colour).stroke_width(2);
+            for (k, run) in finite_runs(&li.points).into_iter().enumerate() {
+                let series = if li.dashed {
+                    chart.draw_series(DashedLineSeries::new(run, 5, 3, style))?
+                } else {
+                    chart.draw_series(LineSeries::new(run, style))?
+                };
+                if k == 0 {
+                    let dashed = li.dashed;
+                    series.label(li.label).legend(move |(x, y)| {
+                        let sample = [(x, y), (x + 20, y)];
+                        if dashed {
+                            DashedPathElement::new(sample, 5, 3, style).into_dyn()
+                        } else {
+                            PathElement::new(sample, style).into_dyn()
+                        }
+                    });
+                }
+            }
+        }
+        if !self.lines.is_empty() {
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .background_style(WHITE.mix(0.8))
+                .border_style(RGBColor(170, 170, 170))
+                .label_font(("sans-serif", 11))
+                .draw()?;
+        }
+        Ok(())
     }
 
     /// The plotted ranges: the data's, the value range padded by 5 % (a flat one widened by one
@@ -224,6 +315,9 @@ impl Plot<'_> {
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
                 (a.min(v), b.max(v))
             });
+        if !(y0.is_finite() && y1.is_finite()) {
+            (y0, y1) = (0.0, 0.0);
+        }
         if y1.partial_cmp(&y0) != Some(std::cmp::Ordering::Greater) {
             y0 -= 1.0;
             y1 += 1.0;
@@ -231,84 +325,6 @@ impl Plot<'_> {
         let pad = 0.05 * (y1 - y0);
         let x = if x1 > x0 { (x0, x1) } else { (0.0, 1.0) };
         (x, (y0 - pad, y1 + pad))
-    }
-
-    /// The shaded windows and the band, at `top` and of `height` (the plot area's).
-    fn write_shading(
-        &self,
-        s: &mut String,
-        px: &dyn Fn(f64) -> f64,
-        py: &dyn Fn(f64) -> f64,
-        (top, height): (f64, f64),
-    ) {
-        for (a, c, label) in &self.shaded {
-            let _ = writeln!(
-                s,
-                "<rect x=\"{:.1}\" y=\"{top}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"#f4c7a1\" opacity=\"0.5\"><title>{}</title></rect>",
-                px(*a),
-                px(*c) - px(*a),
-                height,
-                esc(label)
-            );
-        }
-        if !self.band.is_empty() {
-            let mut d = String::new();
-            for (i, (x, lo, _)) in self.band.iter().enumerate() {
-                let _ = write!(
-                    d,
-                    "{}{:.1},{:.1} ",
-                    if i == 0 { "M" } else { "L" },
-                    px(*x),
-                    py(*lo)
-                );
-            }
-            for (x, _, hi) in self.band.iter().rev() {
-                let _ = write!(d, "L{:.1},{:.1} ", px(*x), py(*hi));
-            }
-            let _ = writeln!(s, "<path d=\"{d}Z\" fill=\"#9ecae1\" opacity=\"0.5\"/>");
-        }
-    }
-
-    /// The lines and their legend, the legend from the plot area's left `l` and top `t`.
-    fn write_lines(
-        &self,
-        s: &mut String,
-        px: &dyn Fn(f64) -> f64,
-        py: &dyn Fn(f64) -> f64,
-        (l, t): (f64, f64),
-    ) {
-        for li in &self.lines {
-            let pts: Vec<String> = li
-                .points
-                .iter()
-                .filter(|p| p.0.is_finite() && p.1.is_finite())
-                .map(|p| format!("{:.1},{:.1}", px(p.0), py(p.1)))
-                .collect();
-            let _ = writeln!(
-                s,
-                "<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.8\"{}/>",
-                pts.join(" "),
-                li.colour,
-                if li.dashed {
-                    " stroke-dasharray=\"5,3\""
-                } else {
-                    ""
-                }
-            );
-        }
-        for (i, li) in self.lines.iter().enumerate() {
-            let y = t + 14.0 + 14.0 * i as f64;
-            let _ = writeln!(
-                s,
-                "<line x1=\"{:.1}\" x2=\"{:.1}\" y1=\"{y:.1}\" y2=\"{y:.1}\" stroke=\"{}\" stroke-width=\"2\"/><text x=\"{:.1}\" y=\"{:.1}\">{}</text>",
-                l + 10.0,
-                l + 30.0,
-                li.colour,
-                l + 35.0,
-                y + 4.0,
-                esc(li.label)
-            );
-        }
     }
 }
 
@@ -370,9 +386,13 @@ fn distinct(v: impl Iterator<Item = f64>) -> Vec<f64> {
 }
 
 impl HeatMap {
-    /// The map as an SVG document, `w` x `h` pixels.
+    /// The map as an SVG document, `w` x `h` pixels, drawn by `plotters`: the map on the left,
+    /// its colour bar (with the value's ticks) on the right.
     pub fn svg(&self, w: f64, h: f64) -> String {
-        let (l, r, t, b) = (70.0, 90.0, 30.0, 45.0);
+        svg_document(w, h, |root| self.draw(root))
+    }
+
+    fn draw(&self, root: &SvgArea) -> DrawResult {
         let xs = distinct(self.points.iter().map(|p| p.0));
         let ys = distinct(self.points.iter().map(|p| p.1));
         let full_grid = xs.len() * ys.len() == self.points.len() && xs.len() > 1 && ys.len() > 1;
@@ -389,94 +409,138 @@ impl HeatMap {
             (0.05 * (vx1 - vx0), 0.05 * (vy1 - vy0))
         };
         let (x0, x1, y0, y1) = (vx0 - hx, vx1 + hx, vy0 - hy, vy1 + hy);
-        let px = |x: f64| l + (x - x0) / (x1 - x0) * (w - l - r);
-        let py = |y: f64| t + (y1 - y) / (y1 - y0) * (h - t - b);
         let colour = |v: f64| {
             if v.is_finite() {
                 let (r, g, b) = viridis((v - v0) / (v1 - v0));
-                format!("rgb({r},{g},{b})")
+                RGBColor(r, g, b)
             } else {
-                "#bbbbbb".to_string()
+                RGBColor(187, 187, 187)
             }
         };
-        let mut s = format!(
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\" font-size=\"11\">\n<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n"
-        );
-        for &(x, y, v) in &self.points {
-            let tip = format!("{x:.4}, {y:.4}: {v:.4e}");
-            if full_grid {
-                let _ = writeln!(
-                    s,
-                    "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"{}\"><title>{tip}</title></rect>",
-                    px(x - hx),
-                    py(y + hy),
-                    px(x + hx) - px(x - hx),
-                    py(y - hy) - py(y + hy),
-                    colour(v)
-                );
-            } else {
-                let _ = writeln!(
-                    s,
-                    "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"6\" fill=\"{}\" stroke=\"black\" stroke-width=\"0.5\"><title>{tip}</title></circle>",
-                    px(x),
-                    py(y),
-                    colour(v)
-                );
-            }
+        let (map_area, bar_area) = root.split_horizontally(root.dim_in_pixel().0 as i32 - 110);
+        let labels = [&self.title, &self.x_label, &self.y_label].map(String::as_str);
+        let mut chart = chart(&map_area, labels, ((x0, x1), (y0, y1)), false)?;
+        if full_grid {
+            chart.draw_series(self.points.iter().map(|&(x, y, v)| {
+                Rectangle::new([(x - hx, y - hy), (x + hx, y + hy)], colour(v).filled())
+            }))?;
+        } else {
+            chart.draw_series(
+                self.points
+                    .iter()
+                    .map(|&(x, y, v)| Circle::new((x, y), 6, colour(v).filled())),
+            )?;
         }
-        frame(&mut s, (w, h), (l, r, t, b));
-        for k in 0..=4 {
-            let x = vx0 + (vx1 - vx0) * k as f64 / 4.0;
-            let y = vy0 + (vy1 - vy0) * k as f64 / 4.0;
-            let _ = writeln!(
-                s,
-                "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{x:.3}</text><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{y:.3}</text>",
-                px(x),
-                h - b + 15.0,
-                l - 5.0,
-                py(y) + 4.0
-            );
-        }
-        // colour bar
-        let (bx, bw) = (w - r + 15.0, 14.0);
-        for k in 0..40 {
-            let f0 = k as f64 / 40.0;
-            let (cr, cg, cb) = viridis(f0 + 0.0125);
-            let y = t + (1.0 - f0 - 0.025) * (h - t - b);
-            let _ = writeln!(
-                s,
-                "<rect x=\"{bx:.1}\" y=\"{y:.1}\" width=\"{bw}\" height=\"{:.2}\" fill=\"rgb({cr},{cg},{cb})\"/>",
-                (h - t - b) / 40.0 + 0.5
-            );
-        }
-        let _ = writeln!(
-            s,
-            "<text x=\"{:.1}\" y=\"{:.1}\">{v1:.3e}</text><text x=\"{:.1}\" y=\"{:.1}\">{v0:.3e}</text>",
-            bx,
-            t - 4.0,
-            bx,
-            h - b + 14.0
-        );
-        let _ = writeln!(
-            s,
-            "<text transform=\"translate({:.1},{:.1}) rotate(-90)\" text-anchor=\"middle\">{}</text>",
-            bx + bw + 14.0,
-            (t + h - b) / 2.0,
-            esc(&self.value_label)
-        );
-        close(
-            &mut s,
-            (w, h),
-            (l, r, t, b),
-            [&self.title, &self.x_label, &self.y_label],
-        );
-        s
+        // the colour bar: forty steps of the ramp against the value's own axis
+        let mut bar = ChartBuilder::on(&bar_area)
+            .margin_top(30)
+            .margin_bottom(44)
+            .margin_left(8)
+            .y_label_area_size(0)
+            .right_y_label_area_size(72)
+            .build_cartesian_2d(0.0..1.0, v0..v1)?;
+        bar.configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .y_desc(&self.value_label)
+            .y_labels(7)
+            .y_label_formatter(&|v| axis_label(*v))
+            .label_style(("sans-serif", 11))
+            .draw()?;
+        let step = (v1 - v0) / 40.0;
+        bar.draw_series((0..40).map(|k| {
+            let lo = v0 + k as f64 * step;
+            Rectangle::new(
+                [(0.0, lo), (1.0, lo + step)],
+                colour(lo + 0.5 * step).filled(),
+            )
+        }))?;
+        Ok(())
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{nice_ticks, prefixed, tick_label, ticks_within};
+    use super::{HeatMap, Line, Plot, axis_label, nice_ticks, prefixed, tick_label, ticks_within};
+
+    /// The lines drawn at the lines' width (2 px; the axes and ticks are 1 px).
+    fn polylines(svg: &str) -> usize {
+        svg.split("<polyline")
+            .skip(1)
+            .filter(|p| p.contains("stroke-width=\"2\""))
+            .count()
+    }
+
+    #[test]
+    fn a_missing_value_breaks_the_line_and_nothing_panics() {
+        let line = |points: Vec<(f64, f64)>, dashed| Line {
+            label: "lift",
+            colour: "#1f77b4",
+            points,
+            dashed,
+        };
+        let whole = Plot {
+            lines: vec![line(vec![(0.0, 1.0), (0.5, 2.0), (1.0, 1.5)], false)],
+            ..Plot::default()
+        };
+        let broken = Plot {
+            lines: vec![line(
+                vec![
+                    (0.0, 1.0),
+                    (0.25, 1.2),
+                    (0.5, f64::NAN),
+                    (0.75, 1.4),
+                    (1.0, 1.5),
+                ],
+                false,
+            )],
+            ..Plot::default()
+        };
+        // the line and its legend sample; a NaN splits the line in two
+        assert_eq!(polylines(&whole.svg(400.0, 300.0)), 2);
+        assert_eq!(polylines(&broken.svg(400.0, 300.0)), 3);
+        // a dashed line is drawn as its dashes
+        let dashed = Plot {
+            lines: vec![line(vec![(0.0, 1.0), (1.0, 2.0)], true)],
+            ..Plot::default()
+        };
+        assert!(polylines(&dashed.svg(400.0, 300.0)) > 10);
+        // nothing to draw, or nothing finite: an empty frame, not a panic or a NaN coordinate
+        for plot in [
+            Plot::default(),
+            Plot {
+                lines: vec![line(vec![(f64::NAN, f64::NAN)], false)],
+                ..Plot::default()
+            },
+        ] {
+            let svg = plot.svg(400.0, 300.0);
+            assert!(svg.starts_with("<svg") && !svg.contains("NaN"), "{svg}");
+        }
+        let map = HeatMap {
+            points: vec![
+                (0.0, 0.0, 1.0),
+                (1.0, 0.0, f64::NAN),
+                (0.0, 1.0, 2.0),
+                (1.0, 1.0, 3.0),
+            ],
+            ..HeatMap::default()
+        };
+        let svg = map.svg(640.0, 440.0);
+        assert!(
+            svg.contains("fill=\"#BBBBBB\"") || svg.contains("#bbbbbb"),
+            "the failed cell grey"
+        );
+    }
+
+    #[test]
+    fn axis_labels_read_as_people_write_them() {
+        assert_eq!(axis_label(0.25), "0.25");
+        assert_eq!(axis_label(1500.0), "1500");
+        assert_eq!(axis_label(-0.0), "0");
+        assert_eq!(axis_label(0.30000000000000004), "0.3");
+        assert_eq!(axis_label(2.5e-4), "2.5e-4");
+        assert_eq!(axis_label(-8.0e-4), "-8e-4");
+    }
 
     #[test]
     fn ticks_are_round_numbers_inside_the_range() {

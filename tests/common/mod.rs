@@ -142,3 +142,25 @@ pub(crate) fn temp_dir(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     d
 }
+
+/// The solid data lines of an SVG plot: its polylines drawn at the lines' width (flapsim's plots
+/// draw data 2 px wide, axes and ticks 1 px) that run at least `min_width_px` across. A dashed
+/// line is drawn as dashes 5 px long and a legend sample is 20 px, so neither counts.
+pub(crate) fn plotted_lines(svg: &str, min_width_px: f64) -> usize {
+    svg.split("<polyline")
+        .skip(1)
+        .filter(|p| p.contains("stroke-width=\"2\""))
+        .filter(|p| {
+            let points = p.split("points=\"").nth(1).unwrap_or("");
+            let xs: Vec<f64> = (points.split('"').next().unwrap_or("").split_whitespace())
+                .filter_map(|xy| xy.split(',').next()?.parse().ok())
+                .collect();
+            let (lo, hi) = xs
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                    (a.min(*x), b.max(*x))
+                });
+            hi - lo >= min_width_px
+        })
+        .count()
+}
