@@ -1,17 +1,27 @@
 #!/usr/bin/env bash
 # Installs what flapsim's tests need on a fresh Debian machine: the Vulkan loader and Mesa's
-# lavapipe (a Vulkan driver on the CPU that wgpu finds as a software adapter), and a Python
-# virtual environment `.venv` (the independent data generator in tools/, the Python package).
+# lavapipe (a Vulkan driver on the CPU that wgpu finds as a software adapter), Chromium (the
+# headless browser tests/pages.rs renders the report pages in), and a Python virtual
+# environment `.venv` (the independent data generator in tools/, the Python package).
 set -euo pipefail
+# Debian packages, as root or through sudo.
+apt_install() {
+  local sudo=""
+  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "$@" >/dev/null
+}
 if [ -e /usr/share/vulkan/icd.d/lvp_icd.x86_64.json ] || ls /usr/share/vulkan/icd.d/lvp_icd*.json >/dev/null 2>&1; then
   echo "setup: lavapipe already installed"
 else
-  SUDO=""
-  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-  export DEBIAN_FRONTEND=noninteractive
-  $SUDO apt-get update -qq
-  $SUDO apt-get install -y -qq mesa-vulkan-drivers libvulkan1 >/dev/null
+  apt_install mesa-vulkan-drivers libvulkan1
   echo "setup: installed mesa-vulkan-drivers (lavapipe) and libvulkan1"
+fi
+if command -v chromium >/dev/null 2>&1; then
+  echo "setup: chromium already installed"
+else
+  apt_install chromium
+  echo "setup: installed chromium (headless, for tests/pages.rs)"
 fi
 # A Python virtual environment `.venv`: numpy for tools/tethered_rig.py, the independent
 # generator of synthetic measurements the diagnosis is tested on (tests/independent_rig.rs); and

@@ -447,6 +447,12 @@ class Diagnosis(_Record):
         """Whether what is left stands above the noise, where, and the ranked ``regressors``."""
         return self._data["verdict"]["hint"]
 
+    @property
+    def ladder(self) -> List["Rung"]:
+        """The chosen model run one term at a time: the model as given, the calibration (where
+        one was taken), each chosen effect added in turn (as ``flapsim diagnose`` prints)."""
+        return [Rung(r) for r in self._data["ladder"]]
+
 
 class Rung(_Record):
     """One rung of the error ladder: ``added`` (the effect added, None for the model as

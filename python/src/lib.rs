@@ -397,7 +397,7 @@ fn diagnose(
         .detach(|| {
             let b = flapsim::compare::baseline(s, &m)?;
             let c = b.comparison();
-            flapsim::diagnose::diagnose_baseline(&b, &m).map(|d| (c, d))
+            flapsim::diagnose::diagnose_with_ladder(&b, &m).map(|d| (c, d))
         })
         .map_err(compare_error)?;
     let text = json_text(&d)?;

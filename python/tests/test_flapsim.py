@@ -303,6 +303,9 @@ def test_compare_and_diagnose_give_the_command_lines_json(hidden_damming, tmp_pa
     assert d.runners_up == ([] if d.search is None else cli_json["selection"]["search"]["runners_up"])
     assert d.hint == cli_json["verdict"]["hint"] and "regressors" in d.hint
     assert d.confounded == cli_json["verdict"]["confounded"]
+    # the chosen model run one term at a time, as the command line's file has it
+    assert [r.added for r in d.ladder] == [r["added"] for r in cli_json["ladder"]]
+    assert d.ladder[0].added is None and d.ladder[-1].added == "damming"
     assert (tmp_path / "diagnose" / "report.html").exists()
     assert (tmp_path / "diagnose" / "diagnosis.json").exists()
     assert "<b>Verdict.</b>" in (tmp_path / "diagnose" / "diagnosis.html").read_text()

@@ -40,13 +40,24 @@ impl DiagnoseArgs {
                 Some(svg) => std::fs::write(dir.join("selection_path.svg"), svg),
                 None => Ok(()),
             })
+            .and_then(|_| match d.ladder.len() {
+                0 | 1 => Ok(()),
+                _ => std::fs::write(
+                    dir.join("ladder.svg"),
+                    flapsim::diagnose::ladder_plot(&d.ladder),
+                ),
+            })
             .and_then(|_| std::fs::write(dir.join("diagnosis.html"), flapsim::diagnose::page(&d)))
             .with_context(|| format!("cannot write the report in {}", dir.display()))
             .map_err(io_failure)?;
         let _ = writeln!(
             std::io::stdout(),
-            "{}wrote {}",
+            "{}{}wrote {}",
             flapsim::diagnose::table(&d),
+            match d.ladder.len() {
+                0 | 1 => String::new(),
+                _ => flapsim::diagnose::ladder_table(&d.ladder),
+            },
             dir.join("diagnosis.json").display()
         );
         let not_finite: Vec<String> = d

@@ -5,9 +5,11 @@
 //! both as run and so calibrated (the calibration is not carried into the next rung's scene:
 //! offsets and the clock belong to the measurement's reading, not to a scene).
 
-use super::diagnose_baseline;
+use super::joint::Term;
 use super::signature::with_effect;
+use super::{Candidate, Diagnosis, diagnose_baseline};
 use crate::compare::{Baseline, CompareError, baseline};
+use crate::measure::spec::CalibrationParameter;
 use crate::measure::spec::Measurement;
 use crate::scene::Scene;
 use serde::Serialize;
@@ -42,6 +44,78 @@ impl Rung {
     }
 }
 
+/// `scene` with `candidate`'s effect added at its fitted parameters and at `amplitude` times
+/// its signature: the amplitude applied through the parameter the force is proportional to
+/// (an effect without one is added at its fitted parameters, the amplitude left out). Also the
+/// parameters as added.
+fn with_fitted_effect(
+    scene: &Scene,
+    candidate: &Candidate,
+    amplitude: f64,
+) -> (Scene, Vec<(String, f64)>) {
+    let mut params: Vec<f64> = candidate.parameters.iter().map(|p| p.1).collect();
+    let strength = crate::aero::effects::find(&candidate.effect).and_then(|e| e.linear_strength());
+    if let Some(i) = (candidate.parameters.iter()).position(|p| Some(p.0.as_str()) == strength) {
+        params[i] *= amplitude;
+    }
+    let added = (candidate.parameters.iter().zip(&params))
+        .map(|(p, v)| (p.0.clone(), *v))
+        .collect();
+    (with_effect(scene, &candidate.effect, &params), added)
+}
+
+/// The selection's ladder: the model as given, then the chosen calibration (where one was
+/// taken, all its parameters in one rung), then the chosen effects added one at a time in the
+/// order the verdict names them, each at its fitted parameters and its amplitude in the joint
+/// fit. Each rung is one run of the model through the instrument on the given model's fitted
+/// kinematics (its floors kept), not a new diagnosis as [`ladder_from`]'s rungs are: so it
+/// shows what the chosen model does when run, where the selection's errors are a linear fit.
+pub fn selection_ladder(
+    first: &Baseline,
+    m: &Measurement,
+    d: &Diagnosis,
+) -> Result<Vec<Rung>, CompareError> {
+    let mut rungs = vec![Rung::of(first, None, Vec::new())];
+    let calibration: Vec<(CalibrationParameter, f64)> = (d.verdict.calibration.iter())
+        .map(|c| (c.parameter, c.value / c.parameter.unit_per_si()))
+        .collect();
+    let mut current = first.prepared.scene.clone();
+    if !calibration.is_empty() {
+        let b = first.recalibrated(&current, m, &calibration)?;
+        let names: Vec<&str> = calibration.iter().map(|c| c.0.name()).collect();
+        let values = calibration
+            .iter()
+            .map(|c| (c.0.name().to_string(), c.1))
+            .collect();
+        rungs.push(Rung::of(
+            &b,
+            Some(format!("calibration of {}", names.join(", "))),
+            values,
+        ));
+    }
+    for selected in d.selection.effects() {
+        let Term::Effect { effect } = &selected.term else {
+            continue;
+        };
+        let Some(candidate) = d.candidates.iter().find(|c| &c.effect == effect) else {
+            continue;
+        };
+        let (next, parameters) = with_fitted_effect(&current, candidate, selected.value);
+        current = next;
+        let b = first.recalibrated(&current, m, &calibration)?;
+        rungs.push(Rung::of(&b, Some(effect.clone()), parameters));
+    }
+    Ok(rungs)
+}
+
+/// Diagnoses the baseline `b` against `m` ([`diagnose_baseline`]) and runs the chosen model's
+/// ladder ([`selection_ladder`]) into the diagnosis's `ladder`.
+pub fn diagnose_with_ladder(b: &Baseline, m: &Measurement) -> Result<Diagnosis, CompareError> {
+    let mut d = diagnose_baseline(b, m)?;
+    d.ladder = selection_ladder(b, m, &d)?;
+    Ok(d)
+}
+
 /// The error ladder of `scene` against `m`, at most `max_rungs` effects added
 /// ([`ladder_from`] on the scene's [`baseline`]).
 pub fn ladder(scene: &Scene, m: &Measurement, max_rungs: usize) -> Result<Vec<Rung>, CompareError> {
@@ -68,25 +142,8 @@ pub fn ladder_from(
         let Some(best) = d.best() else {
             break;
         };
-        // the fitted amplitude scales the effect's signature: applied through the parameter
-        // the force is proportional to (an effect without one is added at its fitted
-        // parameters, the amplitude left out)
-        let mut params: Vec<f64> = best.parameters.iter().map(|p| p.1).collect();
-        let strength = crate::aero::effects::find(&best.effect).and_then(|e| e.linear_strength());
-        if let Some(i) = best
-            .parameters
-            .iter()
-            .position(|p| Some(p.0.as_str()) == strength)
-        {
-            params[i] *= best.amplitude;
-        }
-        current = with_effect(&current, &best.effect, &params);
-        let parameters = best
-            .parameters
-            .iter()
-            .zip(&params)
-            .map(|(p, v)| (p.0.clone(), *v))
-            .collect();
+        let (next, parameters) = with_fitted_effect(&current, best, best.amplitude);
+        current = next;
         base = baseline(&current, m)?;
         rungs.push(Rung::of(&base, Some(best.effect.clone()), parameters));
     }

@@ -35,7 +35,7 @@ pub use joint::{
     Step, SubsetSearch, T_975, T_995, Term,
 };
 
-pub use ladder::{Rung, ladder, ladder_from};
+pub use ladder::{Rung, diagnose_with_ladder, ladder, ladder_from, selection_ladder};
 pub use page::page;
 pub use report::{
     FloorAssessment, FloorSubject, excess_over_floor, ladder_plot, ladder_table,
@@ -186,11 +186,15 @@ pub struct Diagnosis {
     /// Harmonics 0 (the mean) to 5 of the phase-averaged residual of the channel with the
     /// largest error, as magnitudes over the measured RMS.
     pub residual_harmonics: Vec<f64>,
+    /// The chosen model run rung by rung: the model as given, the calibration, each chosen
+    /// effect added in turn ([`selection_ladder`]); empty from [`diagnose_baseline`] alone.
+    pub ladder: Vec<Rung>,
 }
 
-/// Diagnoses the residual of `scene` against `m` (its [`baseline`] first).
+/// Diagnoses the residual of `scene` against `m` (its [`baseline`] first), with the chosen
+/// model's ladder ([`diagnose_with_ladder`]).
 pub fn diagnose(scene: &Scene, m: &Measurement) -> Result<Diagnosis, CompareError> {
-    diagnose_baseline(&baseline(scene, m)?, m)
+    diagnose_with_ladder(&baseline(scene, m)?, m)
 }
 
 /// Passes of calibration at most: each sets the calibration found and fits again.
@@ -493,6 +497,7 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, Com
             floor: floor_assessment,
         },
         residual_harmonics,
+        ladder: Vec::new(),
     })
 }
 

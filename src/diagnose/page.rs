@@ -4,7 +4,7 @@
 //! table for the record; self-contained (the picture inline).
 
 use super::Diagnosis;
-use super::report::{selection_path_plot, table};
+use super::report::{ladder_plot, ladder_table, selection_path_plot, table};
 
 /// `&`, `<` and `>` escaped for HTML text.
 fn escaped(s: &str) -> String {
@@ -49,13 +49,46 @@ pub fn page(d: &Diagnosis) -> String {
         Some(svg) => html.push_str(&format!("<h2>The selection path</h2>\n{svg}\n")),
         None => html.push_str("<h2>The selection path</h2>\n<p>Judged in-sample (fewer wingbeats than a held-out search needs): the forward steps are in the table below.</p>\n"),
     }
+    ladder_section(&mut html, d);
     html.push_str(&format!(
         "<h2>What the residual still follows</h2>\n<p>{}</p>\n",
         escaped(&d.verdict.hint.to_string())
     ));
     html.push_str(&format!(
-        "<h2>The whole table</h2>\n<pre>{}</pre>\n<p>Files: diagnosis.json, selection_path.svg. The error ladder (each selected effect added in turn): <code>flapsim compare --ladder</code>.</p>\n</body></html>\n",
+        "<h2>The whole table</h2>\n<pre>{}</pre>\n<p>Files: diagnosis.json, selection_path.svg, ladder.svg. A ladder that diagnoses again after each effect added: <code>flapsim compare --ladder</code>.</p>\n</body></html>\n",
         escaped(&table(d))
     ));
     html
+}
+
+/// The ladder: the chosen model run rung by rung, as a table of each channel's error (the
+/// floor in the last row) and its picture; a sentence where nothing was chosen.
+fn ladder_section(html: &mut String, d: &Diagnosis) {
+    html.push_str("<h2>The ladder: the chosen model run, one term at a time</h2>\n");
+    if d.ladder.len() < 2 {
+        html.push_str("<p>Nothing was chosen: the model as given is the only rung.</p>\n");
+        return;
+    }
+    html.push_str("<table><tr><th>rung</th><th>added</th>");
+    for (ch, _) in &d.ladder[0].errors {
+        html.push_str(&format!("<th>{}</th>", escaped(ch)));
+    }
+    html.push_str("</tr>\n");
+    for (k, r) in d.ladder.iter().enumerate() {
+        let added = r.added.as_deref().unwrap_or("the model as given");
+        html.push_str(&format!("<tr><td>{k}</td><td>{}</td>", escaped(added)));
+        for (_, e) in &r.errors {
+            html.push_str(&format!("<td>{e:.3}</td>"));
+        }
+        html.push_str("</tr>\n");
+    }
+    html.push_str("<tr><td></td><td>floor</td>");
+    for f in &d.ladder[d.ladder.len() - 1].floor {
+        html.push_str(&format!("<td>{f:.3}</td>"));
+    }
+    html.push_str(&format!(
+        "</tr></table>\n<p>Each rung is the model run through the instrument with the terms above it (effects at their fitted parameters and jointly fitted amplitudes), not the selection's linear fit.</p>\n{}\n<pre>{}</pre>\n",
+        ladder_plot(&d.ladder),
+        escaped(&ladder_table(&d.ladder))
+    ));
 }

@@ -447,11 +447,11 @@ fn selection_text(d: &Diagnosis) -> String {
 
 /// The ladder as a table.
 pub fn ladder_table(rungs: &[Rung]) -> String {
-    let mut s = String::from("error ladder (normalised RMS error after each effect added):\n");
+    let mut s = String::from("error ladder (normalised RMS error after each term added):\n");
     for (k, r) in rungs.iter().enumerate() {
         let name = r.added.as_deref().unwrap_or("the model as given");
         s.push_str(&format!(
-            "  {k}. {name:<22} {}",
+            "  {k}. {name:<26} {}",
             named_values(r.errors.iter().map(|(c, v)| (c, *v)), 3)
         ));
         if let Some(cal) = &r.calibrated_errors {

@@ -99,17 +99,30 @@ pub(crate) fn rig_python() -> Option<PathBuf> {
     let candidate = std::env::var_os("FLAPSIM_PYTHON")
         .map(PathBuf::from)
         .unwrap_or_else(|| repo().join(".venv/bin/python"));
+    tool_or_skip(
+        candidate,
+        &["-c", "import numpy"],
+        "Python with numpy",
+        "tools/setup.sh makes .venv; or set FLAPSIM_PYTHON",
+    )
+}
+
+/// `candidate` if it runs with `check` and succeeds; else `None`, with why (no `what`, and
+/// `remedy`) printed outside CI and a failure under CI (`CI=true`).
+pub(crate) fn tool_or_skip(
+    candidate: PathBuf,
+    check: &[&str],
+    what: &str,
+    remedy: &str,
+) -> Option<PathBuf> {
     let ok = std::process::Command::new(&candidate)
-        .args(["-c", "import numpy"])
+        .args(check)
         .output()
         .is_ok_and(|o| o.status.success());
     if ok {
         return Some(candidate);
     }
-    let why = format!(
-        "no Python with numpy at {} (tools/setup.sh makes .venv; or set FLAPSIM_PYTHON)",
-        candidate.display()
-    );
+    let why = format!("no {what} at {} ({remedy})", candidate.display());
     assert!(std::env::var("CI").as_deref() != Ok("true"), "{why}");
     eprintln!("skipped: {why}");
     None
