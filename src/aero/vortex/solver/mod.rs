@@ -13,6 +13,7 @@ use crate::induced::{
 };
 use glam::DVec3;
 use nalgebra::{DMatrix, DVector};
+use rayon::iter::{IndexedParallelIterator, IntoParallelRefIterator, ParallelIterator};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -334,51 +335,66 @@ impl VortexSolver {
     }
 
     /// The influence matrix of unit rings on the collocation points (f64 reference kernel):
-    /// row `offsets[t] + i` is wing `t`'s collocation point `i`, column the ring.
+    /// row `offsets[t] + i` is wing `t`'s collocation point `i`, column the ring; built block
+    /// by block ([`Self::influence_block`]).
     fn influence_matrix(&self, world: &[WorldWing], offsets: &[usize], n: usize) -> DMatrix<f64> {
-        let s = self.settings;
         let nw = self.lattices.len();
-        let two_d = self.two_d();
         let mut a = DMatrix::<f64>::zeros(n, n);
         for t in 0..nw {
-            for (i, (&p, &nrm)) in world[t].colloc.iter().zip(&world[t].normal).enumerate() {
-                let row = offsets[t] + i;
-                for w in 0..nw {
-                    if !self.sees(t, w) {
-                        continue;
-                    }
-                    let l = &self.lattices[w];
-                    let ring = &world[w].ring;
-                    let strip = i % self.lattices[t].ns;
-                    for ri in 0..l.nc {
-                        for rj in 0..l.ns {
-                            if two_d && w == t && rj != strip {
-                                continue; // a 2-D strip sees its own strip's rings only
-                            }
-                            let c = [
-                                ring[l.node_index(ri, rj)],
-                                ring[l.node_index(ri, rj + 1)],
-                                ring[l.node_index(ri + 1, rj + 1)],
-                                ring[l.node_index(ri + 1, rj)],
-                            ];
-                            let mut u = DVec3::ZERO;
-                            for k in 0..4 {
-                                let (a, b) = (c[k], c[(k + 1) % 4]);
-                                let spanwise = k % 2 == 0;
-                                let rc = ring_side_core(l, ri, k, self.trailing_edge_core());
-                                if two_d && w == t && spanwise {
-                                    u += kernels::line_pair(p, a, b, rc, 1.0, s.core);
-                                } else if spanwise || !two_d {
-                                    u += kernels::segment_pair(p, a, b, rc, 1.0, s.core);
-                                }
-                            }
-                            a[(row, offsets[w] + ri * l.ns + rj)] = u.dot(nrm);
-                        }
-                    }
-                }
+            for w in (0..nw).filter(|&w| self.sees(t, w)) {
+                let (rows, columns) = (self.lattices[t].len(), self.lattices[w].len());
+                a.view_mut((offsets[t], offsets[w]), (rows, columns))
+                    .copy_from(&self.influence_block(world, t, w));
             }
         }
         a
+    }
+
+    /// The block of the influence matrix of wing `w`'s unit rings on wing `t`'s collocation
+    /// points, its rows (the collocation points) in parallel: each entry is computed as it was
+    /// serially, so the matrix is the same to the bit (a diagnosis of data/yeo2011 with a clock
+    /// offset, which rebuilds it at every step of every run, went from 2 min 17 s to 1 min 38 s
+    /// on 2 cores).
+    fn influence_block(&self, world: &[WorldWing], t: usize, w: usize) -> DMatrix<f64> {
+        let s = self.settings;
+        let two_d = self.two_d();
+        let l = &self.lattices[w];
+        let ring = &world[w].ring;
+        let ns_target = self.lattices[t].ns;
+        let rows: Vec<Vec<f64>> = (world[t].colloc.par_iter().zip(&world[t].normal))
+            .enumerate()
+            .map(|(i, (&p, &nrm))| {
+                let strip = i % ns_target;
+                let mut row = vec![0.0; l.len()];
+                for ri in 0..l.nc {
+                    for rj in 0..l.ns {
+                        if two_d && w == t && rj != strip {
+                            continue; // a 2-D strip sees its own strip's rings only
+                        }
+                        let c = [
+                            ring[l.node_index(ri, rj)],
+                            ring[l.node_index(ri, rj + 1)],
+                            ring[l.node_index(ri + 1, rj + 1)],
+                            ring[l.node_index(ri + 1, rj)],
+                        ];
+                        let mut u = DVec3::ZERO;
+                        for k in 0..4 {
+                            let (a, b) = (c[k], c[(k + 1) % 4]);
+                            let spanwise = k % 2 == 0;
+                            let rc = ring_side_core(l, ri, k, self.trailing_edge_core());
+                            if two_d && w == t && spanwise {
+                                u += kernels::line_pair(p, a, b, rc, 1.0, s.core);
+                            } else if spanwise || !two_d {
+                                u += kernels::segment_pair(p, a, b, rc, 1.0, s.core);
+                            }
+                        }
+                        row[ri * l.ns + rj] = u.dot(nrm);
+                    }
+                }
+                row
+            })
+            .collect();
+        DMatrix::from_fn(rows.len(), l.len(), |i, j| rows[i][j])
     }
 
     /// Solves the ring strengths at the current pose and returns the loads. `dt` is the step
