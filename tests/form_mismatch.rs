@@ -199,6 +199,22 @@ const ROWS: &[Row] = &[
         expect: &[],
         hint: Some("the wings' weight at their pose"),
     },
+    Row {
+        name: "moment about a point 4 mm ahead and 3 mm below, undeclared (a convention)",
+        hidden: &[],
+        fixed: &["--moment-reference-m", "0.004", "-0.003"],
+        calibrate: "",
+        expect: &[],
+        hint: Some("the moment's reference point"),
+    },
+    Row {
+        name: "the same with the reference point in [calibrate]",
+        hidden: &[],
+        fixed: &["--moment-reference-m", "0.004", "-0.003"],
+        calibrate: "\"rig.moment_reference_x_m\" = [-0.02, 0.02]\n\"rig.moment_reference_z_m\" = [-0.02, 0.02]",
+        expect: &["rig.moment_reference_x_m", "rig.moment_reference_z_m"],
+        hint: None,
+    },
 ];
 
 /// One draw's outcome.
@@ -259,6 +275,10 @@ fn truths(row: &Row, drawn: &[(String, f64)]) -> Vec<(String, f64)> {
     }
     if row.fixed.contains(&"--time-offset-s") {
         out.push(("time_offset_s".into(), 0.003));
+    }
+    if !row.calibrate.is_empty() && row.fixed.contains(&"--moment-reference-m") {
+        out.push(("rig.moment_reference_x_m".into(), 0.004));
+        out.push(("rig.moment_reference_z_m".into(), -0.003));
     }
     out
 }
@@ -459,6 +479,8 @@ fn rows_that_meet_the_targets_hold_over_three_draws() {
         "added mass + C_n a fifth low",
         "normal force a tenth of a wingbeat late (not in the library)",
         "weight removed pose by pose, undeclared (a convention)",
+        "moment about a point 4 mm ahead and 3 mm below, undeclared (a convention)",
+        "the same with the reference point in [calibrate]",
     ];
     let mut failures = Vec::new();
     for (k, row) in ROWS.iter().enumerate() {
@@ -517,6 +539,51 @@ fn the_sidecar_says_how_the_weight_was_removed() {
         e.contains("measurement.toml")
             && e.contains("rig.weight_removed")
             && e.contains("pose_by_pose"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The moment taken about another point than the tether's (issue 37, item 4): declared in the
+/// sidecar (`[rig] moment_reference_m`), the moment comes to its floor; a reference point that
+/// cannot be fitted (no moment column) is refused with the sidecar and the key named.
+#[test]
+fn the_moment_reference_is_a_convention_of_the_sidecar() {
+    let Some(py) = rig_python() else { return };
+    let dir = temp_dir("moment-reference");
+    let args = ["--seed", "46", "--moment-reference-m", "0.004", "-0.003"];
+    let (sidecar, scene) = generate_rig(
+        &py,
+        &dir,
+        &[&args[..], &["--declare-moment-reference"]].concat(),
+    );
+    let m = flapsim::measure::spec::load(&sidecar).unwrap();
+    assert_eq!(m.rig.moment_reference, Some([0.004, -0.003]));
+    let s = flapsim::scene::Scene::load(&scene).unwrap();
+    let b = flapsim::compare::baseline(&s, &m).unwrap();
+    let (declared, floor) = (b.normalized_errors()[2].1, b.floor[2]);
+    // measured: 0.033 against a floor of 0.031 (0.337 undeclared)
+    assert!(declared < 1.3 * floor, "{declared} against {floor}");
+    let text = std::fs::read_to_string(&sidecar).unwrap();
+    let forces = dir.join("forces.csv");
+    let csv = std::fs::read_to_string(&forces).unwrap();
+    let without_moment: String = csv
+        .lines()
+        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string() + "\n")
+        .collect();
+    std::fs::write(&forces, without_moment).unwrap();
+    std::fs::write(
+        &sidecar,
+        format!("{text}\n[calibrate]\n\"rig.moment_reference_x_m\" = [-0.02, 0.02]\n"),
+    )
+    .unwrap();
+    let e = flapsim::measure::spec::load(&sidecar)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("measurement.toml")
+            && e.contains("rig.moment_reference_x_m")
+            && e.contains("moment"),
         "{e}"
     );
     let _ = std::fs::remove_dir_all(&dir);

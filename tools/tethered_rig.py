@@ -41,8 +41,9 @@ Rig.normal_force; not in flapsim's library); in other forms than the library's (
 Rig.other_forms, Rig.prepare_inflow, Rig.normal_force): [--added-mass-wing-frame A]
 [--damming-squeeze A] [--inflow-window G] [--stall-speed-m-s V] (not in the library); the weight
 removed pose by pose [--weight-removed pose] [--declare-weight-removed]; a clock offset
-[--time-offset-s T]; a feathering marker offset [--feathering-marker-offset-deg D]; a wrong scene
-[--scene-c-n C] [--scene-wing-mass-kg M].
+[--time-offset-s T]; a feathering marker offset [--feathering-marker-offset-deg D]; a balance
+whose moment is about another point than the tether's [--moment-reference-m X Z]
+[--declare-moment-reference]; a wrong scene [--scene-c-n C] [--scene-wing-mass-kg M].
 
 `--aero lattice` replaces the simple method with a vortex-ring lattice (tools/rig_lattice.py,
 its own module: both wings, prescribed wakes, [--strips 10] [--chordwise 1]
@@ -373,6 +374,11 @@ class Rig:
         lift = fz - iz
         drag = -(fx - ix)
         moment = m_aero - m_inertia + m_gravity
+        # the balance's moment about its own reference q (x forward, z up, from the tether
+        # point o) instead of o: M_q = sum (r - q) x F = M_o - q_x F_z + q_z F_x, F the force
+        # the balance carries (lift along +Z, the air's drag along -X)
+        qx, qz = self.a.moment_reference_m
+        moment = moment - qx * lift + qz * (fx - ix)
         return np.stack([lift, drag, moment], -1)
 
     def balance_reading(self, duration):
@@ -536,6 +542,8 @@ def main():
     p.add_argument("--declare-weight-removed", action="store_true", help="write how the weight was removed into the sidecar ([rig] weight_removed)")
     p.add_argument("--delayed-normal-force", type=float, default=0.0, help="hidden delay of the normal force, wingbeats (not in flapsim's library)")
     p.add_argument("--time-offset-s", type=float, default=0.0, help="the force file's clock runs this far ahead of the kinematics'")
+    p.add_argument("--moment-reference-m", type=float, nargs=2, default=[0.0, 0.0], metavar=("X", "Z"), help="the balance's moment is about this point (forward, up) from the tether point, m")
+    p.add_argument("--declare-moment-reference", action="store_true", help="write the moment's reference point into the sidecar ([rig] moment_reference_m)")
     p.add_argument("--feathering-marker-offset-deg", type=float, default=0.0, help="the markers read the feathering angle this much high")
     p.add_argument("--scene-c-n", type=float, default=None, help="C_n written into scene.toml (default: the rig's)")
     p.add_argument("--scene-wing-mass-kg", type=float, default=None, help="wing mass written into scene.toml (default: the rig's)")
@@ -597,6 +605,8 @@ def main():
         )
         if a.declare_weight_removed:
             f.write(f'weight_removed = "{ {"tared": "tared", "pose": "pose_by_pose"}[a.weight_removed] }"\n')
+        if a.declare_moment_reference:
+            f.write(f"moment_reference_m = [{a.moment_reference_m[0]!r}, {a.moment_reference_m[1]!r}]\n")
     with open(os.path.join(a.out, "scene.toml"), "w") as f:
         f.write(scene_text(a))
     if a.aero == "lattice":

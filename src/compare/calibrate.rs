@@ -47,6 +47,8 @@ pub fn nominal(
         CalibrationParameter::ThoraxOffset
         | CalibrationParameter::FeatheringOffset
         | CalibrationParameter::TimeOffset => 0.0,
+        CalibrationParameter::MomentReferenceX => m.rig.moment_reference.map_or(0.0, |r| r[0]),
+        CalibrationParameter::MomentReferenceZ => m.rig.moment_reference.map_or(0.0, |r| r[1]),
         CalibrationParameter::BalanceResonance => m
             .instrument
             .balance_hz
@@ -84,6 +86,14 @@ pub fn calibrated(
             }
             CalibrationParameter::BalanceDamping => reading.instrument.balance_damping = v,
             CalibrationParameter::TimeOffset => reading.time_offset = v,
+            CalibrationParameter::MomentReferenceX => {
+                let [_, z] = reading.moment_reference.unwrap_or([0.0; 2]);
+                reading.moment_reference = Some([v, z]);
+            }
+            CalibrationParameter::MomentReferenceZ => {
+                let [x, _] = reading.moment_reference.unwrap_or([0.0; 2]);
+                reading.moment_reference = Some([x, v]);
+            }
         }
     }
     Ok((s, reading))

@@ -235,9 +235,9 @@ pub fn instrumented_with(
     (channels, out)
 }
 
-/// How a run is read against the measurement: the instrument it goes through, and the offset
-/// of the force file's clock against the kinematics' (the calibration of `[calibrate]` may
-/// change both without running the model again).
+/// How a run is read against the measurement: the instrument it goes through, the offset of
+/// the force file's clock against the kinematics' and the point the moment is taken about (the
+/// calibration of `[calibrate]` may change each without running the model again).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reading {
     /// The instrument.
@@ -245,6 +245,9 @@ pub struct Reading {
     /// How far the force file's clock runs ahead of the kinematics', s: the model at force
     /// time `t` is read at `t - time_offset`.
     pub time_offset: f64,
+    /// The point the balance's moment is taken about, from the tether point (world x forward,
+    /// z up), m: the sidecar's `[rig] moment_reference_m`, or a calibration of it.
+    pub moment_reference: Option<[f64; 2]>,
 }
 
 impl Reading {
@@ -253,6 +256,7 @@ impl Reading {
         Reading {
             instrument: m.instrument,
             time_offset: 0.0,
+            moment_reference: m.rig.moment_reference,
         }
     }
 }
@@ -294,7 +298,7 @@ pub fn read_through(
                 .iter()
                 .map(|&t| model_at(rows, t - shift, ch, *element))
                 .collect();
-            if let (Some([dx, dz]), "moment") = (m.rig.moment_reference, ch.as_str()) {
+            if let (Some([dx, dz]), "moment") = (reading.moment_reference, ch.as_str()) {
                 // the moment about the rig's reference d (from the tether point o):
                 // M_q = M_o + (o - q) x F, nose-up = -y: M_nu + d_z F_x - d_x F_z
                 let (lift_dir, drag_dir) = crate::sim::run::lift_drag_axes(scene.air_velocity);

@@ -333,6 +333,32 @@ fn weight_at_pose(b: &Baseline, m: &Measurement) -> Option<Vec<f64>> {
     d.iter().any(|x| *x != 0.0).then_some(d)
 }
 
+/// How the moment channel moves per metre of the balance's moment reference point moved forward
+/// and up (weighted, channels end to end, zero outside the moment): `M_q = M_o + q_z F_x -
+/// q_x F_z` (the moment about `q` from the one about the tether point `o`, `F` the force the
+/// balance carries, as [`crate::compare::read_through`] reads it), `F` the model's lift and
+/// drag through the instrument. `None` without a moment, a lift and a drag channel.
+fn moment_reference_directions(b: &Baseline) -> Option<Vec<Vec<f64>>> {
+    let channels = &b.prepared.channels;
+    let at = |name: &str| channels.iter().position(|c| c == name);
+    let (lift, drag, moment) = (at("lift")?, at("drag")?, at("moment")?);
+    let (lift_dir, drag_dir) = crate::sim::run::lift_drag_axes(b.prepared.scene.air_velocity);
+    let n = b.times.len();
+    let w = b.weights[moment];
+    let force = |k: usize| b.model[lift][k] * lift_dir + b.model[drag][k] * drag_dir;
+    let direction = |component: &dyn Fn(usize) -> f64| -> Vec<f64> {
+        let mut d = vec![0.0; channels.len() * n];
+        for k in 0..n {
+            d[moment * n + k] = w * component(k);
+        }
+        d
+    };
+    Some(vec![
+        direction(&|k| -force(k).z),
+        direction(&|k| force(k).x),
+    ])
+}
+
 /// The kinematic regressors the residual `left` follows, ranked by the share of it each removes
 /// (on held-out wingbeats where there are enough): four more runs of the model.
 fn ranked_regressors(
@@ -343,12 +369,12 @@ fn ranked_regressors(
     p: &PhaseSums,
     held_out: bool,
 ) -> Vec<Regressor> {
-    let mut candidates: Vec<(String, String, Vec<f64>)> = Vec::new();
+    let mut candidates: Vec<(String, String, Vec<Vec<f64>>)> = Vec::new();
     if let Some(d) = probe_signature(b, m, &PITCH_RATE_SPEED, None) {
         candidates.push((
             "pitch rate x speed".into(),
             "a rotational force (circulation of a wing pitching while it translates)".into(),
-            d,
+            vec![d],
         ));
     }
     if let Some(d) = probe_signature(b, m, &QUARTER_CHORD, None) {
@@ -356,7 +382,7 @@ fn ranked_regressors(
             "|v| v at the quarter chord".into(),
             "a centre of pressure ahead of mid-chord, or the flow seen at another chord point"
                 .into(),
-            d,
+            vec![d],
         ));
     }
     for f in DELAYS {
@@ -365,7 +391,7 @@ fn ranked_regressors(
                 format!("normal force delayed by {f} wingbeats"),
                 "a lag: circulation building up, or an induced inflow that follows the force"
                     .into(),
-                d,
+                vec![d],
             ));
         }
     }
@@ -376,6 +402,16 @@ fn ranked_regressors(
              rather than tared once (declare it with [rig] weight_removed = \"pose_by_pose\" in \
              the sidecar)"
                 .into(),
+            vec![d],
+        ));
+    }
+    if let Some(d) = moment_reference_directions(b) {
+        candidates.push((
+            "the moment's reference point".into(),
+            "a convention of the balance, not missing physics: its moment taken about another \
+             point than the one declared (declare it with [rig] moment_reference_m = [x, z], or \
+             fit it with rig.moment_reference_x_m and rig.moment_reference_z_m in [calibrate])"
+                .into(),
             d,
         ));
     }
@@ -383,22 +419,24 @@ fn ranked_regressors(
         candidates.push((
             "normal acceleration".into(),
             "an added mass (the air accelerated with the wing)".into(),
-            d.to_vec(),
+            vec![d.to_vec()],
         ));
     }
     let mut regressors: Vec<Regressor> = candidates
         .into_iter()
         .map(|(name, suggests, d)| {
+            let directions: Vec<&[f64]> = d.iter().map(Vec::as_slice).collect();
             let system = System::new(
                 left,
-                &[&d],
+                &directions,
                 (&p.beat_of_row, p.beats),
                 b.prepared.channels.len(),
-                vec![f64::NEG_INFINITY],
-                vec![f64::INFINITY],
+                vec![f64::NEG_INFINITY; d.len()],
+                vec![f64::INFINITY; d.len()],
             );
+            let all: Vec<usize> = (0..d.len()).collect();
             let before: f64 = system.errors(&[], held_out).iter().sum();
-            let after: f64 = system.errors(&[0], held_out).iter().sum();
+            let after: f64 = system.errors(&all, held_out).iter().sum();
             Regressor {
                 name,
                 suggests,

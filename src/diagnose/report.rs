@@ -74,8 +74,8 @@ impl std::fmt::Display for Finding {
             }
             Finding::Calibration { explained } => write!(
                 f,
-                "no missing mechanism is needed: the residual is a calibration of the model's own \
-                 parameters, which removes {:.0} % of it",
+                "no missing mechanism is needed: the residual is a calibration of `[calibrate]`'s \
+                 parameters (the model's numbers or the rig's conventions), which removes {:.0} % of it",
                 100.0 * explained
             ),
             Finding::Unexplained {

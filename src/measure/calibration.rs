@@ -23,11 +23,17 @@ pub enum CalibrationParameter {
     /// How far the force file's clock runs ahead of the kinematics' (`time_offset_s`), s: the
     /// model at force time `t` is read at `t - offset`.
     TimeOffset,
+    /// The balance's moment reference point, forward of the tether point
+    /// (`rig.moment_reference_x_m`), m: the sidecar's `[rig] moment_reference_m[0]` where it
+    /// gives one, else 0. A convention of the balance, fitted when a rig does not know it.
+    MomentReferenceX,
+    /// The same, above the tether point (`rig.moment_reference_z_m`), m.
+    MomentReferenceZ,
 }
 
 impl CalibrationParameter {
     /// Every parameter, in the order they are reported.
-    pub const ALL: [CalibrationParameter; 8] = [
+    pub const ALL: [CalibrationParameter; 10] = [
         CalibrationParameter::NormalForceCoefficient,
         CalibrationParameter::ChordwiseRatio,
         CalibrationParameter::WingMass,
@@ -36,6 +42,8 @@ impl CalibrationParameter {
         CalibrationParameter::BalanceResonance,
         CalibrationParameter::BalanceDamping,
         CalibrationParameter::TimeOffset,
+        CalibrationParameter::MomentReferenceX,
+        CalibrationParameter::MomentReferenceZ,
     ];
 
     /// Name as written in `[calibrate]` and reported.
@@ -49,6 +57,8 @@ impl CalibrationParameter {
             CalibrationParameter::BalanceResonance => "instrument.balance_hz",
             CalibrationParameter::BalanceDamping => "instrument.balance_damping",
             CalibrationParameter::TimeOffset => "time_offset_s",
+            CalibrationParameter::MomentReferenceX => "rig.moment_reference_x_m",
+            CalibrationParameter::MomentReferenceZ => "rig.moment_reference_z_m",
         }
     }
 
@@ -80,6 +90,9 @@ impl CalibrationParameter {
             CalibrationParameter::BalanceResonance => (0.0, 1e5),
             CalibrationParameter::BalanceDamping => (0.0, 10.0),
             CalibrationParameter::TimeOffset => (-1.0, 1.0),
+            CalibrationParameter::MomentReferenceX | CalibrationParameter::MomentReferenceZ => {
+                (-1.0, 1.0)
+            }
         }
     }
 
@@ -91,6 +104,8 @@ impl CalibrationParameter {
             CalibrationParameter::BalanceResonance
                 | CalibrationParameter::BalanceDamping
                 | CalibrationParameter::TimeOffset
+                | CalibrationParameter::MomentReferenceX
+                | CalibrationParameter::MomentReferenceZ
         )
     }
 }
@@ -109,7 +124,7 @@ pub struct CalibrationBound {
 /// `[calibrate]`'s entries, nested tables flattened to dotted names.
 pub(super) fn calibration_bounds(
     table: &toml::Table,
-    has_balance: bool,
+    (has_balance, has_moment): (bool, bool),
 ) -> Result<Vec<CalibrationBound>, String> {
     fn flatten(prefix: &str, t: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
         for (k, v) in t {
@@ -166,12 +181,23 @@ pub(super) fn calibration_bounds(
                 "calibrate.{name}: the sidecar names no balance (`[instrument] balance_hz`) to calibrate"
             ));
         }
+        if matches!(
+            parameter,
+            CalibrationParameter::MomentReferenceX | CalibrationParameter::MomentReferenceZ
+        ) && !has_moment
+        {
+            return Err(format!(
+                "calibrate.{name}: the forces file has no `moment` column whose reference point could be fitted"
+            ));
+        }
         let positive_only = !matches!(
             parameter,
             CalibrationParameter::ThoraxOffset
                 | CalibrationParameter::FeatheringOffset
                 | CalibrationParameter::TimeOffset
                 | CalibrationParameter::ChordwiseRatio
+                | CalibrationParameter::MomentReferenceX
+                | CalibrationParameter::MomentReferenceZ
         );
         if positive_only && min <= 0.0 {
             return Err(format!(

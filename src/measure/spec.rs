@@ -331,8 +331,11 @@ pub fn parse(path: &Path, text: &str) -> Result<Measurement, MeasureError> {
     };
     check_rates(path, &spec.rig, &kinematics, &forces)?;
     let rig = rig_conditions(path, &spec.rig)?;
-    let calibrate =
-        calibration_bounds(&spec.calibrate, instrument.balance_hz.is_some()).map_err(err)?;
+    let has = (
+        instrument.balance_hz.is_some(),
+        forces.channel("moment").is_some(),
+    );
+    let calibrate = calibration_bounds(&spec.calibrate, has).map_err(err)?;
     let ports = spec
         .ports
         .into_iter()
