@@ -1,7 +1,7 @@
 //! The floor the fitted kinematics set on a comparison's errors: the model run again with its
 //! kinematics drawn within their fits' uncertainty.
 
-use super::{Prepared, instrumented, measured, rms};
+use super::{Prepared, Reading, instrumented_with, measured, rms};
 use crate::measure::spec::Measurement;
 use crate::scene::Scene;
 use rayon::prelude::*;
@@ -22,6 +22,17 @@ pub fn kinematics_floor(
     p: &Prepared,
     scene: &Scene,
     m: &Measurement,
+    nominal: &[Vec<f64>],
+    draws: usize,
+) -> Vec<f64> {
+    kinematics_floor_read(p, (scene, m, &Reading::of(m)), nominal, draws)
+}
+
+/// [`kinematics_floor`] with the runs read through `reading` (a calibrated instrument, clock
+/// or moment reference), as `nominal` was.
+pub(super) fn kinematics_floor_read(
+    p: &Prepared,
+    (scene, m, reading): (&Scene, &Measurement, &Reading),
     nominal: &[Vec<f64>],
     draws: usize,
 ) -> Vec<f64> {
@@ -58,7 +69,7 @@ pub fn kinematics_floor(
     let runs: Vec<Vec<Vec<f64>>> = perturbed
         .par_iter()
         .filter_map(|s| {
-            let (channels, out) = instrumented(p, s, m);
+            let (channels, out) = instrumented_with(p, s, m, reading);
             out.error.is_none().then_some(channels)
         })
         .collect();

@@ -465,6 +465,22 @@ impl Baseline {
         Ok(b)
     }
 
+    /// The floor drawn again at this baseline's own model (its scene and reading: a model with
+    /// effects added or calibrated, where [`Self::recalibrated`] kept the first model's floor):
+    /// the kinematics floor from [`KINEMATICS_FLOOR_DRAWS`] more runs, combined with the force
+    /// noise's, which the measurement sets.
+    pub fn floor_redrawn(&self, m: &Measurement) -> Vec<f64> {
+        let kinematics = floor::kinematics_floor_read(
+            &self.prepared,
+            (&self.prepared.scene, m, &self.reading),
+            &self.model,
+            KINEMATICS_FLOOR_DRAWS,
+        );
+        (kinematics.iter().zip(&self.force_noise_floor))
+            .map(|(&k, &n)| noise::combined(k, n))
+            .collect()
+    }
+
     /// Each channel's normalised RMS error (RMS of the residual over the measured RMS).
     pub fn normalized_errors(&self) -> Vec<(String, f64)> {
         self.prepared

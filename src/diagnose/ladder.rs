@@ -7,7 +7,7 @@
 
 use super::joint::Term;
 use super::signature::with_effect;
-use super::{Candidate, Diagnosis, diagnose_baseline};
+use super::{Candidate, Diagnosis, FloorAssessment, FloorSubject, diagnose_baseline};
 use crate::compare::{Baseline, CompareError, baseline};
 use crate::measure::spec::CalibrationParameter;
 use crate::measure::spec::Measurement;
@@ -68,8 +68,10 @@ fn with_fitted_effect(
 /// taken, all its parameters in one rung), then the chosen effects added one at a time in the
 /// order the verdict names them, each at its fitted parameters and its amplitude in the joint
 /// fit. Each rung is one run of the model through the instrument on the given model's fitted
-/// kinematics (its floors kept), not a new diagnosis as [`ladder_from`]'s rungs are: so it
-/// shows what the chosen model does when run, where the selection's errors are a linear fit.
+/// kinematics, not a new diagnosis as [`ladder_from`]'s rungs are: so it shows what the chosen
+/// model does when run, where the selection's errors are a linear fit. The rungs keep the given
+/// model's floor, except the last (the chosen model), whose floor is drawn again at it
+/// ([`Baseline::floor_redrawn`]).
 pub fn selection_ladder(
     first: &Baseline,
     m: &Measurement,
@@ -80,6 +82,7 @@ pub fn selection_ladder(
         .map(|c| (c.parameter, c.value / c.parameter.unit_per_si()))
         .collect();
     let mut current = first.prepared.scene.clone();
+    let mut last: Option<Baseline> = None;
     if !calibration.is_empty() {
         let b = first.recalibrated(&current, m, &calibration)?;
         let names: Vec<&str> = calibration.iter().map(|c| c.0.name()).collect();
@@ -102,8 +105,15 @@ pub fn selection_ladder(
         };
         let (next, parameters) = with_fitted_effect(&current, candidate, selected.value);
         current = next;
-        let b = first.recalibrated(&current, m, &calibration)?;
-        rungs.push(Rung::of(&b, Some(effect.clone()), parameters));
+        last = Some(first.recalibrated(&current, m, &calibration)?);
+        if let Some(b) = &last {
+            rungs.push(Rung::of(b, Some(effect.clone()), parameters));
+        }
+    }
+    // the chosen model's own floor: its kinematics floor drawn again (the effects change how
+    // the model answers the kinematics' uncertainty)
+    if let (Some(b), Some(rung)) = (&last, rungs.last_mut()) {
+        rung.floor = b.floor_redrawn(m);
     }
     Ok(rungs)
 }
@@ -113,6 +123,15 @@ pub fn selection_ladder(
 pub fn diagnose_with_ladder(b: &Baseline, m: &Measurement) -> Result<Diagnosis, CompareError> {
     let mut d = diagnose_baseline(b, m)?;
     d.ladder = selection_ladder(b, m, &d)?;
+    if let (true, Some(top)) = (d.ladder.len() > 1, d.ladder.last()) {
+        // the error the chosen terms leave judged against the chosen model's own floor
+        let floor: Vec<(String, f64)> = (d.floor.iter().zip(&top.floor))
+            .map(|((ch, _), f)| (ch.clone(), *f))
+            .collect();
+        d.verdict.floor =
+            FloorAssessment::new(&d.selection.errors_after, FloorSubject::ErrorLeft, &floor);
+        d.chosen_floor = Some(floor);
+    }
     Ok(d)
 }
 

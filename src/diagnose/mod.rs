@@ -189,6 +189,10 @@ pub struct Diagnosis {
     /// The chosen model run rung by rung: the model as given, the calibration, each chosen
     /// effect added in turn ([`selection_ladder`]); empty from [`diagnose_baseline`] alone.
     pub ladder: Vec<Rung>,
+    /// Each channel's floor at the chosen model (the ladder's last rung, drawn again there);
+    /// the verdict judges the error the chosen terms leave against it. `None` where nothing was
+    /// chosen, or from [`diagnose_baseline`] alone (which judges against the given model's).
+    pub chosen_floor: Option<Vec<(String, f64)>>,
 }
 
 /// Diagnoses the residual of `scene` against `m` (its [`baseline`] first), with the chosen
@@ -498,6 +502,7 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, Com
         },
         residual_harmonics,
         ladder: Vec::new(),
+        chosen_floor: None,
     })
 }
 

@@ -22,7 +22,7 @@ pub fn page(d: &Diagnosis) -> String {
         "<p><b>Verdict.</b> {}</p>\n",
         escaped(&d.verdict.to_string())
     ));
-    html.push_str("<h2>The error before and after</h2>\n<table><tr><th>channel</th><th>the model as given</th><th>with the selected terms</th><th>floor</th></tr>\n");
+    html.push_str("<h2>The error before and after</h2>\n<table><tr><th>channel</th><th>the model as given</th><th>its floor</th><th>with the selected terms</th><th>their floor</th></tr>\n");
     let after = |ch: &str| {
         d.selection
             .errors_after
@@ -36,15 +36,21 @@ pub fn page(d: &Diagnosis) -> String {
             .find(|(c, _)| c == ch)
             .map_or(f64::NAN, |(_, e)| *e)
     };
+    let chosen_floor = |ch: &str| {
+        (d.chosen_floor.iter().flatten())
+            .find(|(c, _)| c == ch)
+            .map_or(f64::NAN, |(_, e)| *e)
+    };
     for (ch, before) in &d.baseline {
         html.push_str(&format!(
-            "<tr><td>{}</td><td>{before:.3}</td><td>{:.3}</td><td>{:.3}</td></tr>\n",
+            "<tr><td>{}</td><td>{before:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td></tr>\n",
             escaped(ch),
+            floor(ch),
             after(ch),
-            floor(ch)
+            chosen_floor(ch)
         ));
     }
-    html.push_str("</table>\n<p>Normalised RMS errors (the RMS error over the measured RMS); the floor is the error the true model would leave (the fitted kinematics' uncertainty and the force noise).</p>\n");
+    html.push_str("</table>\n<p>Normalised RMS errors (the RMS error over the measured RMS); a floor is the error the true model would leave (the fitted kinematics' uncertainty and the force noise), drawn at the model as given and again at the chosen one (NaN: nothing chosen).</p>\n");
     match selection_path_plot(d) {
         Some(svg) => html.push_str(&format!("<h2>The selection path</h2>\n{svg}\n")),
         None => html.push_str("<h2>The selection path</h2>\n<p>Judged in-sample (fewer wingbeats than a held-out search needs): the forward steps are in the table below.</p>\n"),
