@@ -16,7 +16,7 @@ pub const KINEMATICS_FLOOR_DRAWS: usize = 8;
 /// scene with every fitted motion's coefficients moved by one seeded draw of their error
 /// (Gaussian, the fit's covariance); the floor is the RMS over the draws of each channel's
 /// normalised RMS difference from `nominal` (the prepared scene's channels, as
-/// [`instrumented`] gives them). Draws whose run stopped early are left out; zeros when
+/// [`instrumented`](super::instrumented) gives them). Draws whose run stopped early are left out; zeros when
 /// nothing was fitted or no draw ran to the end.
 pub fn kinematics_floor(
     p: &Prepared,
