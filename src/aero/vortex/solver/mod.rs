@@ -351,10 +351,8 @@ impl VortexSolver {
     }
 
     /// The block of the influence matrix of wing `w`'s unit rings on wing `t`'s collocation
-    /// points, its rows (the collocation points) in parallel: each entry is computed as it was
-    /// serially, so the matrix is the same to the bit (a diagnosis of data/yeo2011 with a clock
-    /// offset, which rebuilds it at every step of every run, went from 2 min 17 s to 1 min 38 s
-    /// on 2 cores).
+    /// points, its rows (the collocation points) in parallel, each entry as it was computed
+    /// serially (the same matrix to the bit; docs/MEASUREMENTS.md has the time it saves).
     fn influence_block(&self, world: &[WorldWing], t: usize, w: usize) -> DMatrix<f64> {
         let s = self.settings;
         let two_d = self.two_d();
