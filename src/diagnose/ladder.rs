@@ -1,7 +1,10 @@
-//! The ladder stage: the diagnosis's best significant effect added to the model (at its fitted
+//! The ladders. The selection's ladder ([`selection_ladder`], in every diagnosis): the chosen
+//! model run one term at a time, the calibration first, one run a rung, its last rung's floor
+//! drawn again at the chosen model. The diagnosing ladder ([`ladder_from`], `compare
+//! --ladder`): the diagnosis's best significant effect added to the model (at its fitted
 //! parameters), the new model's baseline computed (its one run through the instrument and its
-//! kinematics floor) and diagnosed again, until no candidate is significant. Each rung's
-//! diagnosis fits the sidecar's `[calibrate]` parameters afresh, and the rung reports its errors
+//! kinematics floor) and diagnosed again, until no candidate is significant. Each of its rungs'
+//! diagnoses fits the sidecar's `[calibrate]` parameters afresh, and the rung reports its errors
 //! both as run and so calibrated (the calibration is not carried into the next rung's scene:
 //! offsets and the clock belong to the measurement's reading, not to a scene).
 
