@@ -454,7 +454,15 @@ fn study_of_every_row_over_20_draws() {
         .ok()
         .and_then(|d| d.parse().ok())
         .unwrap_or(20);
+    // FLAPSIM_STUDY_ROWS="added mass (library form);C_n a fifth low" for some rows only (the
+    // names' beginnings, separated by semicolons), as the coverage study of 50 draws does
+    let only: Vec<String> = std::env::var("FLAPSIM_STUDY_ROWS")
+        .map(|v| v.split(';').map(str::to_string).collect())
+        .unwrap_or_default();
     for (k, row) in ROWS.iter().enumerate() {
+        if !only.is_empty() && !only.iter().any(|o| row.name.starts_with(o.as_str())) {
+            continue;
+        }
         let r = run_row(&py, row, draws, 100 * k as u64);
         lines.push(table_line(row, &r));
         eprintln!("{}", lines.last().unwrap());
