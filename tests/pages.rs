@@ -142,6 +142,16 @@ fn the_report_and_the_diagnosis_pages_draw_and_the_ladder_falls() {
             "{run:?} run against {fitted:?} fitted"
         );
     }
+    // the residual over the wingbeat, as given and with the chosen model run: down in every
+    // channel (measured: to a tenth or less)
+    for r in d["residual_profiles"].as_array().unwrap() {
+        let power = |k: &str| -> f64 {
+            (r[k].as_array().unwrap().iter())
+                .map(|v| v.as_f64().unwrap().powi(2))
+                .sum()
+        };
+        assert!(power("after") < 0.1 * power("before"), "{}", r["channel"]);
+    }
     let page = std::fs::read_to_string(dir.join("diagnose/diagnosis.html")).unwrap();
     assert!(page.contains("The ladder") && page.contains("calibration of aero.c_n"));
     assert!(dir.join("diagnose/ladder.svg").exists());
@@ -150,7 +160,7 @@ fn the_report_and_the_diagnosis_pages_draw_and_the_ladder_falls() {
     let Some(browser) = chromium() else { return };
     for (page, plots, lines) in [
         ("compare/report.html", 3, 2.0),
-        ("diagnose/diagnosis.html", 2, 3.0),
+        ("diagnose/diagnosis.html", 5, 2.0),
     ] {
         let drawn = rendered_plots(&browser, &dir.join(page));
         eprintln!("{page}: {drawn:?}");

@@ -28,7 +28,7 @@ pub mod synth;
 pub use floor::{KINEMATICS_FLOOR_DRAWS, kinematics_floor};
 pub use prepare::{FitSummary, Prepared, prepare};
 pub use reading::Reading;
-pub use report::{table, write_report};
+pub use report::{channel_unit, table, write_report};
 
 /// Phase bins of the profiles.
 pub const BINS: usize = 20;

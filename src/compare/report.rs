@@ -140,7 +140,7 @@ pub fn write_report(dir: &std::path::Path, c: &Comparison) -> std::io::Result<()
 }
 
 /// A channel's SI unit: forces in N, the moment in N m, pressures in Pa.
-fn channel_unit(channel: &str) -> &'static str {
+pub fn channel_unit(channel: &str) -> &'static str {
     match channel {
         "lift" | "drag" | "thrust" => "N",
         "moment" => "N m",

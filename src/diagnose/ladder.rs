@@ -10,7 +10,9 @@
 
 use super::joint::Term;
 use super::signature::with_effect;
-use super::{Candidate, Diagnosis, FloorAssessment, FloorSubject, diagnose_baseline};
+use super::{
+    Candidate, Diagnosis, FloorAssessment, FloorSubject, ResidualProfile, diagnose_baseline,
+};
 use crate::compare::{Baseline, CompareError, baseline};
 use crate::measure::spec::CalibrationParameter;
 use crate::measure::spec::Measurement;
@@ -80,6 +82,15 @@ pub fn selection_ladder(
     m: &Measurement,
     d: &Diagnosis,
 ) -> Result<Vec<Rung>, CompareError> {
+    Ok(selection_ladder_and_model(first, m, d)?.0)
+}
+
+/// [`selection_ladder`] and the chosen model's baseline (`None` when nothing was chosen).
+fn selection_ladder_and_model(
+    first: &Baseline,
+    m: &Measurement,
+    d: &Diagnosis,
+) -> Result<(Vec<Rung>, Option<Baseline>), CompareError> {
     let mut rungs = vec![Rung::of(first, None, Vec::new())];
     let calibration: Vec<(CalibrationParameter, f64)> = (d.verdict.calibration.iter())
         .map(|c| (c.parameter, c.value / c.parameter.unit_per_si()))
@@ -118,14 +129,27 @@ pub fn selection_ladder(
     if let (Some(b), Some(rung)) = (&last, rungs.last_mut()) {
         rung.floor = b.floor_redrawn(m);
     }
-    Ok(rungs)
+    Ok((rungs, last))
 }
 
 /// Diagnoses the baseline `b` against `m` ([`diagnose_baseline`]) and runs the chosen model's
 /// ladder ([`selection_ladder`]) into the diagnosis's `ladder`.
 pub fn diagnose_with_ladder(b: &Baseline, m: &Measurement) -> Result<Diagnosis, CompareError> {
     let mut d = diagnose_baseline(b, m)?;
-    d.ladder = selection_ladder(b, m, &d)?;
+    let (ladder, chosen) = selection_ladder_and_model(b, m, &d)?;
+    d.ladder = ladder;
+    if let Some(chosen) = chosen {
+        // each channel's residual over the wingbeat, as given and with the chosen terms run
+        let (before, after) = (b.comparison(), chosen.comparison());
+        d.residual_profiles = (before.channels.iter().zip(&after.channels))
+            .map(|(x, y)| ResidualProfile {
+                channel: x.channel.clone(),
+                phase: x.profile.iter().map(|p| p.phase).collect(),
+                before: x.profile.iter().map(|p| p.residual).collect(),
+                after: y.profile.iter().map(|p| p.residual).collect(),
+            })
+            .collect();
+    }
     if let (true, Some(top)) = (d.ladder.len() > 1, d.ladder.last()) {
         // the error the chosen terms leave judged against the chosen model's own floor
         let floor: Vec<(String, f64)> = (d.floor.iter().zip(&top.floor))

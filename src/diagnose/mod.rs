@@ -193,6 +193,23 @@ pub struct Diagnosis {
     /// the verdict judges the error the chosen terms leave against it. `None` where nothing was
     /// chosen, or from [`diagnose_baseline`] alone (which judges against the given model's).
     pub chosen_floor: Option<Vec<(String, f64)>>,
+    /// Each channel's residual over the wingbeat as given and with the chosen model run (the
+    /// ladder's last rung); empty where nothing was chosen.
+    pub residual_profiles: Vec<ResidualProfile>,
+}
+
+/// A channel's residual (model minus measurement, in the channel's unit) over the wingbeat's
+/// phase bins, as given and with the chosen terms.
+#[derive(Debug, Clone, Serialize)]
+pub struct ResidualProfile {
+    /// The channel.
+    pub channel: String,
+    /// The phase bins' centres.
+    pub phase: Vec<f64>,
+    /// The given model's residual.
+    pub before: Vec<f64>,
+    /// The chosen model's residual.
+    pub after: Vec<f64>,
 }
 
 /// Diagnoses the residual of `scene` against `m` (its [`baseline`] first), with the chosen
@@ -503,6 +520,7 @@ pub fn diagnose_baseline(b: &Baseline, m: &Measurement) -> Result<Diagnosis, Com
         residual_harmonics,
         ladder: Vec::new(),
         chosen_floor: None,
+        residual_profiles: Vec::new(),
     })
 }
 

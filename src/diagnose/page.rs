@@ -56,6 +56,7 @@ pub fn page(d: &Diagnosis) -> String {
         None => html.push_str("<h2>The selection path</h2>\n<p>Judged in-sample (fewer wingbeats than a held-out search needs): the forward steps are in the table below.</p>\n"),
     }
     ladder_section(&mut html, d);
+    residual_section(&mut html, d);
     html.push_str(&format!(
         "<h2>What the residual still follows</h2>\n<p>{}</p>\n",
         escaped(&d.verdict.hint.to_string())
@@ -97,4 +98,47 @@ fn ladder_section(html: &mut String, d: &Diagnosis) {
         ladder_plot(&d.ladder),
         escaped(&ladder_table(&d.ladder))
     ));
+}
+
+/// Each channel's residual over the wingbeat as given and with the chosen model run, one plot
+/// a channel in the unit people quote; nothing where nothing was chosen.
+fn residual_section(html: &mut String, d: &Diagnosis) {
+    if d.residual_profiles.is_empty() {
+        return;
+    }
+    html.push_str("<h2>The residual before and after</h2>\n");
+    for r in &d.residual_profiles {
+        let largest = (r.before.iter().chain(&r.after))
+            .map(|v| v.abs())
+            .filter(|v| v.is_finite())
+            .fold(0.0, f64::max);
+        let unit = crate::compare::channel_unit(&r.channel);
+        let (k, unit) = crate::render::plot::prefixed(largest, unit);
+        let line = |label, colour, values: &[f64]| crate::render::plot::Line {
+            label,
+            colour,
+            points: r
+                .phase
+                .iter()
+                .zip(values)
+                .map(|(p, v)| (*p, k * v))
+                .collect(),
+            dashed: false,
+        };
+        let plot = crate::render::plot::Plot {
+            title: format!(
+                "{}: the residual (model - measured) over the wingbeat",
+                r.channel
+            ),
+            x_label: "phase".into(),
+            y_label: format!("{} [{unit}]", r.channel),
+            lines: vec![
+                line("the model as given", "#555", &r.before),
+                line("with the chosen terms", "#d62728", &r.after),
+            ],
+            band: Vec::new(),
+            shaded: Vec::new(),
+        };
+        html.push_str(&plot.svg(720.0, 360.0));
+    }
 }
