@@ -23,31 +23,21 @@ pub fn page(d: &Diagnosis) -> String {
         escaped(&d.verdict.to_string())
     ));
     html.push_str("<h2>The error before and after</h2>\n<table><tr><th>channel</th><th>the model as given</th><th>its floor</th><th>with the selected terms</th><th>their floor</th></tr>\n");
-    let after = |ch: &str| {
-        d.selection
-            .errors_after
-            .iter()
+    // a channel's value in a list of (channel, value), NaN where it has none
+    let of = |list: &[(String, f64)], ch: &str| {
+        list.iter()
             .find(|(c, _)| c == ch)
             .map_or(f64::NAN, |(_, e)| *e)
     };
-    let floor = |ch: &str| {
-        d.floor
-            .iter()
-            .find(|(c, _)| c == ch)
-            .map_or(f64::NAN, |(_, e)| *e)
-    };
-    let chosen_floor = |ch: &str| {
-        (d.chosen_floor.iter().flatten())
-            .find(|(c, _)| c == ch)
-            .map_or(f64::NAN, |(_, e)| *e)
-    };
+    let no_floor = Vec::new();
+    let chosen_floor = d.chosen_floor.as_ref().unwrap_or(&no_floor);
     for (ch, before) in &d.baseline {
         html.push_str(&format!(
             "<tr><td>{}</td><td>{before:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td></tr>\n",
             escaped(ch),
-            floor(ch),
-            after(ch),
-            chosen_floor(ch)
+            of(&d.floor, ch),
+            of(&d.selection.errors_after, ch),
+            of(chosen_floor, ch)
         ));
     }
     html.push_str("</table>\n<p>Normalised RMS errors (the RMS error over the measured RMS); a floor is the error the true model would leave (the fitted kinematics' uncertainty and the force noise), drawn at the model as given and again at the chosen one (NaN: nothing chosen).</p>\n");
